@@ -1,0 +1,122 @@
+//! The hidden-surface method interface: a stable name, a declared domain, and a render from a
+//! prepared [`View`] to a [`VisibleSet`] with a report of counters.
+
+use std::fmt;
+
+use crate::scene::Scene;
+use crate::view::View;
+use crate::visible::VisibleSet;
+
+/// Something a scene must satisfy for a method to be exact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Requirement {
+    /// No two faces intersect ([`crate::Intersections`]).
+    NoIntersectingFaces,
+    /// Every object is a closed, consistently oriented mesh.
+    ClosedOrientedObjects,
+    /// Every face is planar (within 1e-6 of its size).
+    PlanarFaces,
+}
+
+impl fmt::Display for Requirement {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Requirement::NoIntersectingFaces => "no intersecting faces",
+            Requirement::ClosedOrientedObjects => "closed, consistently oriented objects",
+            Requirement::PlanarFaces => "planar faces",
+        })
+    }
+}
+
+/// Where a method is exact: every requirement must hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Domain(pub &'static [Requirement]);
+
+impl Domain {
+    /// Exact on every scene.
+    pub const ANY: Domain = Domain(&[]);
+
+    /// The first requirement `scene` fails, if any.
+    #[must_use]
+    pub fn violation(&self, scene: &Scene) -> Option<Requirement> {
+        self.0.iter().copied().find(|r| match r {
+            Requirement::NoIntersectingFaces => !scene.intersections().none(),
+            Requirement::ClosedOrientedObjects => {
+                !scene.traits().closed_objects.iter().all(|&c| c)
+            }
+            Requirement::PlanarFaces => scene.traits().non_planar_faces > 0,
+        })
+    }
+}
+
+/// A method was asked to render a scene outside its domain.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("method `{method}` is exact only for scenes with {requirement}, and this scene has not")]
+pub struct DomainError {
+    /// The method's name.
+    pub method: &'static str,
+    /// The failed requirement.
+    pub requirement: Requirement,
+}
+
+/// Counters a method reports next to its result (pbrt's STAT_COUNTER, per render).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Report {
+    /// `(name, value)` in the order the method added them.
+    pub counters: Vec<(&'static str, u64)>,
+}
+
+impl Report {
+    /// Adds a counter.
+    pub fn add(&mut self, name: &'static str, value: u64) {
+        self.counters.push((name, value));
+    }
+    /// The value of counter `name`.
+    #[must_use]
+    pub fn get(&self, name: &str) -> Option<u64> {
+        self.counters.iter().find(|c| c.0 == name).map(|c| c.1)
+    }
+}
+
+impl fmt::Display for Report {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, (k, v)) in self.counters.iter().enumerate() {
+            if i > 0 {
+                f.write_str(", ")?;
+            }
+            write!(f, "{k} {v}")?;
+        }
+        Ok(())
+    }
+}
+
+/// A visible set and the report of the render that made it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rendered {
+    /// The result.
+    pub visible: VisibleSet,
+    /// Counters.
+    pub report: Report,
+}
+
+/// A hidden-surface method.
+pub trait HiddenSurface: Send + Sync {
+    /// Stable name (DESIGN.md "Method names").
+    fn name(&self) -> &'static str;
+    /// Computes the visible set of `view`. Only exact inside [`HiddenSurface::domain`].
+    fn render(&self, view: &View<'_>) -> Rendered;
+    /// Where the method is exact (default: everywhere).
+    fn domain(&self) -> Domain {
+        Domain::ANY
+    }
+    /// [`HiddenSurface::render`] after checking the domain.
+    fn render_checked(&self, view: &View<'_>) -> Result<Rendered, DomainError> {
+        match self.domain().violation(view.scene()) {
+            Some(requirement) => Err(DomainError {
+                method: self.name(),
+                requirement,
+            }),
+            None => Ok(self.render(view)),
+        }
+    }
+}

@@ -1,0 +1,160 @@
+//! Watertight ray–triangle intersection (Woop, Benthin and Wald 2013), in f64, double-sided.
+//!
+//! The ray is permuted so that its dominant axis is z and sheared to +z; each edge function
+//! is then a 2D determinant of sheared vertices. Two triangles sharing an edge compute that
+//! edge's function from the same operands, so the values are exact negations and a ray
+//! through the edge hits one of them, never neither. When an edge function rounds to exactly
+//! zero it is recomputed with Shewchuk's exact `orient2d` (robust crate), so its sign is that
+//! of the exact determinant of the sheared points. O(1) per test. Degenerate input: a
+//! triangle whose determinant is 0 (zero area as seen along the ray) is never hit.
+
+use glam::DVec3;
+
+/// A ray with its shear precomputed, for many triangle tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WatertightRay {
+    /// Origin.
+    pub origin: DVec3,
+    /// Direction (not necessarily unit).
+    pub dir: DVec3,
+    k: [usize; 3],
+    shear: DVec3,
+}
+
+/// A hit on a triangle: parameter and barycentrics, `p = (1 - u - v) v0 + u v1 + v v2`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TriangleHit {
+    /// Ray parameter.
+    pub t: f64,
+    /// Barycentric weight of vertex 1.
+    pub u: f64,
+    /// Barycentric weight of vertex 2.
+    pub v: f64,
+}
+
+impl WatertightRay {
+    /// Precomputes the permutation and shear of a ray. `dir` must not be zero.
+    #[must_use]
+    pub fn new(origin: DVec3, dir: DVec3) -> Self {
+        let a = dir.abs();
+        let kz = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        if dir[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        let shear = DVec3::new(dir[kx] / dir[kz], dir[ky] / dir[kz], 1.0 / dir[kz]);
+        Self {
+            origin,
+            dir,
+            k: [kx, ky, kz],
+            shear,
+        }
+    }
+
+    /// Intersects triangle `(v0, v1, v2)` for `t` in `[tmin, tmax]` (both ends included).
+    #[must_use]
+    #[inline]
+    pub fn intersect(&self, v0: DVec3, v1: DVec3, v2: DVec3, tmin: f64, tmax: f64) -> Option<TriangleHit> {
+        let [kx, ky, kz] = self.k;
+        let s = self.shear;
+        // Translate to the ray origin, then shear and permute.
+        let a = v0 - self.origin;
+        let b = v1 - self.origin;
+        let c = v2 - self.origin;
+        let (ax, ay) = (a[kx] - s.x * a[kz], a[ky] - s.y * a[kz]);
+        let (bx, by) = (b[kx] - s.x * b[kz], b[ky] - s.y * b[kz]);
+        let (cx, cy) = (c[kx] - s.x * c[kz], c[ky] - s.y * c[kz]);
+        // Edge functions; exact sign when they round to zero.
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        if u == 0.0 {
+            u = orient0(cx, cy, bx, by);
+        }
+        if v == 0.0 {
+            v = orient0(ax, ay, cx, cy);
+        }
+        if w == 0.0 {
+            w = orient0(bx, by, ax, ay);
+        }
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return None;
+        }
+        let det = u + v + w;
+        if det == 0.0 {
+            return None;
+        }
+        // Hit distance, scaled by det.
+        let (az, bz, cz) = (s.z * a[kz], s.z * b[kz], s.z * c[kz]);
+        let t_scaled = u * az + v * bz + w * cz;
+        let t = t_scaled / det;
+        if !(t >= tmin && t <= tmax) {
+            return None;
+        }
+        Some(TriangleHit {
+            t,
+            u: v / det,
+            v: w / det,
+        })
+    }
+}
+
+/// `px * qy - py * qx` with its exact sign: Shewchuk's adaptive `orient2d` of (0, 0), p, q.
+fn orient0(px: f64, py: f64, qx: f64, qy: f64) -> f64 {
+    robust::orient2d(
+        robust::Coord { x: 0.0, y: 0.0 },
+        robust::Coord { x: px, y: py },
+        robust::Coord { x: qx, y: qy },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hits_centroid_and_misses_outside() {
+        let (a, b, c) = (
+            DVec3::new(0.0, 0.0, -5.0),
+            DVec3::new(1.0, 0.0, -5.0),
+            DVec3::new(0.0, 1.0, -5.0),
+        );
+        let r = WatertightRay::new(DVec3::ZERO, (a + b + c) / 3.0);
+        let h = r.intersect(a, b, c, 0.0, f64::INFINITY).unwrap();
+        assert!((h.t - 1.0).abs() < 1e-12);
+        assert!((h.u - 1.0 / 3.0).abs() < 1e-12 && (h.v - 1.0 / 3.0).abs() < 1e-12);
+        // Double-sided: the reversed triangle is hit too.
+        assert!(r.intersect(a, c, b, 0.0, f64::INFINITY).is_some());
+        let miss = WatertightRay::new(DVec3::ZERO, DVec3::new(2.0, 2.0, -5.0));
+        assert!(miss.intersect(a, b, c, 0.0, f64::INFINITY).is_none());
+        // Range is respected.
+        assert!(r.intersect(a, b, c, 2.0, 3.0).is_none());
+    }
+
+    #[test]
+    fn shared_edge_is_hit_by_exactly_one_or_both_never_neither() {
+        // Two triangles sharing the diagonal of a square; rays along the diagonal.
+        let p = [
+            DVec3::new(0.0, 0.0, -3.0),
+            DVec3::new(1.0, 0.0, -3.3),
+            DVec3::new(1.0, 1.0, -3.1),
+            DVec3::new(0.0, 1.0, -2.9),
+        ];
+        // Interior points of the shared edge (its ends are corners of the open quad).
+        for i in 1..1000 {
+            let s = f64::from(i) / 1000.0;
+            let target = p[0] + (p[2] - p[0]) * s;
+            let r = WatertightRay::new(DVec3::new(0.1, 0.2, 0.0), target - DVec3::new(0.1, 0.2, 0.0));
+            let h1 = r.intersect(p[0], p[1], p[2], 0.0, f64::INFINITY);
+            let h2 = r.intersect(p[0], p[2], p[3], 0.0, f64::INFINITY);
+            assert!(h1.is_some() || h2.is_some(), "ray {i} passed through the edge: {r:?}");
+        }
+    }
+}

@@ -1,0 +1,473 @@
+//! The scene model: welded positions, polygonal faces with global ids, materials, lights.
+//!
+//! A [`Scene`] is built once from validated values ([`SceneBuilder`]) and never changes:
+//! positions are welded exactly (bit-identical f32 coordinates share one index), every
+//! polygon keeps the global id of the OBJ `f` record it came from, and the triangulation
+//! every method shares is computed here, once (see [`crate::triangulate`]).
+
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+use glam::Vec3;
+
+use crate::traits::{Intersections, SceneTraits};
+use crate::triangulate::{TriangulationKind, triangulate_polygon};
+
+/// Face id of "no face": the visible set holds it where no face is hit.
+pub const BACKGROUND: u32 = 0xFFFF_FFFF;
+
+/// A material, with the MTL fields of CONVENTIONS.md.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Material {
+    /// Material name (the `newmtl` name).
+    pub name: String,
+    /// Ambient reflectance `Ka`.
+    pub ka: Vec3,
+    /// Diffuse reflectance `Kd`.
+    pub kd: Vec3,
+    /// Specular reflectance `Ks`.
+    pub ks: Vec3,
+    /// Specular exponent `Ns`.
+    pub ns: f32,
+    /// Emission `Ke` (emissive faces are area lights).
+    pub ke: Vec3,
+    /// Index of refraction `Ni`.
+    pub ni: f32,
+    /// Opacity `d` (1 - `Tr`): 1 is opaque.
+    pub dissolve: f32,
+    /// Illumination model `illum`.
+    pub illum: u8,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            name: "default".to_owned(),
+            ka: Vec3::splat(0.8),
+            kd: Vec3::splat(0.8),
+            ks: Vec3::ZERO,
+            ns: 1.0,
+            ke: Vec3::ZERO,
+            ni: 1.0,
+            dissolve: 1.0,
+            illum: 1,
+        }
+    }
+}
+
+impl Material {
+    /// True when the specular term is not zero.
+    #[must_use]
+    pub fn is_specular(&self) -> bool {
+        self.ks.max_element() > 0.0 && self.illum >= 2
+    }
+    /// True when light passes through (`d` < 1 or a refractive `illum`).
+    #[must_use]
+    pub fn is_transmissive(&self) -> bool {
+        self.dissolve < 1.0 || matches!(self.illum, 4 | 6 | 7 | 9)
+    }
+    /// True for mirror-like `illum` models (3 and up).
+    #[must_use]
+    pub fn is_reflective(&self) -> bool {
+        self.illum >= 3 && self.ks.max_element() > 0.0
+    }
+    /// True when the material emits light.
+    #[must_use]
+    pub fn is_emissive(&self) -> bool {
+        self.ke.max_element() > 0.0
+    }
+}
+
+/// A light source of the local illumination model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Light {
+    /// A point light at `position` with attenuation `f_att = min(1, 1 / (c1 + c2 d + c3 d^2))`.
+    Point {
+        /// World position.
+        position: Vec3,
+        /// `I_p` per channel.
+        intensity: Vec3,
+        /// `(c1, c2, c3)`.
+        attenuation: Vec3,
+    },
+    /// A light at infinity; `direction` is the way the light travels.
+    Directional {
+        /// Direction of travel (need not be normalised).
+        direction: Vec3,
+        /// `I_p` per channel.
+        intensity: Vec3,
+    },
+}
+
+/// One polygon of the scene: an OBJ `f` record.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Face {
+    /// Offset of the first vertex index in [`Scene::face_indices`].
+    pub start: u32,
+    /// Number of vertices (3 or more).
+    pub len: u32,
+    /// Index into [`Scene::materials`].
+    pub material: u32,
+    /// Index into [`Scene::objects`].
+    pub object: u32,
+}
+
+/// A named group of consecutive faces (an OBJ `o`/`g`, as tobj returns models).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Object {
+    /// Name of the object.
+    pub name: String,
+    /// First face id of the object.
+    pub first_face: u32,
+    /// Number of faces.
+    pub face_count: u32,
+}
+
+/// Errors from building a scene out of raw values.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// The scene has no face.
+    #[error("the scene has no faces")]
+    Empty,
+    /// A coordinate is NaN or infinite.
+    #[error("vertex {index} has a non-finite coordinate {value:?}")]
+    NonFinite {
+        /// Index of the position as given to the builder.
+        index: usize,
+        /// The offending position.
+        value: [f32; 3],
+    },
+    /// A face refers to a position that does not exist.
+    #[error("face {face} refers to vertex {index}, but there are only {count} vertices")]
+    BadIndex {
+        /// Face id.
+        face: usize,
+        /// The bad index.
+        index: u32,
+        /// Number of positions.
+        count: usize,
+    },
+    /// A face has fewer than three vertices.
+    #[error("face {face} has {len} vertices; a face needs at least 3")]
+    TooFewVertices {
+        /// Face id.
+        face: usize,
+        /// Its vertex count.
+        len: usize,
+    },
+    /// A face refers to a material that does not exist.
+    #[error("face {face} refers to material {material}, but there are only {count}")]
+    BadMaterial {
+        /// Face id.
+        face: usize,
+        /// The bad material index.
+        material: u32,
+        /// Number of materials.
+        count: usize,
+    },
+    /// Too many faces or vertices for 32-bit ids.
+    #[error("too many faces or vertices for 32-bit ids")]
+    TooLarge,
+}
+
+/// Collects positions, faces and materials, then validates and welds them into a [`Scene`].
+#[derive(Debug, Default, Clone)]
+pub struct SceneBuilder {
+    positions: Vec<Vec3>,
+    faces: Vec<(Vec<u32>, u32, u32)>,
+    materials: Vec<Material>,
+    objects: Vec<Object>,
+    lights: Vec<Light>,
+    ambient: Vec3,
+}
+
+impl SceneBuilder {
+    /// An empty builder.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Adds a position; returns its index for [`SceneBuilder::face`].
+    pub fn position(&mut self, p: Vec3) -> u32 {
+        self.positions.push(p);
+        (self.positions.len() - 1) as u32
+    }
+    /// Adds a material; returns its index.
+    pub fn material(&mut self, m: Material) -> u32 {
+        self.materials.push(m);
+        (self.materials.len() - 1) as u32
+    }
+    /// Starts a new object; the faces added after this belong to it.
+    pub fn object(&mut self, name: impl Into<String>) {
+        self.objects.push(Object {
+            name: name.into(),
+            first_face: self.faces.len() as u32,
+            face_count: 0,
+        });
+    }
+    /// Adds a face (its id is the number of faces added before it).
+    pub fn face(&mut self, vertices: &[u32], material: u32) -> u32 {
+        if self.objects.is_empty() {
+            self.object("default");
+        }
+        let obj = self.objects.len() as u32 - 1;
+        self.objects.last_mut().expect("object exists").face_count += 1;
+        self.faces.push((vertices.to_vec(), material, obj));
+        (self.faces.len() - 1) as u32
+    }
+    /// Adds a light.
+    pub fn light(&mut self, l: Light) {
+        self.lights.push(l);
+    }
+    /// Sets the ambient intensity `I_a`.
+    pub fn ambient(&mut self, a: Vec3) {
+        self.ambient = a;
+    }
+    /// Number of faces added so far.
+    #[must_use]
+    pub fn face_count(&self) -> usize {
+        self.faces.len()
+    }
+
+    /// Validates, welds positions exactly and triangulates every face.
+    pub fn build(self) -> Result<Scene, SceneError> {
+        if self.faces.is_empty() {
+            return Err(SceneError::Empty);
+        }
+        if self.faces.len() >= BACKGROUND as usize || self.positions.len() >= u32::MAX as usize {
+            return Err(SceneError::TooLarge);
+        }
+        let mut materials = self.materials;
+        if materials.is_empty() {
+            materials.push(Material::default());
+        }
+        // Validate positions and weld bit-identical ones.
+        let mut weld: HashMap<[u32; 3], u32> = HashMap::with_capacity(self.positions.len());
+        let mut remap = Vec::with_capacity(self.positions.len());
+        let mut positions = Vec::new();
+        for (i, p) in self.positions.iter().enumerate() {
+            if !p.is_finite() {
+                return Err(SceneError::NonFinite {
+                    index: i,
+                    value: p.to_array(),
+                });
+            }
+            // +0.0 and -0.0 are the same point.
+            let key = [p.x + 0.0, p.y + 0.0, p.z + 0.0].map(f32::to_bits);
+            let id = *weld.entry(key).or_insert_with(|| {
+                positions.push(*p);
+                (positions.len() - 1) as u32
+            });
+            remap.push(id);
+        }
+        // Validate faces.
+        let mut faces = Vec::with_capacity(self.faces.len());
+        let mut face_indices = Vec::new();
+        for (f, (verts, mat, obj)) in self.faces.iter().enumerate() {
+            if verts.len() < 3 {
+                return Err(SceneError::TooFewVertices {
+                    face: f,
+                    len: verts.len(),
+                });
+            }
+            if *mat as usize >= materials.len() {
+                return Err(SceneError::BadMaterial {
+                    face: f,
+                    material: *mat,
+                    count: materials.len(),
+                });
+            }
+            let start = face_indices.len() as u32;
+            for &v in verts {
+                let w = *remap.get(v as usize).ok_or(SceneError::BadIndex {
+                    face: f,
+                    index: v,
+                    count: self.positions.len(),
+                })?;
+                face_indices.push(w);
+            }
+            faces.push(Face {
+                start,
+                len: verts.len() as u32,
+                material: *mat,
+                object: *obj,
+            });
+        }
+        let mut scene = Scene {
+            positions,
+            face_indices,
+            faces,
+            materials,
+            objects: self.objects,
+            lights: self.lights,
+            ambient: self.ambient,
+            triangles: Vec::new(),
+            triangle_face: Vec::new(),
+            concave_faces: 0,
+            traits: OnceLock::new(),
+            intersections: OnceLock::new(),
+        };
+        scene.triangulate();
+        Ok(scene)
+    }
+}
+
+/// An immutable, validated scene. Face ids are indices into [`Scene::faces`].
+#[derive(Debug)]
+pub struct Scene {
+    positions: Vec<Vec3>,
+    face_indices: Vec<u32>,
+    faces: Vec<Face>,
+    materials: Vec<Material>,
+    objects: Vec<Object>,
+    lights: Vec<Light>,
+    ambient: Vec3,
+    triangles: Vec<[u32; 3]>,
+    triangle_face: Vec<u32>,
+    concave_faces: usize,
+    traits: OnceLock<SceneTraits>,
+    intersections: OnceLock<Intersections>,
+}
+
+impl Clone for Scene {
+    fn clone(&self) -> Self {
+        Self {
+            positions: self.positions.clone(),
+            face_indices: self.face_indices.clone(),
+            faces: self.faces.clone(),
+            materials: self.materials.clone(),
+            objects: self.objects.clone(),
+            lights: self.lights.clone(),
+            ambient: self.ambient,
+            triangles: self.triangles.clone(),
+            triangle_face: self.triangle_face.clone(),
+            concave_faces: self.concave_faces,
+            traits: OnceLock::new(),
+            intersections: OnceLock::new(),
+        }
+    }
+}
+
+impl Scene {
+    fn triangulate(&mut self) {
+        let mut tris = Vec::with_capacity(self.faces.len());
+        let mut tf = Vec::with_capacity(self.faces.len());
+        let mut concave = 0;
+        let mut poly = Vec::new();
+        for (id, f) in self.faces.iter().enumerate() {
+            let idx = &self.face_indices[f.start as usize..(f.start + f.len) as usize];
+            poly.clear();
+            poly.extend(idx.iter().map(|&i| self.positions[i as usize]));
+            let kind = triangulate_polygon(&poly, |a, b, c| {
+                tris.push([idx[a], idx[b], idx[c]]);
+                tf.push(id as u32);
+            });
+            if kind == TriangulationKind::EarClip {
+                concave += 1;
+            }
+        }
+        self.triangles = tris;
+        self.triangle_face = tf;
+        self.concave_faces = concave;
+    }
+
+    /// Welded positions (f32, as loaded).
+    #[must_use]
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+    /// All faces; a face's id is its index.
+    #[must_use]
+    pub fn faces(&self) -> &[Face] {
+        &self.faces
+    }
+    /// Number of faces.
+    #[must_use]
+    pub fn face_count(&self) -> usize {
+        self.faces.len()
+    }
+    /// The welded vertex indices of face `id`, in the order of the file.
+    #[must_use]
+    pub fn face_vertices(&self, id: u32) -> &[u32] {
+        let f = &self.faces[id as usize];
+        &self.face_indices[f.start as usize..(f.start + f.len) as usize]
+    }
+    /// Materials (at least one).
+    #[must_use]
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+    /// The material of face `id`.
+    #[must_use]
+    pub fn face_material(&self, id: u32) -> &Material {
+        &self.materials[self.faces[id as usize].material as usize]
+    }
+    /// Objects in file order.
+    #[must_use]
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+    /// Lights.
+    #[must_use]
+    pub fn lights(&self) -> &[Light] {
+        &self.lights
+    }
+    /// Ambient intensity `I_a`.
+    #[must_use]
+    pub fn ambient(&self) -> Vec3 {
+        self.ambient
+    }
+    /// The shared triangulation: welded vertex indices of each triangle.
+    #[must_use]
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+    /// Face id of each triangle of [`Scene::triangles`].
+    #[must_use]
+    pub fn triangle_faces(&self) -> &[u32] {
+        &self.triangle_face
+    }
+    /// Number of faces that were ear-clipped because a fan would not cover them.
+    #[must_use]
+    pub fn concave_face_count(&self) -> usize {
+        self.concave_faces
+    }
+    /// The scene's traits, computed on first use and then kept.
+    pub fn traits(&self) -> &SceneTraits {
+        self.traits.get_or_init(|| SceneTraits::compute(self))
+    }
+    /// Which faces intersect, computed on first use and then kept.
+    pub fn intersections(&self) -> &Intersections {
+        self.intersections.get_or_init(|| Intersections::compute(self))
+    }
+    /// Axis-aligned bounds `(min, max)` of the positions used by faces.
+    #[must_use]
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for &i in &self.face_indices {
+            let p = self.positions[i as usize];
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        (lo, hi)
+    }
+    /// The same scene with every position mapped by `f` (used by stress tests:
+    /// translation, scaling). Topology, ids and materials are kept.
+    pub fn map_positions(&self, f: impl Fn(Vec3) -> Vec3) -> Result<Scene, SceneError> {
+        let mut b = SceneBuilder::new();
+        for p in &self.positions {
+            b.position(f(*p));
+        }
+        b.materials = self.materials.clone();
+        b.lights = self.lights.clone();
+        b.ambient = self.ambient;
+        for (id, face) in self.faces.iter().enumerate() {
+            if b.objects.len() <= face.object as usize {
+                b.object(self.objects[face.object as usize].name.clone());
+            }
+            b.face(self.face_vertices(id as u32), face.material);
+        }
+        b.build()
+    }
+}

@@ -1,0 +1,333 @@
+//! Scene traits, computed once per scene: topology on exactly welded positions (closed,
+//! consistently oriented), degenerate, non-planar and concave faces, material classes, and
+//! (on demand, see [`Intersections`]) whether faces intersect.
+//!
+//! Topology counts each undirected polygon edge between welded vertices: closed means every
+//! edge has exactly two faces, oriented means each such edge is walked once each way. O(E)
+//! with a hash map. The intersection test is an exact one (Shewchuk's `orient3d` via the
+//! robust crate): two triangles of different faces intersect when an edge of one strictly
+//! crosses the plane of the other within (or on the boundary of) it, or when coplanar
+//! triangles' interiors overlap; candidate pairs come from a uniform grid, O(n) expected.
+//! Ties and degenerate input: pairs that share a welded vertex are adjacent, not tested
+//! (a fold between neighbours is not reported); touching without crossing is not an
+//! intersection; zero-area triangles never intersect anything.
+
+use std::collections::HashMap;
+
+use glam::{DVec3, Vec3};
+use robust::{Coord, Coord3D, orient2d, orient3d};
+
+use crate::scene::Scene;
+use crate::triangulate::newell_normal;
+
+/// Traits of a scene that decide what a method may skip and where it is exact.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneTraits {
+    /// Every polygon edge is shared by exactly two faces.
+    pub closed: bool,
+    /// No edge shared by two faces is walked the same way by both.
+    pub oriented: bool,
+    /// Edges used by one face only.
+    pub boundary_edges: u64,
+    /// Edges used by three or more faces.
+    pub non_manifold_edges: u64,
+    /// Per object: closed and oriented on its own.
+    pub closed_objects: Vec<bool>,
+    /// Faces with zero area or a repeated vertex.
+    pub degenerate_faces: u64,
+    /// Faces whose vertices leave their plane by more than 1e-6 of their size.
+    pub non_planar_faces: u64,
+    /// Faces the fan could not triangulate (ear-clipped).
+    pub concave_faces: u64,
+    /// Some material has a specular term.
+    pub any_specular: bool,
+    /// Some material is mirror-like.
+    pub any_reflective: bool,
+    /// Some material transmits light.
+    pub any_transmissive: bool,
+    /// Some material emits light.
+    pub any_emissive: bool,
+}
+
+impl SceneTraits {
+    /// Computes the traits (prefer [`Scene::traits`], which keeps them).
+    #[must_use]
+    pub fn compute(scene: &Scene) -> Self {
+        // Topology over all faces, and per object.
+        let mut edges: HashMap<(u32, u32), (u32, i32)> = HashMap::new();
+        let mut closed_objects = Vec::with_capacity(scene.objects().len());
+        let mut degenerate = 0;
+        let mut non_planar = 0;
+        for (oi, obj) in scene.objects().iter().enumerate() {
+            let mut own: HashMap<(u32, u32), (u32, i32)> = HashMap::new();
+            for f in obj.first_face..obj.first_face + obj.face_count {
+                let v = scene.face_vertices(f);
+                for i in 0..v.len() {
+                    let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                    if a == b {
+                        continue;
+                    }
+                    let key = (a.min(b), a.max(b));
+                    let dir = if a < b { 1 } else { -1 };
+                    for map in [&mut edges, &mut own] {
+                        let e = map.entry(key).or_insert((0, 0));
+                        e.0 += 1;
+                        e.1 += dir;
+                    }
+                }
+                let p: Vec<DVec3> = v.iter().map(|&i| scene.positions()[i as usize].as_dvec3()).collect();
+                let n = newell_normal(&p);
+                let repeated = (0..v.len()).any(|i| v[i] == v[(i + 1) % v.len()]);
+                if repeated || n == DVec3::ZERO {
+                    degenerate += 1;
+                } else if p.len() > 3 {
+                    let n = n.normalize();
+                    let c = p.iter().copied().sum::<DVec3>() / p.len() as f64;
+                    let (lo, hi) = p.iter().fold((p[0], p[0]), |(l, h), &q| (l.min(q), h.max(q)));
+                    let size = (hi - lo).length();
+                    let off = p.iter().map(|&q| (q - c).dot(n).abs()).fold(0.0, f64::max);
+                    if off > 1e-6 * size {
+                        non_planar += 1;
+                    }
+                }
+            }
+            let _ = oi;
+            closed_objects.push(own.values().all(|&(n, d)| n == 2 && d == 0));
+        }
+        let boundary_edges = edges.values().filter(|e| e.0 == 1).count() as u64;
+        let non_manifold_edges = edges.values().filter(|e| e.0 > 2).count() as u64;
+        let m = scene.materials();
+        Self {
+            closed: boundary_edges == 0 && non_manifold_edges == 0,
+            oriented: edges.values().all(|&(n, d)| n != 2 || d == 0),
+            boundary_edges,
+            non_manifold_edges,
+            closed_objects,
+            degenerate_faces: degenerate,
+            non_planar_faces: non_planar,
+            concave_faces: scene.concave_face_count() as u64,
+            any_specular: m.iter().any(|m| m.is_specular()),
+            any_reflective: m.iter().any(|m| m.is_reflective()),
+            any_transmissive: m.iter().any(|m| m.is_transmissive()),
+            any_emissive: m.iter().any(|m| m.is_emissive()),
+        }
+    }
+}
+
+/// Which faces of a scene intersect each other (exact; see the module doc).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Intersections {
+    /// Number of intersecting triangle pairs (of different faces).
+    pub pairs: u64,
+    /// The first intersecting pair found, as face ids (smallest first).
+    pub example: Option<(u32, u32)>,
+}
+
+impl Intersections {
+    /// True when no two faces intersect.
+    #[must_use]
+    pub fn none(&self) -> bool {
+        self.pairs == 0
+    }
+
+    /// Finds intersecting triangle pairs of `scene` (prefer [`Scene::intersections`]).
+    #[must_use]
+    pub fn compute(scene: &Scene) -> Self {
+        let pos = scene.positions();
+        let tris = scene.triangles();
+        let tf = scene.triangle_faces();
+        let n = tris.len();
+        let boxes: Vec<(Vec3, Vec3)> = tris
+            .iter()
+            .map(|t| {
+                let p = t.map(|i| pos[i as usize]);
+                (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]))
+            })
+            .collect();
+        let (lo, hi) = boxes.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(l, h), b| (l.min(b.0), h.max(b.1)),
+        );
+        let mean = boxes.iter().map(|b| f64::from((b.1 - b.0).max_element())).sum::<f64>() / n.max(1) as f64;
+        let diag = f64::from((hi - lo).max_element()).max(1e-30);
+        let mut cell = (2.0 * mean).max(diag / 256.0).max(diag * 1e-9);
+        // Grow cells until insertions stay within 8 per triangle.
+        let mut grid: HashMap<(i64, i64, i64), Vec<u32>>;
+        let cell_of = |p: Vec3, cell: f64| {
+            let q = (p.as_dvec3() - lo.as_dvec3()) / cell;
+            (q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64)
+        };
+        loop {
+            let total: f64 = boxes
+                .iter()
+                .map(|b| {
+                    let (a, c) = (cell_of(b.0, cell), cell_of(b.1, cell));
+                    ((c.0 - a.0 + 1) * (c.1 - a.1 + 1) * (c.2 - a.2 + 1)) as f64
+                })
+                .sum();
+            if total <= 8.0 * n as f64 + 64.0 || cell >= diag {
+                break;
+            }
+            cell *= 2.0;
+        }
+        grid = HashMap::new();
+        for (i, b) in boxes.iter().enumerate() {
+            let (a, c) = (cell_of(b.0, cell), cell_of(b.1, cell));
+            for x in a.0..=c.0 {
+                for y in a.1..=c.1 {
+                    for z in a.2..=c.2 {
+                        grid.entry((x, y, z)).or_default().push(i as u32);
+                    }
+                }
+            }
+        }
+        let mut pairs = 0;
+        let mut example: Option<(u32, u32)> = None;
+        let mut keys: Vec<_> = grid.keys().copied().collect();
+        keys.sort_unstable();
+        for key in keys {
+            let list = &grid[&key];
+            for (k, &i) in list.iter().enumerate() {
+                for &j in &list[k + 1..] {
+                    let (i, j) = (i as usize, j as usize);
+                    if tf[i] == tf[j] {
+                        continue;
+                    }
+                    let (bi, bj) = (boxes[i], boxes[j]);
+                    let olo = bi.0.max(bj.0);
+                    let ohi = bi.1.min(bj.1);
+                    if olo.cmpgt(ohi).any() || cell_of(olo, cell) != key {
+                        continue; // no overlap, or this pair belongs to another cell
+                    }
+                    if tris[i].iter().any(|v| tris[j].contains(v)) {
+                        continue; // adjacent
+                    }
+                    let a = tris[i].map(|v| pos[v as usize]);
+                    let b = tris[j].map(|v| pos[v as usize]);
+                    if triangles_intersect(a, b) {
+                        pairs += 1;
+                        let p = (tf[i].min(tf[j]), tf[i].max(tf[j]));
+                        if example.is_none_or(|e| p < e) {
+                            example = Some(p);
+                        }
+                    }
+                }
+            }
+        }
+        Self { pairs, example }
+    }
+}
+
+fn c3(p: Vec3) -> Coord3D<f64> {
+    Coord3D {
+        x: f64::from(p.x),
+        y: f64::from(p.y),
+        z: f64::from(p.z),
+    }
+}
+
+fn sign(x: f64) -> i8 {
+    if x > 0.0 {
+        1
+    } else if x < 0.0 {
+        -1
+    } else {
+        0
+    }
+}
+
+/// Exact test: does triangle `a` intersect triangle `b` (crossing, not just touching)?
+#[must_use]
+pub fn triangles_intersect(a: [Vec3; 3], b: [Vec3; 3]) -> bool {
+    let side = |t: &[Vec3; 3], p: Vec3| sign(orient3d(c3(t[0]), c3(t[1]), c3(t[2]), c3(p)));
+    let sb = b.map(|p| side(&a, p));
+    let sa = a.map(|p| side(&b, p));
+    if sb.iter().all(|&s| s == 0) {
+        return coplanar_overlap(a, b);
+    }
+    if sb.iter().all(|&s| s > 0) || sb.iter().all(|&s| s < 0) {
+        return false;
+    }
+    if sa.iter().all(|&s| s > 0) || sa.iter().all(|&s| s < 0) {
+        return false;
+    }
+    edge_pierces(&a, &b, &sb) || edge_pierces(&b, &a, &sa)
+}
+
+/// Does an edge of `b` (whose vertices lie on sides `sb` of `a`'s plane) strictly cross
+/// the plane of `a` inside `a` (boundary included)?
+fn edge_pierces(a: &[Vec3; 3], b: &[Vec3; 3], sb: &[i8; 3]) -> bool {
+    (0..3).any(|i| {
+        let j = (i + 1) % 3;
+        if sb[i] * sb[j] >= 0 {
+            return false;
+        }
+        let (p, q) = (c3(b[i]), c3(b[j]));
+        let o = [
+            sign(orient3d(p, q, c3(a[0]), c3(a[1]))),
+            sign(orient3d(p, q, c3(a[1]), c3(a[2]))),
+            sign(orient3d(p, q, c3(a[2]), c3(a[0]))),
+        ];
+        o.iter().all(|&s| s >= 0) || o.iter().all(|&s| s <= 0)
+    })
+}
+
+fn coplanar_overlap(a: [Vec3; 3], b: [Vec3; 3]) -> bool {
+    let n = (a[1] - a[0]).cross(a[2] - a[0]).abs();
+    let (u, v) = if n.x >= n.y && n.x >= n.z {
+        (1, 2)
+    } else if n.y >= n.z {
+        (2, 0)
+    } else {
+        (0, 1)
+    };
+    let c = |p: Vec3| Coord {
+        x: f64::from(p[u]),
+        y: f64::from(p[v]),
+    };
+    let o = |p: Vec3, q: Vec3, r: Vec3| sign(orient2d(c(p), c(q), c(r)));
+    let strictly_inside = |t: &[Vec3; 3], p: Vec3| {
+        let s = [o(t[0], t[1], p), o(t[1], t[2], p), o(t[2], t[0], p)];
+        s.iter().all(|&x| x > 0) || s.iter().all(|&x| x < 0)
+    };
+    if o(a[0], a[1], a[2]) == 0 || o(b[0], b[1], b[2]) == 0 {
+        return false;
+    }
+    for i in 0..3 {
+        for j in 0..3 {
+            let (p, q) = (a[i], a[(i + 1) % 3]);
+            let (r, s) = (b[j], b[(j + 1) % 3]);
+            if o(p, q, r) * o(p, q, s) < 0 && o(r, s, p) * o(r, s, q) < 0 {
+                return true;
+            }
+        }
+    }
+    b.iter().any(|&p| strictly_inside(&a, p))
+        || a.iter().any(|&p| strictly_inside(&b, p))
+        || strictly_inside(&a, (b[0] + b[1] + b[2]) / 3.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn t(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> [Vec3; 3] {
+        [Vec3::from(a), Vec3::from(b), Vec3::from(c)]
+    }
+
+    #[test]
+    fn crossing_touching_and_apart() {
+        let base = t([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]);
+        let through = t([0.5, 0.5, -1.0], [0.5, 0.5, 1.0], [1.5, 1.5, 1.0]);
+        let above = t([0.5, 0.5, 0.5], [0.5, 0.5, 1.0], [1.5, 1.5, 1.0]);
+        let touching = t([0.5, 0.5, 0.0], [0.5, 0.6, 1.0], [0.6, 0.5, 1.0]);
+        let coplanar = t([0.2, 0.2, 0.0], [3.0, 0.2, 0.0], [0.2, 3.0, 0.0]);
+        let coplanar_apart = t([5.0, 5.0, 0.0], [6.0, 5.0, 0.0], [5.0, 6.0, 0.0]);
+        assert!(triangles_intersect(base, through));
+        assert!(triangles_intersect(through, base));
+        assert!(!triangles_intersect(base, above));
+        assert!(!triangles_intersect(base, touching));
+        assert!(triangles_intersect(base, coplanar));
+        assert!(!triangles_intersect(base, coplanar_apart));
+    }
+}

@@ -1,0 +1,328 @@
+//! A prepared view: a scene seen by a camera at an image size, in f64 view space, with the
+//! screen-space triangles that rasterizing methods share and the BVH that ray casting uses.
+//!
+//! Preparation transforms every position once, `R (p - eye)` in f64 (so a scene translated by
+//! 1e6 renders like the same scene at the origin). Screen triangles are clipped in
+//! homogeneous space ([`crate::clip`]) against all six planes, keeping their face ids, and
+//! set up for scan conversion ([`crate::raster`]); their nearness plane is that of the
+//! *unclipped* triangle, so every fragment of a face gets the same depth as a ray would.
+
+use std::sync::OnceLock;
+
+use glam::{DVec2, DVec3, DVec4};
+use rayon::prelude::*;
+
+use crate::bvh::Bvh;
+use crate::camera::Camera;
+use crate::clip::ClipVolume;
+use crate::raster::{RasterTriangle, ScreenPlane, setup_triangle};
+use crate::scene::Scene;
+
+/// Largest image width or height accepted.
+pub const MAX_DIMENSION: u32 = 16384;
+/// Largest number of pixels accepted (8192 x 8192).
+pub const MAX_PIXELS: u64 = 8192 * 8192;
+
+/// Why a view cannot be prepared.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ViewError {
+    /// Zero width or height.
+    #[error("image size {width}x{height}: width and height must be at least 1")]
+    Empty {
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+    },
+    /// Over [`MAX_DIMENSION`] or [`MAX_PIXELS`].
+    #[error(
+        "image size {width}x{height} is over the cap ({MAX_DIMENSION} a side, {MAX_PIXELS} pixels)"
+    )]
+    TooLarge {
+        /// Width.
+        width: u32,
+        /// Height.
+        height: u32,
+    },
+}
+
+/// Counters of view preparation.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PrepareReport {
+    /// Scene triangles.
+    pub triangles: u64,
+    /// Triangles entirely outside the view volume.
+    pub culled: u64,
+    /// Triangles that needed clipping.
+    pub clipped: u64,
+    /// Triangles (or pieces) with zero area on screen, or edge-on to the eye: skipped.
+    pub degenerate: u64,
+    /// Triangles that covered no pixel centre's bounding box.
+    pub empty: u64,
+    /// Raster triangles produced.
+    pub raster_triangles: u64,
+}
+
+/// A scene, a camera and an image size, prepared once for any number of methods.
+#[derive(Debug)]
+pub struct View<'s> {
+    scene: &'s Scene,
+    camera: Camera,
+    width: u32,
+    height: u32,
+    hx: f64,
+    hy: f64,
+    positions: Vec<DVec3>,
+    raster: OnceLock<(Vec<RasterTriangle>, PrepareReport)>,
+    bvh: OnceLock<Bvh>,
+}
+
+impl<'s> View<'s> {
+    /// Prepares `scene` seen by `camera` at `width` x `height` pixels.
+    pub fn new(scene: &'s Scene, camera: &Camera, width: u32, height: u32) -> Result<Self, ViewError> {
+        if width == 0 || height == 0 {
+            return Err(ViewError::Empty { width, height });
+        }
+        if width > MAX_DIMENSION
+            || height > MAX_DIMENSION
+            || u64::from(width) * u64::from(height) > MAX_PIXELS
+        {
+            return Err(ViewError::TooLarge { width, height });
+        }
+        let (hx, hy) = camera.half_extent(f64::from(width) / f64::from(height));
+        let positions = scene
+            .positions()
+            .par_iter()
+            .map(|p| camera.to_view(p.as_dvec3()))
+            .collect();
+        Ok(Self {
+            scene,
+            camera: *camera,
+            width,
+            height,
+            hx,
+            hy,
+            positions,
+            raster: OnceLock::new(),
+            bvh: OnceLock::new(),
+        })
+    }
+
+    /// The scene.
+    #[must_use]
+    pub fn scene(&self) -> &'s Scene {
+        self.scene
+    }
+    /// The camera.
+    #[must_use]
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+    /// Image width in pixels.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    /// Image height in pixels.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    /// View-space positions (f64), indexed like [`Scene::positions`].
+    #[must_use]
+    pub fn view_positions(&self) -> &[DVec3] {
+        &self.positions
+    }
+    /// View-space vertices of scene triangle `t`.
+    #[must_use]
+    pub fn triangle(&self, t: u32) -> [DVec3; 3] {
+        self.scene.triangles()[t as usize].map(|i| self.positions[i as usize])
+    }
+    /// `far - near`: the depth range that the depth tie band is relative to.
+    #[must_use]
+    pub fn depth_range(&self) -> f64 {
+        self.camera.far() - self.camera.near()
+    }
+
+    /// The view-space ray through image point `(px, py)` (pixel centres at `+0.5`): origin
+    /// and direction, with `direction.z == -1` so that the ray parameter is the view depth.
+    #[must_use]
+    #[inline]
+    pub fn ray_through(&self, px: f64, py: f64) -> (DVec3, DVec3) {
+        let xn = 2.0 * px / f64::from(self.width) - 1.0;
+        let yn = 1.0 - 2.0 * py / f64::from(self.height);
+        if self.camera.is_perspective() {
+            (DVec3::ZERO, DVec3::new(xn * self.hx, yn * self.hy, -1.0))
+        } else {
+            (DVec3::new(xn * self.hx, yn * self.hy, 0.0), DVec3::NEG_Z)
+        }
+    }
+
+    /// The ray through the centre of pixel `(x, y)`.
+    #[must_use]
+    #[inline]
+    pub fn pixel_ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
+        self.ray_through(f64::from(x) + 0.5, f64::from(y) + 0.5)
+    }
+
+    /// Clip-space vertex `(x / hx, y / hy, depth, w)` of a view-space point.
+    #[must_use]
+    #[inline]
+    pub fn to_clip(&self, p: DVec3) -> DVec4 {
+        let d = -p.z;
+        let w = if self.camera.is_perspective() { d } else { 1.0 };
+        DVec4::new(p.x / self.hx, p.y / self.hy, d, w)
+    }
+
+    /// Pixel coordinates of a clip-space vertex (w > 0).
+    #[must_use]
+    #[inline]
+    pub fn clip_to_screen(&self, c: DVec4) -> DVec2 {
+        DVec2::new(
+            (c.x / c.w + 1.0) * 0.5 * f64::from(self.width),
+            (1.0 - c.y / c.w) * 0.5 * f64::from(self.height),
+        )
+    }
+
+    /// Pixel coordinates of a view-space point in front of the eye.
+    #[must_use]
+    pub fn project(&self, p: DVec3) -> DVec2 {
+        self.clip_to_screen(self.to_clip(p))
+    }
+
+    /// Nearness is the depth key every rasterizer compares: `1 / depth` (perspective) or
+    /// `-depth` (orthographic), larger is nearer; both are affine over the image. This is
+    /// the closed interval of nearness values of depths in `[near, far]`.
+    #[must_use]
+    pub fn nearness_range(&self) -> (f64, f64) {
+        let (n, f) = (self.camera.near(), self.camera.far());
+        if self.camera.is_perspective() {
+            (1.0 / f, 1.0 / n)
+        } else {
+            (-f, -n)
+        }
+    }
+
+    /// View depth of a nearness value.
+    #[must_use]
+    #[inline]
+    pub fn nearness_to_depth(&self, k: f64) -> f64 {
+        if self.camera.is_perspective() { 1.0 / k } else { -k }
+    }
+
+    /// The nearness plane over the image of the plane through view-space triangle `v`, or
+    /// None when the plane is edge-on (contains the eye, or is parallel to an orthographic
+    /// view direction).
+    #[must_use]
+    pub fn nearness_plane(&self, v: [DVec3; 3]) -> Option<ScreenPlane> {
+        let n = (v[1] - v[0]).cross(v[2] - v[0]);
+        let c0 = n.dot(v[0]);
+        let (w, h) = (f64::from(self.width), f64::from(self.height));
+        let (hx, hy) = (self.hx, self.hy);
+        // xn = 2 px / W - 1, yn = 1 - 2 py / H.
+        let plane = if self.camera.is_perspective() {
+            // 1/depth = (n . (xn hx, yn hy, -1)) / c0.
+            if c0 == 0.0 {
+                return None;
+            }
+            ScreenPlane {
+                a: n.x * hx * 2.0 / w / c0,
+                b: -n.y * hy * 2.0 / h / c0,
+                c: (-n.x * hx + n.y * hy - n.z) / c0,
+            }
+        } else {
+            // -depth = (c0 - nx xn hx - ny yn hy) / nz.
+            if n.z == 0.0 {
+                return None;
+            }
+            ScreenPlane {
+                a: -n.x * hx * 2.0 / w / n.z,
+                b: n.y * hy * 2.0 / h / n.z,
+                c: (c0 + n.x * hx - n.y * hy) / n.z,
+            }
+        };
+        plane.a.is_finite().then_some(plane)
+    }
+
+    /// The screen-space triangles of the scene, clipped to the view volume and set up for
+    /// scan conversion, in scene triangle order; computed on first use and kept.
+    pub fn raster_triangles(&self) -> &(Vec<RasterTriangle>, PrepareReport) {
+        self.raster.get_or_init(|| self.build_raster())
+    }
+
+    fn build_raster(&self) -> (Vec<RasterTriangle>, PrepareReport) {
+        let vol = ClipVolume {
+            near: self.camera.near(),
+            far: self.camera.far(),
+            sides: true,
+        };
+        let faces = self.scene.triangle_faces();
+        const CHUNK: usize = 2048;
+        let n = self.scene.triangles().len();
+        let per_chunk: Vec<(Vec<RasterTriangle>, PrepareReport)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|ci| {
+                let mut out = Vec::with_capacity(CHUNK);
+                let mut rep = PrepareReport::default();
+                let mut poly = Vec::with_capacity(9);
+                let mut scratch = Vec::with_capacity(9);
+                for t in ci * CHUNK..((ci + 1) * CHUNK).min(n) {
+                    rep.triangles += 1;
+                    let v = self.triangle(t as u32);
+                    let Some(plane) = self.nearness_plane(v) else {
+                        rep.degenerate += 1;
+                        continue;
+                    };
+                    let c = v.map(|p| self.to_clip(p));
+                    let codes = c.map(|q| vol.outcode(q));
+                    let face = faces[t];
+                    let mut emit = |s: [DVec2; 3], rep: &mut PrepareReport| {
+                        match setup_triangle(s, plane, t as u32, face, self.width, self.height) {
+                            Some(r) => {
+                                rep.raster_triangles += 1;
+                                out.push(r);
+                            }
+                            None => rep.empty += 1,
+                        }
+                    };
+                    if codes[0] & codes[1] & codes[2] != 0 {
+                        rep.culled += 1;
+                    } else if codes[0] | codes[1] | codes[2] == 0 {
+                        emit(c.map(|q| self.clip_to_screen(q)), &mut rep);
+                    } else {
+                        rep.clipped += 1;
+                        poly.clear();
+                        poly.extend_from_slice(&c);
+                        if vol.clip_polygon(&mut poly, &mut scratch) {
+                            let s0 = self.clip_to_screen(poly[0]);
+                            for i in 1..poly.len() - 1 {
+                                let s = [s0, self.clip_to_screen(poly[i]), self.clip_to_screen(poly[i + 1])];
+                                emit(s, &mut rep);
+                            }
+                        } else {
+                            rep.culled += 1;
+                        }
+                    }
+                }
+                (out, rep)
+            })
+            .collect();
+        let mut tris = Vec::with_capacity(n);
+        let mut rep = PrepareReport::default();
+        for (o, r) in per_chunk {
+            tris.extend(o);
+            rep.triangles += r.triangles;
+            rep.culled += r.culled;
+            rep.clipped += r.clipped;
+            rep.degenerate += r.degenerate;
+            rep.empty += r.empty;
+            rep.raster_triangles += r.raster_triangles;
+        }
+        (tris, rep)
+    }
+
+    /// The BVH over the view-space triangles, built on first use and kept.
+    pub fn bvh(&self) -> &Bvh {
+        self.bvh.get_or_init(|| Bvh::build(self, crate::bvh::BuildPreset::Medium))
+    }
+}

@@ -1,0 +1,267 @@
+//! The visible set (face id and depth per pixel centre) and its comparison with tie
+//! classification exactly as CONVENTIONS.md defines ties.
+//!
+//! A differing pixel is a tie when (edge) its centre lies within [`EDGE_TOLERANCE_PX`] of a
+//! projected boundary edge of either face involved (polygon edges after clipping to
+//! `[near, far]`, the clip edges included, triangulation diagonals excluded); (depth) both
+//! faces cover the centre and their depths along the centre ray differ by less than
+//! [`DEPTH_TOLERANCE`] of `far - near`; or (clip) one side is BACKGROUND and the other face's
+//! depth there is within that tolerance of the near or far plane. Everything else is a
+//! mismatch. This is the rule of ../shared/peers/compare_ids.py, computed independently of
+//! any method: from the scene's faces, in f64.
+
+use glam::{DVec2, DVec3};
+
+use crate::clip::ClipVolume;
+use crate::framebuffer::{Buffer, Framebuffer};
+use crate::ray::WatertightRay;
+use crate::scene::BACKGROUND;
+use crate::view::View;
+
+/// Pixels within this distance of a projected edge are ties.
+pub const EDGE_TOLERANCE_PX: f64 = 1e-3;
+/// Depths closer than this fraction of `far - near` are ties.
+pub const DEPTH_TOLERANCE: f64 = 1e-5;
+
+/// Face id and view depth per pixel centre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VisibleSet {
+    ids: Buffer<u32>,
+    depth: Buffer<f32>,
+}
+
+/// Why two visible sets may differ at a pixel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TieKind {
+    /// The centre is within the tolerance of a projected edge.
+    Edge,
+    /// The two faces are at nearly the same depth.
+    Depth,
+    /// One side is background and the face is at the near or far plane.
+    Clip,
+}
+
+/// The result of [`VisibleSet::compare`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// Pixels with the same id.
+    pub equal: u64,
+    /// Differing pixels that are edge ties.
+    pub ties_edge: u64,
+    /// Differing pixels that are depth ties (and not edge ties).
+    pub ties_depth: u64,
+    /// Differing pixels that are clip ties (and neither of the above).
+    pub ties_clip: u64,
+    /// Differing pixels that are not ties.
+    pub mismatches: u64,
+    /// Where the mismatches are, row-major order.
+    pub mismatch_positions: Vec<(u32, u32)>,
+    classes: Buffer<u8>,
+}
+
+impl Comparison {
+    /// All ties.
+    #[must_use]
+    pub fn ties(&self) -> u64 {
+        self.ties_edge + self.ties_depth + self.ties_clip
+    }
+    /// A diff image over the ids of `a`: equal pixels in grey shades by face, ties yellow,
+    /// mismatches red (as compare_ids.py paints them).
+    #[must_use]
+    pub fn diff_image(&self, a: &VisibleSet) -> Buffer<[u8; 3]> {
+        let w = a.width();
+        Buffer::par_from_fn(w, a.height(), |x, y| match self.classes.get(x, y) {
+            1 => [255, 220, 0],
+            2 => [255, 0, 0],
+            _ => {
+                let id = a.ids.get(x, y);
+                if id == BACKGROUND {
+                    [16, 16, 16]
+                } else {
+                    let g = 64 + ((id.wrapping_mul(2_654_435_761) >> 24) % 96) as u8;
+                    [g, g, g]
+                }
+            }
+        })
+    }
+}
+
+impl VisibleSet {
+    /// All background.
+    #[must_use]
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            ids: Buffer::new(width, height, BACKGROUND),
+            depth: Buffer::new(width, height, f32::INFINITY),
+        }
+    }
+    /// From an id buffer and a depth buffer of the same size.
+    #[must_use]
+    pub fn from_parts(ids: Buffer<u32>, depth: Buffer<f32>) -> Option<Self> {
+        (ids.width() == depth.width() && ids.height() == depth.height()).then_some(Self { ids, depth })
+    }
+    /// Width.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.ids.width()
+    }
+    /// Height.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.ids.height()
+    }
+    /// Face ids (BACKGROUND where nothing is hit).
+    #[must_use]
+    pub fn ids(&self) -> &Buffer<u32> {
+        &self.ids
+    }
+    /// View depths (+inf where BACKGROUND).
+    #[must_use]
+    pub fn depth(&self) -> &Buffer<f32> {
+        &self.depth
+    }
+    /// Number of pixels showing a face.
+    #[must_use]
+    pub fn covered(&self) -> u64 {
+        self.ids.as_slice().iter().filter(|&&i| i != BACKGROUND).count() as u64
+    }
+
+    /// Compares with `other` (same size) pixel by pixel, classifying differences by the tie
+    /// rule of CONVENTIONS.md over `view`'s geometry.
+    ///
+    /// # Panics
+    /// When the sizes differ from each other or from the view.
+    #[must_use]
+    pub fn compare(&self, other: &VisibleSet, view: &View<'_>) -> Comparison {
+        assert_eq!((self.width(), self.height()), (other.width(), other.height()), "size mismatch");
+        let w = self.width();
+        assert_eq!((w, self.height()), (view.width(), view.height()), "view size mismatch");
+        let mut classes = Buffer::new(w, self.height(), 0u8);
+        let mut cmp = Comparison {
+            equal: 0,
+            ties_edge: 0,
+            ties_depth: 0,
+            ties_clip: 0,
+            mismatches: 0,
+            mismatch_positions: Vec::new(),
+            classes: Buffer::new(1, 1, 0),
+        };
+        for y in 0..self.height() {
+            for x in 0..w {
+                let (a, b) = (self.ids.get(x, y), other.ids.get(x, y));
+                if a == b {
+                    cmp.equal += 1;
+                    continue;
+                }
+                match classify_difference(view, x, y, a, b) {
+                    Some(TieKind::Edge) => cmp.ties_edge += 1,
+                    Some(TieKind::Depth) => cmp.ties_depth += 1,
+                    Some(TieKind::Clip) => cmp.ties_clip += 1,
+                    None => {
+                        cmp.mismatches += 1;
+                        cmp.mismatch_positions.push((x, y));
+                        classes.set(x, y, 2);
+                        continue;
+                    }
+                }
+                classes.set(x, y, 1);
+            }
+        }
+        cmp.classes = classes;
+        cmp
+    }
+}
+
+/// Distance in pixels from `p` to the projected boundary of face `face`, clipped to
+/// `[near, far]` (clip edges included); infinity when nothing of the face is in range.
+#[must_use]
+pub fn edge_distance(view: &View<'_>, face: u32, p: DVec2) -> f64 {
+    let vol = ClipVolume {
+        near: view.camera().near(),
+        far: view.camera().far(),
+        sides: false,
+    };
+    let vp = view.view_positions();
+    let mut poly: Vec<_> = view
+        .scene()
+        .face_vertices(face)
+        .iter()
+        .map(|&i| view.to_clip(vp[i as usize]))
+        .collect();
+    let mut scratch = Vec::new();
+    if !vol.clip_polygon(&mut poly, &mut scratch) {
+        return f64::INFINITY;
+    }
+    let s: Vec<DVec2> = poly.iter().map(|&c| view.clip_to_screen(c)).collect();
+    (0..s.len())
+        .map(|i| segment_distance(p, s[i], s[(i + 1) % s.len()]))
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let l2 = ab.length_squared();
+    let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    (a + ab * t - p).length()
+}
+
+/// Depth of face `face` along the ray through image point `p` (nearest of its triangles,
+/// any positive depth), or infinity where the face does not cover the point.
+#[must_use]
+pub fn face_depth(view: &View<'_>, face: u32, p: DVec2) -> f64 {
+    let (o, d) = view.ray_through(p.x, p.y);
+    let r = WatertightRay::new(o, d);
+    let scene = view.scene();
+    // Triangles of a face are consecutive in the shared triangulation.
+    let tf = scene.triangle_faces();
+    let first = tf.partition_point(|&f| f < face);
+    let mut best = f64::INFINITY;
+    for t in first..tf.len() {
+        if tf[t] != face {
+            break;
+        }
+        let v = view.triangle(t as u32);
+        if let Some(h) = r.intersect(v[0], v[1], v[2], f64::MIN_POSITIVE, f64::INFINITY) {
+            best = best.min(h.t);
+        }
+    }
+    best
+}
+
+/// Classifies a pixel where one visible set has face `a` and another face `b` (either may
+/// be BACKGROUND): the kind of tie, or None for a mismatch.
+#[must_use]
+pub fn classify_difference(view: &View<'_>, x: u32, y: u32, a: u32, b: u32) -> Option<TieKind> {
+    let p = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+    let nf = view.scene().face_count() as u32;
+    let valid = |f: u32| f == BACKGROUND || f < nf;
+    if !valid(a) || !valid(b) {
+        return None;
+    }
+    let faces = [a, b];
+    let real = || faces.iter().copied().filter(|&f| f != BACKGROUND);
+    if real().any(|f| edge_distance(view, f, p) <= EDGE_TOLERANCE_PX) {
+        return Some(TieKind::Edge);
+    }
+    let dtol = DEPTH_TOLERANCE * view.depth_range();
+    let depth = |f: u32| if f == BACKGROUND { f64::INFINITY } else { face_depth(view, f, p) };
+    let (da, db) = (depth(a), depth(b));
+    if da.is_finite() && db.is_finite() && (da - db).abs() < dtol {
+        return Some(TieKind::Depth);
+    }
+    if (a == BACKGROUND) != (b == BACKGROUND) {
+        let d = if da.is_finite() { da } else { db };
+        let (n, f) = (view.camera().near(), view.camera().far());
+        if d.is_finite() && ((d - n).abs() < dtol || (d - f).abs() < dtol) {
+            return Some(TieKind::Clip);
+        }
+    }
+    None
+}
+
+/// View-space hit point of depth `t` on the ray through `p` (for callers that shade).
+#[must_use]
+pub fn point_at(view: &View<'_>, p: DVec2, t: f64) -> DVec3 {
+    let (o, d) = view.ray_through(p.x, p.y);
+    o + d * t
+}
