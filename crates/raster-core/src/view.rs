@@ -73,22 +73,13 @@ pub struct View<'s> {
     hx: f64,
     hy: f64,
     positions: Vec<DVec3>,
-    raster: OnceLock<(Vec<RasterTriangle>, PrepareReport)>,
     bvh: OnceLock<Bvh>,
 }
 
 impl<'s> View<'s> {
     /// Prepares `scene` seen by `camera` at `width` x `height` pixels.
     pub fn new(scene: &'s Scene, camera: &Camera, width: u32, height: u32) -> Result<Self, ViewError> {
-        if width == 0 || height == 0 {
-            return Err(ViewError::Empty { width, height });
-        }
-        if width > MAX_DIMENSION
-            || height > MAX_DIMENSION
-            || u64::from(width) * u64::from(height) > MAX_PIXELS
-        {
-            return Err(ViewError::TooLarge { width, height });
-        }
+        Self::check_size(width, height)?;
         let (hx, hy) = camera.half_extent(f64::from(width) / f64::from(height));
         let positions = scene
             .positions()
@@ -103,9 +94,22 @@ impl<'s> View<'s> {
             hx,
             hy,
             positions,
-            raster: OnceLock::new(),
             bvh: OnceLock::new(),
         })
+    }
+
+    /// Checks an image size against the caps.
+    pub fn check_size(width: u32, height: u32) -> Result<(), ViewError> {
+        if width == 0 || height == 0 {
+            return Err(ViewError::Empty { width, height });
+        }
+        if width > MAX_DIMENSION
+            || height > MAX_DIMENSION
+            || u64::from(width) * u64::from(height) > MAX_PIXELS
+        {
+            return Err(ViewError::TooLarge { width, height });
+        }
+        Ok(())
     }
 
     /// The scene.
@@ -245,12 +249,10 @@ impl<'s> View<'s> {
     }
 
     /// The screen-space triangles of the scene, clipped to the view volume and set up for
-    /// scan conversion, in scene triangle order; computed on first use and kept.
-    pub fn raster_triangles(&self) -> &(Vec<RasterTriangle>, PrepareReport) {
-        self.raster.get_or_init(|| self.build_raster())
-    }
-
-    fn build_raster(&self) -> (Vec<RasterTriangle>, PrepareReport) {
+    /// scan conversion, in scene triangle order (parallel, deterministic). Computed anew on
+    /// every call: it is the vertex stage of every rasterizing method and timed with it.
+    #[must_use]
+    pub fn raster_triangles(&self) -> (Vec<RasterTriangle>, PrepareReport) {
         let vol = ClipVolume {
             near: self.camera.near(),
             far: self.camera.far(),

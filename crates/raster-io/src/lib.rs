@@ -1,1 +1,52 @@
-//! placeholder
+//! File formats of the realism renderers: scene TOML, OBJ/MTL (through tobj), colour PNG,
+//! id-map PNG, raw f32 depth maps and OpenEXR.
+//!
+//! This is the only crate that knows file formats. Every malformed input is an [`IoError`]
+//! naming the file and, where known, the line; nothing here panics on bad input, and every
+//! output is written atomically.
+//!
+//! ```
+//! use std::path::Path;
+//! use raster_io::{Memory, load_scene_from};
+//!
+//! let obj = "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n";
+//! let mtl = "newmtl m\nKd 0.5 0.5 0.5\n";
+//! let toml = r#"
+//! [camera]
+//! eye = [0.0, 0.0, 3.0]
+//! target = [0.0, 0.0, 0.0]
+//! up = [0.0, 1.0, 0.0]
+//! projection = "perspective"
+//! fovy = 45.0
+//! near = 0.5
+//! far = 10.0
+//! [image]
+//! width = 32
+//! height = 32
+//! [[mesh]]
+//! path = "t.obj"
+//! "#;
+//! let src = Memory::new().with("s/t.obj", obj).with("s/t.mtl", mtl).with("s/scene.toml", toml);
+//! let loaded = load_scene_from(&src, Path::new("s/scene.toml"))?;
+//! assert_eq!(loaded.shot.scene.face_count(), 1);
+//! // A typo is an error that names the file and the line.
+//! let bad = Memory::new().with("b.toml", toml.replace("fovy", "fov"));
+//! let err = load_scene_from(&bad, Path::new("b.toml")).unwrap_err();
+//! assert!(err.to_string().starts_with("b.toml:7:"), "{err}");
+//! # Ok::<(), raster_io::IoError>(())
+//! ```
+
+pub mod error;
+pub mod images;
+pub mod obj;
+pub mod scene_toml;
+pub mod source;
+
+pub use error::IoError;
+pub use images::{
+    read_depth, read_exr, read_ids_png, write_atomic, write_depth, write_exr, write_ids_png,
+    write_png_linear, write_png_rgb8,
+};
+pub use obj::load_obj;
+pub use scene_toml::{LoadedScene, load_scene, load_scene_from};
+pub use source::{FileSystem, Memory, Source};

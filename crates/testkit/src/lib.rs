@@ -1,1 +1,18 @@
-//! placeholder
+//! Procedural and adversarial scenes, embedded test models and oracles for the realism
+//! crates; used by tests, benches and xtask.
+//!
+//! Every generator is seeded (ChaCha8, reproducible across platforms and versions) and
+//! returns a [`raster_core::Shot`]: a scene with its camera and image size.
+//!
+//! ```
+//! let shot = testkit::scenes::cornell_box(64, 48);
+//! assert_eq!(shot.scene.face_count(), 16);
+//! let suite = testkit::scenes::suite(32, 32);
+//! assert!(suite.iter().any(|c| c.name == "concave-face"));
+//! ```
+
+pub mod embedded;
+pub mod meshes;
+pub mod scenes;
+
+pub use scenes::Case;

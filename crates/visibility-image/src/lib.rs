@@ -1,1 +1,24 @@
-//! placeholder
+//! Image-space hidden-surface methods: the z-buffer and visible-surface ray casting.
+//!
+//! Each method is a plain struct implementing [`raster_core::HiddenSurface`]; all compute
+//! the visible set of CONVENTIONS.md, in parallel with rayon and bitwise identical for any
+//! number of threads.
+//!
+//! ```
+//! use raster_core::HiddenSurface;
+//! use visibility_image::{RayCast, ZBuffer};
+//!
+//! let shot = testkit::scenes::cornell_box(64, 64);
+//! let view = shot.view()?;
+//! let z = ZBuffer::default().render(&view);
+//! let r = RayCast::default().render(&view);
+//! let cmp = z.visible.compare(&r.visible, &view);
+//! assert_eq!(cmp.mismatches, 0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod raycast;
+pub mod zbuffer;
+
+pub use raycast::{RayCast, RayCastBrute};
+pub use zbuffer::{DepthStorage, ZBuffer};

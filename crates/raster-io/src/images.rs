@@ -1,0 +1,169 @@
+//! Image files: colour PNG (8-bit sRGB), id-map PNG (RGBA = little-endian u32 face id),
+//! raw f32 depth, and linear OpenEXR. Every file is written atomically: the bytes go to a
+//! temporary file beside the target, which is renamed over it only when complete, so a
+//! failed write never leaves a half-written file nor touches an existing one.
+
+use std::io::{Cursor, Write};
+use std::path::{Path, PathBuf};
+
+use image::{DynamicImage, ImageBuffer, ImageFormat, Rgb, Rgba};
+use raster_core::{Buffer, Framebuffer};
+
+use crate::IoError;
+
+/// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| IoError::file(path, "not a file path"))?
+        .to_string_lossy()
+        .into_owned();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        IoError::file(path, format!("cannot write: {e}"))
+    })
+}
+
+fn encode(path: &Path, img: DynamicImage, format: ImageFormat) -> Result<Vec<u8>, IoError> {
+    let mut out = Cursor::new(Vec::new());
+    img.write_to(&mut out, format)
+        .map_err(|e| IoError::file(path, format!("cannot encode: {e}")))?;
+    Ok(out.into_inner())
+}
+
+/// Linear to sRGB-encoded 8 bits (IEC 61966-2-1), clamping to [0, 1].
+#[must_use]
+pub fn linear_to_srgb8(v: f32) -> u8 {
+    let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
+    let s = if v <= 0.003_130_8 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    };
+    (s * 255.0 + 0.5) as u8
+}
+
+/// Writes linear RGB as an 8-bit sRGB PNG.
+pub fn write_png_linear(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
+    write_png_rgb8(path, &img.map(|p| p.map(linear_to_srgb8)))
+}
+
+/// Writes 8-bit RGB (already encoded) as a PNG.
+pub fn write_png_rgb8(path: &Path, img: &Buffer<[u8; 3]>) -> Result<(), IoError> {
+    let raw: Vec<u8> = img.as_slice().iter().flatten().copied().collect();
+    let buf = ImageBuffer::<Rgb<u8>, _>::from_raw(img.width(), img.height(), raw).expect("size");
+    write_atomic(path, &encode(path, DynamicImage::ImageRgb8(buf), ImageFormat::Png)?)
+}
+
+/// Writes an id map: RGBA 8-bit, each pixel's id as little-endian u32 (BACKGROUND is white).
+pub fn write_ids_png(path: &Path, ids: &Buffer<u32>) -> Result<(), IoError> {
+    let raw: Vec<u8> = ids.as_slice().iter().flat_map(|i| i.to_le_bytes()).collect();
+    let buf = ImageBuffer::<Rgba<u8>, _>::from_raw(ids.width(), ids.height(), raw).expect("size");
+    write_atomic(path, &encode(path, DynamicImage::ImageRgba8(buf), ImageFormat::Png)?)
+}
+
+/// Reads an id map written by [`write_ids_png`] (or any RGBA8 PNG in that encoding).
+pub fn read_ids_png(path: &Path) -> Result<Buffer<u32>, IoError> {
+    let img = image::open(path).map_err(|e| IoError::file(path, format!("cannot read PNG: {e}")))?;
+    if img.color() != image::ColorType::Rgba8 {
+        return Err(IoError::file(path, format!("an id map must be RGBA 8-bit, this is {:?}", img.color())));
+    }
+    let img = img.to_rgba8();
+    let (w, h) = img.dimensions();
+    let ids = img.pixels().map(|p| u32::from_le_bytes(p.0)).collect();
+    Ok(Buffer::from_vec(w, h, ids).expect("size"))
+}
+
+/// Writes a depth map: raw little-endian f32, rows top first.
+pub fn write_depth(path: &Path, depth: &Buffer<f32>) -> Result<(), IoError> {
+    let raw: Vec<u8> = depth.as_slice().iter().flat_map(|d| d.to_le_bytes()).collect();
+    write_atomic(path, &raw)
+}
+
+/// Reads a raw f32 depth map of a known size.
+pub fn read_depth(path: &Path, width: u32, height: u32) -> Result<Buffer<f32>, IoError> {
+    let raw = std::fs::read(path).map_err(|e| IoError::file(path, format!("cannot read: {e}")))?;
+    let n = width as usize * height as usize;
+    if raw.len() != 4 * n {
+        return Err(IoError::file(path, format!("a {width}x{height} depth map has {} bytes, this file has {}", 4 * n, raw.len())));
+    }
+    let d = raw.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    Ok(Buffer::from_vec(width, height, d).expect("size"))
+}
+
+/// Writes linear RGB as OpenEXR (f32).
+pub fn write_exr(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
+    let raw: Vec<f32> = img.as_slice().iter().flatten().copied().collect();
+    let buf = ImageBuffer::<Rgb<f32>, _>::from_raw(img.width(), img.height(), raw).expect("size");
+    write_atomic(path, &encode(path, DynamicImage::ImageRgb32F(buf), ImageFormat::OpenExr)?)
+}
+
+/// Reads an OpenEXR file as linear RGB.
+pub fn read_exr(path: &Path) -> Result<Buffer<[f32; 3]>, IoError> {
+    let img = image::open(path).map_err(|e| IoError::file(path, format!("cannot read EXR: {e}")))?;
+    let img = img.to_rgb32f();
+    let (w, h) = img.dimensions();
+    Ok(Buffer::from_vec(w, h, img.pixels().map(|p| p.0).collect()).expect("size"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use raster_core::BACKGROUND;
+
+    #[test]
+    fn round_trips_are_exact() {
+        let dir = tempfile::tempdir().unwrap();
+        let ids = Buffer::from_vec(3, 2, vec![0, 1, 0x0102_0304, BACKGROUND, 7, 65536]).unwrap();
+        let p = dir.path().join("ids.png");
+        write_ids_png(&p, &ids).unwrap();
+        assert_eq!(read_ids_png(&p).unwrap(), ids);
+        let depth = Buffer::from_vec(3, 2, vec![0.5, 1.0, f32::INFINITY, 3.25, 1e-7, 9e9]).unwrap();
+        let p = dir.path().join("d.f32");
+        write_depth(&p, &depth).unwrap();
+        assert_eq!(read_depth(&p, 3, 2).unwrap(), depth);
+        assert!(read_depth(&p, 2, 2).is_err());
+        let hdr = Buffer::from_vec(2, 1, vec![[0.0, 0.5, 1.0], [2.0, 10.0, 0.125]]).unwrap();
+        let p = dir.path().join("c.exr");
+        write_exr(&p, &hdr).unwrap();
+        assert_eq!(read_exr(&p).unwrap(), hdr);
+        // No temporary files left behind.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    }
+
+    #[test]
+    fn failed_write_leaves_existing_file_untouched() {
+        let dir = tempfile::tempdir().unwrap();
+        let missing = dir.path().join("no-such-dir").join("x.png");
+        let img = Buffer::new(2, 2, [1u8, 2, 3]);
+        let err = write_png_rgb8(&missing, &img).unwrap_err();
+        assert!(err.to_string().contains("x.png"), "{err}");
+        let p = dir.path().join("keep.png");
+        std::fs::write(&p, b"old").unwrap();
+        // Writing over a directory fails at rename; the old file elsewhere is untouched.
+        let d = dir.path().join("adir");
+        std::fs::create_dir(&d).unwrap();
+        assert!(write_png_rgb8(&d, &img).is_err());
+        assert_eq!(std::fs::read(&p).unwrap(), b"old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    }
+
+    #[test]
+    fn srgb_encoding() {
+        assert_eq!(linear_to_srgb8(0.0), 0);
+        assert_eq!(linear_to_srgb8(1.0), 255);
+        assert_eq!(linear_to_srgb8(0.5), 188);
+        assert_eq!(linear_to_srgb8(f32::NAN), 0);
+    }
+}

@@ -1,0 +1,350 @@
+//! OBJ and MTL loading through tobj, with a line-numbered pre-scan.
+//!
+//! tobj 4 reports errors without line numbers and accepts some malformed input silently
+//! (faces of fewer than three vertices, `usemtl` of an unknown material), so every file is
+//! first scanned here line by line: positions must be 3 finite numbers (with an optional
+//! non-zero w, or an RGB colour), faces at least 3 vertex references in range, materials must
+//! exist. Then tobj loads it with `triangulate: false` (its fan is wrong for concave faces),
+//! and its output is checked against the scan, face by face, so face ids are exactly the
+//! file order of `f` records (CONVENTIONS.md).
+
+use std::collections::HashMap;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use raster_core::{Material, SceneBuilder};
+
+use crate::IoError;
+use crate::source::{Source, read_text};
+
+/// What the pre-scan found.
+struct Scan {
+    positions: Vec<Vec3>,
+    /// For each face: line and resolved 0-based position indices.
+    faces: Vec<(usize, Vec<usize>)>,
+    mtllibs: Vec<(usize, String)>,
+    usemtl: Vec<(usize, String)>,
+}
+
+fn parse_f32(s: &str) -> Option<f32> {
+    s.parse::<f32>().ok()
+}
+
+fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
+    let mut positions = Vec::new();
+    let (mut nt, mut nn) = (0usize, 0usize);
+    let mut faces = Vec::new();
+    let mut mtllibs = Vec::new();
+    let mut usemtl = Vec::new();
+    // Forward references are resolved after the scan: keep raw indices first.
+    let mut raw_faces: Vec<(usize, Vec<(i64, Option<i64>, Option<i64>)>, usize, usize, usize)> = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let ln = i + 1;
+        let mut words = line.split_whitespace();
+        let Some(kw) = words.next() else { continue };
+        let rest: Vec<&str> = words.collect();
+        match kw {
+            "v" => {
+                if rest.len() < 3 {
+                    return Err(IoError::at(path, ln, format!("vertex needs 3 coordinates, found {}", rest.len())));
+                }
+                let mut c = [0f32; 3];
+                for (k, w) in rest[..3].iter().enumerate() {
+                    c[k] = parse_f32(w).ok_or_else(|| IoError::at(path, ln, format!("bad vertex coordinate `{w}`")))?;
+                }
+                match rest.len() {
+                    3 => {}
+                    4 => {
+                        let w = parse_f32(rest[3]).ok_or_else(|| IoError::at(path, ln, format!("bad vertex w `{}`", rest[3])))?;
+                        if w == 0.0 || !w.is_finite() {
+                            return Err(IoError::at(path, ln, format!("vertex w must be finite and non-zero, found {w}")));
+                        }
+                        for x in &mut c {
+                            *x /= w;
+                        }
+                    }
+                    6 => {
+                        for w in &rest[3..] {
+                            parse_f32(w).ok_or_else(|| IoError::at(path, ln, format!("bad vertex colour `{w}`")))?;
+                        }
+                    }
+                    n => return Err(IoError::at(path, ln, format!("vertex has {n} values; expected 3, 4 (with w) or 6 (with colour)"))),
+                }
+                if c.iter().any(|x| !x.is_finite()) {
+                    return Err(IoError::at(path, ln, format!("vertex coordinate is not finite: {} {} {}", c[0], c[1], c[2])));
+                }
+                positions.push(Vec3::from(c));
+            }
+            "vt" => {
+                if rest.len() < 2 || rest.iter().take(2).any(|w| parse_f32(w).is_none()) {
+                    return Err(IoError::at(path, ln, "bad texture coordinate"));
+                }
+                nt += 1;
+            }
+            "vn" => {
+                if rest.len() < 3 || rest.iter().take(3).any(|w| parse_f32(w).is_none()) {
+                    return Err(IoError::at(path, ln, "bad normal"));
+                }
+                nn += 1;
+            }
+            "f" => {
+                if rest.len() < 3 {
+                    return Err(IoError::at(path, ln, format!("face needs at least 3 vertices, found {}", rest.len())));
+                }
+                let mut refs = Vec::with_capacity(rest.len());
+                for w in &rest {
+                    let mut parts = w.split('/');
+                    let idx = |p: Option<&str>, what: &str, required: bool| -> Result<Option<i64>, IoError> {
+                        match p {
+                            None | Some("") if !required => Ok(None),
+                            None | Some("") => Err(IoError::at(path, ln, format!("face vertex `{w}` has no {what} index"))),
+                            Some(s) => match s.parse::<i64>() {
+                                Ok(0) => Err(IoError::at(path, ln, format!("face vertex `{w}`: {what} index 0 is invalid (indices start at 1)"))),
+                                Ok(v) => Ok(Some(v)),
+                                Err(_) => Err(IoError::at(path, ln, format!("face vertex `{w}`: bad {what} index"))),
+                            },
+                        }
+                    };
+                    let v = idx(parts.next(), "position", true)?.expect("required");
+                    let t = idx(parts.next(), "texture", false)?;
+                    let n = idx(parts.next(), "normal", false)?;
+                    if parts.next().is_some() {
+                        return Err(IoError::at(path, ln, format!("face vertex `{w}` has too many parts")));
+                    }
+                    refs.push((v, t, n));
+                }
+                raw_faces.push((ln, refs, positions.len(), nt, nn));
+            }
+            "mtllib" => {
+                let name = line.trim_start()[6..].trim();
+                if name.is_empty() {
+                    return Err(IoError::at(path, ln, "mtllib without a file name"));
+                }
+                mtllibs.push((ln, name.to_owned()));
+            }
+            "usemtl" => {
+                let name = line.trim_start()[6..].trim();
+                if name.is_empty() {
+                    return Err(IoError::at(path, ln, "usemtl without a material name"));
+                }
+                usemtl.push((ln, name.to_owned()));
+            }
+            _ => {}
+        }
+    }
+    let (np, nt_all, nn_all) = (positions.len(), nt, nn);
+    for (ln, refs, np_now, nt_now, nn_now) in raw_faces {
+        let resolve = |i: i64, now: usize, all: usize, what: &str| -> Result<usize, IoError> {
+            let r = if i > 0 { i - 1 } else { now as i64 + i };
+            let limit = if i > 0 { all } else { now };
+            if r < 0 || r as usize >= limit {
+                return Err(IoError::at(path, ln, format!("{what} index {i} is out of range (there are {limit})")));
+            }
+            Ok(r as usize)
+        };
+        let mut idx = Vec::with_capacity(refs.len());
+        for (v, t, n) in refs {
+            idx.push(resolve(v, np_now, np, "position")?);
+            if let Some(t) = t {
+                resolve(t, nt_now, nt_all, "texture")?;
+            }
+            if let Some(n) = n {
+                resolve(n, nn_now, nn_all, "normal")?;
+            }
+        }
+        faces.push((ln, idx));
+    }
+    Ok(Scan {
+        positions,
+        faces,
+        mtllibs,
+        usemtl,
+    })
+}
+
+fn scan_mtl(path: &Path, text: &str) -> Result<(), IoError> {
+    for (i, line) in text.lines().enumerate() {
+        let ln = i + 1;
+        let mut words = line.split_whitespace();
+        let Some(kw) = words.next() else { continue };
+        let rest: Vec<&str> = words.collect();
+        let need = match kw {
+            "Ka" | "Kd" | "Ks" | "Ke" => 3,
+            "Ns" | "Ni" | "d" | "Tr" => 1,
+            "illum" => {
+                if rest.len() != 1 || rest[0].parse::<u8>().is_err() {
+                    return Err(IoError::at(path, ln, format!("illum needs one integer 0..=255, found `{}`", rest.join(" "))));
+                }
+                continue;
+            }
+            "newmtl" => {
+                if rest.is_empty() {
+                    return Err(IoError::at(path, ln, "newmtl without a name"));
+                }
+                continue;
+            }
+            _ => continue,
+        };
+        if rest.len() < need {
+            return Err(IoError::at(path, ln, format!("{kw} needs {need} number(s), found {}", rest.len())));
+        }
+        for w in &rest[..need] {
+            match parse_f32(w) {
+                Some(x) if x.is_finite() => {}
+                _ => return Err(IoError::at(path, ln, format!("{kw}: bad number `{w}`"))),
+            }
+        }
+    }
+    Ok(())
+}
+
+fn convert_material(m: &tobj::Material) -> Material {
+    let d = Material::default();
+    let v = |a: Option<[f32; 3]>, dflt: Vec3| a.map_or(dflt, Vec3::from);
+    let tr = m.unknown_param.get("Tr").and_then(|s| s.trim().parse::<f32>().ok());
+    Material {
+        name: m.name.clone(),
+        ka: v(m.ambient, Vec3::ZERO),
+        kd: v(m.diffuse, d.kd),
+        ks: v(m.specular, Vec3::ZERO),
+        ns: m.shininess.unwrap_or(d.ns),
+        ke: v(m.emissive, Vec3::ZERO),
+        ni: m.optical_density.unwrap_or(1.0),
+        dissolve: m.dissolve.or(tr.map(|t| 1.0 - t)).unwrap_or(1.0),
+        illum: m.illumination_model.unwrap_or(d.illum),
+    }
+}
+
+/// Statistics of one loaded OBJ file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ObjStats {
+    /// Faces (f records).
+    pub faces: usize,
+    /// Vertices (v records).
+    pub vertices: usize,
+    /// The MTL files it used.
+    pub mtl_files: Vec<PathBuf>,
+}
+
+/// Loads the OBJ at `path` (and its MTL files) into `builder`, numbering its faces after
+/// those already there.
+pub fn load_obj(source: &dyn Source, path: &Path, builder: &mut SceneBuilder) -> Result<ObjStats, IoError> {
+    let text = read_text(source, path)?;
+    let scan = scan_obj(path, &text)?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    // Materials: every mtllib, in order; names resolve to the first definition.
+    let mut materials: Vec<tobj::Material> = Vec::new();
+    let mut by_name: HashMap<String, usize> = HashMap::new();
+    let mut mtl_files = Vec::new();
+    for (ln, lib) in &scan.mtllibs {
+        let mpath = dir.join(lib);
+        let mtext = read_text(source, &mpath).map_err(|e| IoError {
+            message: format!("{} (mtllib on line {ln} of {})", e.message, path.display()),
+            ..e
+        })?;
+        scan_mtl(&mpath, &mtext)?;
+        let (mats, _) = tobj::load_mtl_buf(&mut BufReader::new(mtext.as_bytes()))
+            .map_err(|e| IoError::file(&mpath, format!("MTL error: {e}")))?;
+        for m in mats {
+            by_name.entry(m.name.clone()).or_insert(materials.len());
+            materials.push(m);
+        }
+        mtl_files.push(mpath);
+    }
+    for (ln, name) in &scan.usemtl {
+        if !by_name.contains_key(name) {
+            return Err(IoError::at(path, *ln, format!("usemtl `{name}`: no such material in the MTL files")));
+        }
+    }
+    // Geometry through tobj, materials resolved by us.
+    let opts = tobj::LoadOptions {
+        triangulate: false,
+        single_index: false,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
+    let (models, _) = tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, |p| {
+        let mtext = read_text(source, &dir.join(p)).map_err(|_| tobj::LoadError::OpenFileFailed)?;
+        tobj::load_mtl_buf(&mut BufReader::new(mtext.as_bytes()))
+    })
+    .map_err(|e| IoError::file(path, format!("OBJ error: {e}")))?;
+    let mat_base = materials.len();
+    let local: Vec<u32> = materials.iter().map(|m| builder.material(convert_material(m))).collect();
+    let mut default_mat: Option<u32> = None;
+    let mut face = 0usize;
+    for model in &models {
+        let mesh = &model.mesh;
+        builder.object(model.name.clone());
+        let base: Vec<u32> = mesh
+            .positions
+            .chunks_exact(3)
+            .map(|p| builder.position(Vec3::new(p[0], p[1], p[2])))
+            .collect();
+        let arities: Vec<u32> = if mesh.face_arities.is_empty() {
+            vec![3; mesh.indices.len() / 3]
+        } else {
+            mesh.face_arities.clone()
+        };
+        let mat = match mesh.material_id {
+            Some(m) if m < mat_base => local[m],
+            _ => *default_mat.get_or_insert_with(|| builder.material(Material::default())),
+        };
+        let mut start = 0usize;
+        for &n in &arities {
+            let idx = &mesh.indices[start..start + n as usize];
+            start += n as usize;
+            // Cross-check against the scan: same face, same positions.
+            let Some((ln, want)) = scan.faces.get(face) else {
+                return Err(IoError::file(path, "tobj returned more faces than the file has `f` records"));
+            };
+            let ok = idx.len() == want.len()
+                && idx.iter().zip(want).all(|(&i, &w)| {
+                    let p = &mesh.positions[3 * i as usize..3 * i as usize + 3];
+                    Vec3::new(p[0], p[1], p[2]).to_array().map(f32::to_bits) == scan.positions[w].to_array().map(f32::to_bits)
+                });
+            if !ok {
+                return Err(IoError::at(path, *ln, "face does not match what tobj loaded (unsupported OBJ construct)"));
+            }
+            let verts: Vec<u32> = idx.iter().map(|&i| base[i as usize]).collect();
+            builder.face(&verts, mat);
+            face += 1;
+        }
+    }
+    if face != scan.faces.len() {
+        return Err(IoError::file(path, format!("tobj returned {face} faces, the file has {} `f` records", scan.faces.len())));
+    }
+    Ok(ObjStats {
+        faces: face,
+        vertices: scan.positions.len(),
+        mtl_files,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::source::Memory;
+
+    fn load(obj: &str, mtl: &str) -> Result<raster_core::Scene, IoError> {
+        let src = Memory::new().with("m.obj", obj).with("m.mtl", mtl);
+        let mut b = SceneBuilder::new();
+        load_obj(&src, Path::new("m.obj"), &mut b)?;
+        b.build().map_err(|e| IoError::file(Path::new("m.obj"), e.to_string()))
+    }
+
+    #[test]
+    fn faces_keep_file_order_across_objects() {
+        let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\no a\nusemtl red\nf 1 2 3\no b\nusemtl blue\nf 2 4 3\nf 1 2 4 3\n";
+        let mtl = "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\nTr 0.25\n";
+        let s = load(obj, mtl).unwrap();
+        assert_eq!(s.face_count(), 3);
+        assert_eq!(s.face_material(0).kd, Vec3::new(1.0, 0.0, 0.0));
+        assert_eq!(s.face_material(1).kd, Vec3::new(0.0, 0.0, 1.0));
+        assert_eq!(s.face_material(1).dissolve, 0.75);
+        assert_eq!(s.face_vertices(2).len(), 4);
+        // Welded: 4 distinct positions although tobj copies them per object.
+        assert_eq!(s.positions().len(), 4);
+    }
+}

@@ -1,0 +1,284 @@
+//! Scenes for verify, tests and benches: the embedded models and generated adversarial
+//! cases (random intersecting triangles, interpenetrating boxes, polygons crossing near and
+//! far, edges through pixel centres, an orthographic view, a concave face).
+
+use glam::{DVec3, Quat, Vec3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use raster_core::{Camera, Light, Material, Projection, SceneBuilder, Shot};
+
+use crate::meshes::{add_box, add_transformed_box};
+
+/// A named shot of a suite.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// Stable name (used in tables and file names).
+    pub name: String,
+    /// The shot.
+    pub shot: Shot,
+}
+
+fn persp(eye: [f64; 3], target: [f64; 3], fovy: f64, near: f64, far: f64) -> Camera {
+    Camera::new(
+        DVec3::from(eye),
+        DVec3::from(target),
+        DVec3::Y,
+        Projection::Perspective { fovy_deg: fovy },
+        near,
+        far,
+    )
+    .expect("valid camera")
+}
+
+fn materials(b: &mut SceneBuilder, n: usize, rng: &mut ChaCha8Rng) -> Vec<u32> {
+    (0..n)
+        .map(|i| {
+            b.material(Material {
+                name: format!("m{i}"),
+                kd: Vec3::new(rng.random_range(0.2..1.0), rng.random_range(0.2..1.0), rng.random_range(0.2..1.0)),
+                ..Material::default()
+            })
+        })
+        .collect()
+}
+
+fn lit(b: &mut SceneBuilder) {
+    b.ambient(Vec3::splat(0.05));
+    b.light(Light::Point {
+        position: Vec3::new(-4.0, 6.0, 8.0),
+        intensity: Vec3::splat(0.9),
+        attenuation: Vec3::new(1.0, 0.0, 0.0),
+    });
+    b.light(Light::Directional {
+        direction: Vec3::new(-1.0, -1.0, -0.5),
+        intensity: Vec3::splat(0.25),
+    });
+}
+
+fn shot(b: SceneBuilder, camera: Camera, width: u32, height: u32) -> Shot {
+    Shot {
+        scene: b.build().expect("generated scene is valid"),
+        camera,
+        width,
+        height,
+    }
+}
+
+/// The embedded Cornell box at the given size.
+#[must_use]
+pub fn cornell_box(width: u32, height: u32) -> Shot {
+    embedded("cornell_box", width, height).expect("embedded")
+}
+
+/// An embedded model (see [`crate::embedded::MODELS`]) at the given size.
+#[must_use]
+pub fn embedded(name: &str, width: u32, height: u32) -> Option<Shot> {
+    let mut s = crate::embedded::load(name)?.shot;
+    s.width = width;
+    s.height = height;
+    Some(s)
+}
+
+/// `n` random triangles in a unit cube in front of the camera: they intersect each other.
+#[must_use]
+pub fn random_triangles(seed: u64, n: usize, width: u32, height: u32) -> Shot {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut b = SceneBuilder::new();
+    let mats = materials(&mut b, 4, &mut rng);
+    for i in 0..n {
+        let c = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let v: Vec<u32> = (0..3)
+            .map(|_| {
+                let d = Vec3::new(rng.random_range(-0.6..0.6), rng.random_range(-0.6..0.6), rng.random_range(-0.6..0.6));
+                b.position(c + d)
+            })
+            .collect();
+        b.face(&v, mats[i % mats.len()]);
+    }
+    lit(&mut b);
+    shot(b, persp([0.3, 0.4, 4.0], [0.0, 0.0, 0.0], 45.0, 1.0, 8.0), width, height)
+}
+
+/// Boxes rotated at random and pushed into each other.
+#[must_use]
+pub fn interpenetrating_boxes(seed: u64, width: u32, height: u32) -> Shot {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut b = SceneBuilder::new();
+    let mats = materials(&mut b, 6, &mut rng);
+    for (i, &m) in mats.iter().enumerate() {
+        let q = Quat::from_euler(
+            glam::EulerRot::XYZ,
+            rng.random_range(0.0..3.0),
+            rng.random_range(0.0..3.0),
+            rng.random_range(0.0..3.0),
+        );
+        let c = Vec3::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
+        let s = 0.3 + 0.1 * i as f32;
+        add_transformed_box(&mut b, Vec3::splat(-s), Vec3::new(s, s * 0.6, s * 1.4), m, |p| q * p + c);
+    }
+    lit(&mut b);
+    shot(b, persp([1.0, 1.5, 4.0], [0.0, 0.0, 0.0], 40.0, 1.5, 7.0), width, height)
+}
+
+/// A floor from behind the eye to beyond the far plane, a wall crossing the near plane at a
+/// grazing angle and a box cut by the far plane.
+#[must_use]
+pub fn near_far_crossing(width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let m = materials(&mut b, 3, &mut rng);
+    let floor = [[-50.0, -1.0, 20.0], [50.0, -1.0, 20.0], [50.0, -1.0, -200.0], [-50.0, -1.0, -200.0]]
+        .map(|p| b.position(Vec3::from(p)));
+    b.face(&floor, m[0]);
+    // A wall at a grazing angle through the near plane (eye at z = 5, near = 0.5).
+    let wall = [[-3.0, -1.0, 6.0], [0.6, -1.0, -30.0], [0.6, 3.0, -30.0], [-3.0, 3.0, 6.0]]
+        .map(|p| b.position(Vec3::from(p)));
+    b.face(&wall, m[1]);
+    add_box(&mut b, Vec3::new(0.8, -1.0, -26.0), Vec3::new(3.0, 1.5, -18.0), m[2]);
+    lit(&mut b);
+    shot(b, persp([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], 60.0, 0.5, 28.0), width, height)
+}
+
+/// An orthographic camera with one world unit per pixel: vertices and edges lie exactly on
+/// pixel centres and edges run through rows and columns of centres.
+#[must_use]
+pub fn edges_through_centres(width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let m = materials(&mut b, 3, &mut rng);
+    let (w, h) = (width as f32, height as f32);
+    // World x, y = pixel centre coordinates, y up: world (x, y) -> pixel (x + w/2, h/2 - y).
+    let centre = |px: f32, py: f32, z: f32| Vec3::new(px - w / 2.0, h / 2.0 - py, z);
+    // A grid of triangle pairs whose corners are pixel centres.
+    let step = (width.min(height) / 4).max(1) as f32;
+    let mut y = 0.5;
+    let mut k = 0;
+    while y + step < h {
+        let mut x = 0.5;
+        while x + step < w {
+            let z = -1.0 - (k % 3) as f32 * 0.25;
+            let a = b.position(centre(x, y, z));
+            let bb = b.position(centre(x + step, y, z));
+            let c = b.position(centre(x + step, y + step, z));
+            let d = b.position(centre(x, y + step, z));
+            b.face(&[a, bb, c], m[k % 3]);
+            b.face(&[a, c, d], m[(k + 1) % 3]);
+            k += 1;
+            x += step;
+        }
+        y += step;
+    }
+    // A diagonal sliver in front whose edges pass through centres.
+    let s = [centre(0.5, 0.5, -0.5), centre(w - 0.5, h - 0.5, -0.5), centre(w - 0.5, h - 1.5, -0.5)].map(|p| b.position(p));
+    b.face(&s, m[2]);
+    lit(&mut b);
+    let cam = Camera::new(
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(0.0, 0.0, -1.0),
+        DVec3::Y,
+        Projection::Orthographic { height: f64::from(height) },
+        0.1,
+        10.0,
+    )
+    .expect("valid camera");
+    shot(b, cam, width, height)
+}
+
+/// The platonic solids through an orthographic camera.
+#[must_use]
+pub fn orthographic(width: u32, height: u32) -> Shot {
+    let mut s = embedded("platonic_solids", width, height).expect("embedded");
+    s.camera = Camera::new(
+        DVec3::new(2.0, 6.0, 11.5),
+        DVec3::new(0.29, 0.87, 0.0),
+        DVec3::Y,
+        Projection::Orthographic { height: 6.0 },
+        8.0,
+        19.0,
+    )
+    .expect("valid camera");
+    s
+}
+
+/// A concave comb-shaped polygon (one face) in front of a tilted quad that pokes through
+/// its notches.
+#[must_use]
+pub fn concave_face(width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let m = materials(&mut b, 2, &mut rng);
+    // Comb: base along the bottom, three teeth up; v0 sits at a notch so the fan is invalid.
+    let comb = [
+        [-0.5, 0.2], [-0.3, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0],
+        [1.0, 1.0], [0.3, 1.0], [0.5, 0.2], [0.1, 0.2], [0.0, 1.0], [-0.1, 0.2],
+    ];
+    let ids: Vec<u32> = comb.iter().map(|p| b.position(Vec3::new(p[0], p[1], 0.0))).collect();
+    b.face(&ids, m[0]);
+    let back = [[-1.2, -0.5, -0.6], [1.2, -0.5, -0.6], [1.2, 1.3, 0.4], [-1.2, 1.3, 0.4]].map(|p| b.position(Vec3::from(p)));
+    b.face(&back, m[1]);
+    lit(&mut b);
+    shot(b, persp([0.2, 0.1, 4.0], [0.0, 0.1, 0.0], 40.0, 1.0, 10.0), width, height)
+}
+
+/// The generated part of the verify suite, at one size.
+#[must_use]
+pub fn generated(width: u32, height: u32) -> Vec<Case> {
+    let case = |name: &str, shot: Shot| Case {
+        name: name.to_owned(),
+        shot,
+    };
+    vec![
+        case("random-triangles", random_triangles(1, 200, width, height)),
+        case("interpenetrating-boxes", interpenetrating_boxes(2, width, height)),
+        case("near-far-crossing", near_far_crossing(width, height)),
+        case("edges-through-centres", edges_through_centres(width, height)),
+        case("orthographic", orthographic(width, height)),
+        case("concave-face", concave_face(width, height)),
+    ]
+}
+
+/// The embedded models and the generated cases, at one size.
+#[must_use]
+pub fn suite(width: u32, height: u32) -> Vec<Case> {
+    let mut v: Vec<Case> = crate::embedded::MODELS
+        .iter()
+        .map(|m| Case {
+            name: m.0.replace('_', "-"),
+            shot: embedded(m.0, width, height).expect("embedded"),
+        })
+        .collect();
+    v.extend(generated(width, height));
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generators_are_deterministic_and_have_the_traits_they_claim() {
+        let a = random_triangles(5, 50, 16, 16);
+        let b = random_triangles(5, 50, 16, 16);
+        assert_eq!(a.scene.positions(), b.scene.positions());
+        assert!(!a.scene.intersections().none(), "random triangles intersect");
+        let boxes = interpenetrating_boxes(2, 16, 16);
+        assert!(boxes.scene.traits().closed && boxes.scene.traits().oriented);
+        assert!(!boxes.scene.intersections().none());
+        let comb = concave_face(16, 16);
+        assert_eq!(comb.scene.concave_face_count(), 1);
+        assert_eq!(comb.scene.triangles().len(), 9 + 2);
+    }
+
+    #[test]
+    fn grid_cube_and_icosphere_are_closed_and_oriented() {
+        let mut b = SceneBuilder::new();
+        crate::meshes::add_grid_cube(&mut b, 3, 0, |p| p);
+        let s = b.build().unwrap();
+        assert!(s.traits().closed && s.traits().oriented, "{:?}", s.traits());
+        let mut b = SceneBuilder::new();
+        crate::meshes::add_icosphere(&mut b, 2, 0, |p| p);
+        let s = b.build().unwrap();
+        assert!(s.traits().closed && s.traits().oriented);
+        assert!(s.intersections().none());
+    }
+}

@@ -1,0 +1,180 @@
+//! The z-buffer (Catmull 1974; Straßer 1974): for every polygon, every pixel centre inside
+//! it, keep the nearest.
+//!
+//! Triangles come clipped and set up from [`View::raster_triangles`] (fixed-point edge
+//! functions, top-left rule). They are binned into bands of rows, and bands are rasterized in
+//! parallel, each visiting its triangles in scene order. Cost: O(n) setup plus O(covered
+//! pixels); memory O(pixels). Depth is compared as nearness (1/depth, or -depth for
+//! orthographic views) evaluated exactly in f64 from the plane of the unclipped triangle,
+//! then rounded to the chosen [`DepthStorage`], so the other storages show the classic
+//! precision loss. Ties: equal stored depth keeps the smaller face id, so the result does not
+//! depend on drawing order or thread count; fragments outside `[near, far]` are rejected per
+//! pixel (exactly as ray casting limits t). Degenerate triangles (zero area on screen,
+//! edge-on to the eye) are skipped and counted.
+
+use rayon::prelude::*;
+
+use raster_core::{BACKGROUND, Buffer, HiddenSurface, Rendered, Report, View, VisibleSet};
+
+/// How depth is stored in the buffer (the z-buffer's quality knob).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum DepthStorage {
+    /// f64 nearness: the exact reference (the default).
+    #[default]
+    F64,
+    /// f32 view depth (linear).
+    F32Linear,
+    /// f32 reversed z (1 at near, 0 at far; the modern D32F setup).
+    F32Reversed,
+    /// 24-bit fixed-point window z (the classic D24 buffer).
+    Fixed24,
+    /// 16-bit fixed-point window z.
+    Fixed16,
+}
+
+impl DepthStorage {
+    /// Every storage, most precise first.
+    pub const ALL: [DepthStorage; 5] = [
+        DepthStorage::F64,
+        DepthStorage::F32Linear,
+        DepthStorage::F32Reversed,
+        DepthStorage::Fixed24,
+        DepthStorage::Fixed16,
+    ];
+    /// Stable name for tables and the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            DepthStorage::F64 => "f64",
+            DepthStorage::F32Linear => "f32-linear",
+            DepthStorage::F32Reversed => "f32-reversed",
+            DepthStorage::Fixed24 => "fixed24",
+            DepthStorage::Fixed16 => "fixed16",
+        }
+    }
+
+    /// The stored value of nearness `k` (larger is nearer after rounding too).
+    fn quantizer(self, view: &View<'_>) -> impl Fn(f64) -> f64 + Sync + Send + Copy {
+        let (n, f) = (view.camera().near(), view.camera().far());
+        let persp = view.camera().is_perspective();
+        let storage = self;
+        move |k: f64| {
+            // Window z in [0, 1], 0 at near, 1 at far.
+            let window = |k: f64| {
+                if persp {
+                    f * (1.0 - n * k) / (f - n)
+                } else {
+                    (-k - n) / (f - n)
+                }
+            };
+            match storage {
+                DepthStorage::F64 => k,
+                DepthStorage::F32Linear => {
+                    let d = if persp { 1.0 / k } else { -k };
+                    -f64::from(d as f32)
+                }
+                DepthStorage::F32Reversed => f64::from((1.0 - window(k)) as f32),
+                DepthStorage::Fixed24 => -(window(k) * f64::from((1u32 << 24) - 1)).round(),
+                DepthStorage::Fixed16 => -(window(k) * f64::from((1u32 << 16) - 1)).round(),
+            }
+        }
+    }
+}
+
+/// The z-buffer method.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ZBuffer {
+    /// Depth storage.
+    pub depth: DepthStorage,
+}
+
+/// Rows per band of the parallel rasterization.
+const BAND: u32 = 8;
+
+impl HiddenSurface for ZBuffer {
+    fn name(&self) -> &'static str {
+        "zbuffer"
+    }
+
+    fn render(&self, view: &View<'_>) -> Rendered {
+        let q = self.depth.quantizer(view);
+        render_with(view, q)
+    }
+}
+
+fn render_with(view: &View<'_>, quantize: impl Fn(f64) -> f64 + Sync + Send + Copy) -> Rendered {
+    let (w, h) = (view.width(), view.height());
+    let (tris, prep) = view.raster_triangles();
+    // Bin triangles into bands of rows (counting sort, keeps scene order within a band).
+    let bands = h.div_ceil(BAND) as usize;
+    let mut start = vec![0u32; bands + 1];
+    for t in &tris {
+        for b in (t.bbox[1] / BAND)..=(t.bbox[3] / BAND) {
+            start[b as usize + 1] += 1;
+        }
+    }
+    for b in 0..bands {
+        start[b + 1] += start[b];
+    }
+    let mut fill = start.clone();
+    let mut binned = vec![0u32; start[bands] as usize];
+    for (i, t) in tris.iter().enumerate() {
+        for b in (t.bbox[1] / BAND)..=(t.bbox[3] / BAND) {
+            binned[fill[b as usize] as usize] = i as u32;
+            fill[b as usize] += 1;
+        }
+    }
+    let (kmin, kmax) = view.nearness_range();
+    let mut ids = Buffer::new(w, h, BACKGROUND);
+    let mut depth = Buffer::new(w, h, f32::INFINITY);
+    let band_px = (BAND * w) as usize;
+    let fragments: u64 = ids
+        .as_mut_slice()
+        .par_chunks_mut(band_px)
+        .zip(depth.as_mut_slice().par_chunks_mut(band_px))
+        .enumerate()
+        .map(|(b, (id_band, depth_band))| {
+            let y_lo = b as u32 * BAND;
+            let y_hi = (y_lo + BAND).min(h);
+            let mut near = vec![f64::NEG_INFINITY; id_band.len()];
+            let mut exact = vec![0.0f64; id_band.len()];
+            let mut frags = 0u64;
+            for &i in &binned[start[b] as usize..start[b + 1] as usize] {
+                let t = &tris[i as usize];
+                let plane = t.nearness;
+                t.for_each_pixel(y_lo, y_hi, |x, y| {
+                    frags += 1;
+                    let k = plane.at_centre(x, y);
+                    if !(k >= kmin && k <= kmax) {
+                        return;
+                    }
+                    let s = quantize(k);
+                    let p = ((y - y_lo) * w + x) as usize;
+                    if s > near[p] || (s == near[p] && t.face < id_band[p]) {
+                        near[p] = s;
+                        exact[p] = k;
+                        id_band[p] = t.face;
+                    }
+                });
+            }
+            for p in 0..id_band.len() {
+                if id_band[p] != BACKGROUND {
+                    depth_band[p] = view.nearness_to_depth(exact[p]) as f32;
+                }
+            }
+            frags
+        })
+        .sum();
+    let mut report = Report::default();
+    report.add("triangles", prep.triangles);
+    report.add("culled", prep.culled);
+    report.add("clipped", prep.clipped);
+    report.add("degenerate", prep.degenerate);
+    report.add("empty", prep.empty);
+    report.add("raster_triangles", prep.raster_triangles);
+    report.add("fragments", fragments);
+    Rendered {
+        visible: VisibleSet::from_parts(ids, depth).expect("same size"),
+        report,
+    }
+}

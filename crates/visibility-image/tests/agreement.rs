@@ -1,0 +1,22 @@
+//! The z-buffer and both ray casters agree with each other on every scene of the testkit
+//! suite, outside the tie band, and the two ray casters agree bit for bit.
+
+use raster_core::HiddenSurface;
+use visibility_image::{RayCast, RayCastBrute, ZBuffer};
+
+#[test]
+fn all_methods_agree_on_the_suite() {
+    for case in testkit::scenes::suite(96, 72) {
+        let view = case.shot.view().unwrap();
+        let z = ZBuffer::default().render(&view);
+        let r = RayCast.render(&view);
+        let cmp = z.visible.compare(&r.visible, &view);
+        assert_eq!(cmp.mismatches, 0, "{}: zbuffer vs raycast at {:?}", case.name, &cmp.mismatch_positions[..cmp.mismatch_positions.len().min(5)]);
+        assert!(r.visible.covered() > 0, "{}: nothing visible", case.name);
+        if case.shot.scene.triangles().len() < 2000 {
+            let b = RayCastBrute.render(&view);
+            assert_eq!(b.visible, r.visible, "{}: brute vs bvh", case.name);
+        }
+        println!("{}: equal {} ties {}", case.name, cmp.equal, cmp.ties());
+    }
+}
