@@ -1,1 +1,64 @@
-fn main(){}
+//! `cargo xtask`: the realism runner (render, verify). Only this crate knows the command
+//! line and prints.
+
+mod methods;
+mod render;
+mod scenes;
+mod verify;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::methods::Method;
+
+/// The realism runner.
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", version, about)]
+struct Cli {
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Render a scene to a PNG (default: the embedded Cornell box).
+    Render(render::RenderArgs),
+    /// Run every method on every scene of the suite and fail on any mismatch.
+    Verify(verify::VerifyArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build_global() {
+            eprintln!("error: cannot start {n} threads: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    let result = match cli.command {
+        Command::Render(a) => render::run(&a),
+        Command::Verify(a) => verify::run(&a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Default output folder: `out/` in the workspace root.
+fn out_dir() -> PathBuf {
+    scenes::root().join("out")
+}
+
+/// Methods to run: those given, or all.
+fn chosen(methods: &[Method]) -> Vec<Method> {
+    if methods.is_empty() { Method::ALL.to_vec() } else { methods.to_vec() }
+}

@@ -1,0 +1,54 @@
+//! The registry of hidden-surface methods: one enum, one match. A new method is added here
+//! (name, constructor, cost) and is then run by `render`, `verify`, `bench` and `stress`.
+
+use raster_core::{HiddenSurface, Shot};
+use visibility_image::{RayCast, RayCastBrute, ZBuffer};
+
+/// Every registered hidden-surface method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum)]
+pub enum Method {
+    /// The z-buffer (visibility-image).
+    #[value(name = "zbuffer")]
+    ZBuffer,
+    /// Visible-surface ray casting through the BVH (visibility-image).
+    #[value(name = "raycast")]
+    RayCast,
+    /// Ray casting against every triangle (visibility-image), the reference loop.
+    #[value(name = "raycast-brute")]
+    RayCastBrute,
+}
+
+impl Method {
+    /// All methods, in table order.
+    pub const ALL: [Method; 3] = [Method::ZBuffer, Method::RayCast, Method::RayCastBrute];
+
+    /// The method object.
+    pub fn instance(self) -> Box<dyn HiddenSurface> {
+        match self {
+            Method::ZBuffer => Box::new(ZBuffer::default()),
+            Method::RayCast => Box::new(RayCast),
+            Method::RayCastBrute => Box::new(RayCastBrute),
+        }
+    }
+
+    /// Stable name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::ZBuffer => "zbuffer",
+            Method::RayCast => "raycast",
+            Method::RayCastBrute => "raycast-brute",
+        }
+    }
+
+    /// Why verify should not run this method on `shot` although it is in its domain (too
+    /// slow to be useful), if so.
+    pub fn too_costly(self, shot: &Shot) -> Option<String> {
+        match self {
+            Method::RayCastBrute => {
+                let work = shot.scene.triangles().len() as f64 * f64::from(shot.width) * f64::from(shot.height);
+                (work > 2e9).then(|| format!("{work:.1e} ray-triangle tests"))
+            }
+            _ => None,
+        }
+    }
+}

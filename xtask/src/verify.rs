@@ -1,0 +1,169 @@
+//! `cargo xtask verify`: every registered method on every scene of the suite, within its
+//! domain, compared with ray casting; a table, diff images for mismatches, and a non-zero
+//! exit on any mismatch.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use raster_core::HiddenSurface;
+
+use crate::methods::Method;
+use crate::scenes::{NamedShot, resolve, shared_models, shared_scene_files};
+
+/// Arguments of `verify`.
+#[derive(Debug, clap::Args)]
+pub struct VerifyArgs {
+    /// Scene files or embedded model names (default: the whole suite).
+    scenes: Vec<String>,
+    /// Only these methods.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    methods: Vec<Method>,
+    /// Size of the generated scenes.
+    #[arg(long, default_value_t = 256)]
+    size: u32,
+    /// Override every scene's image size (WxH).
+    #[arg(long, value_parser = parse_size)]
+    resolution: Option<(u32, u32)>,
+    /// Where diff images and the report go (default: out/verify).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once('x').ok_or("expected WxH")?;
+    Ok((w.parse().map_err(|e| format!("{e}"))?, h.parse().map_err(|e| format!("{e}"))?))
+}
+
+/// A scene to load when its turn comes (the shared models are large).
+enum Pending {
+    Ready(NamedShot),
+    File(PathBuf),
+}
+
+struct Row {
+    scene: String,
+    method: &'static str,
+    status: String,
+    equal: u64,
+    ties: u64,
+    mismatches: u64,
+    ms: f64,
+}
+
+/// Runs `verify`.
+pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
+    let methods = crate::chosen(&a.methods);
+    let out = a.out.clone().unwrap_or_else(|| crate::out_dir().join("verify"));
+    let mut pending: Vec<Pending> = Vec::new();
+    let mut notes = Vec::new();
+    if a.scenes.is_empty() {
+        for c in testkit::scenes::suite(a.size, a.size) {
+            let mut shot = c.shot;
+            if testkit::embedded::MODELS.iter().any(|m| m.0.replace('_', "-") == c.name) {
+                // Embedded models at their own scene size.
+                let l = testkit::embedded::load(&c.name.replace('-', "_")).expect("embedded");
+                shot = l.shot;
+            }
+            pending.push(Pending::Ready(NamedShot { name: c.name, shot }));
+        }
+        match shared_models() {
+            Some(dir) => {
+                let files = shared_scene_files()?;
+                notes.push(format!("added {} scenes from {}", files.len(), dir.display()));
+                pending.extend(files.into_iter().map(Pending::File));
+            }
+            None => notes.push("../shared/models is not present: verifying the embedded and generated scenes only".into()),
+        }
+    } else {
+        for s in &a.scenes {
+            pending.push(Pending::Ready(resolve(s)?));
+        }
+    }
+    for n in &notes {
+        println!("{n}");
+    }
+    let bar = ProgressBar::new((pending.len() * methods.len()) as u64);
+    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("template"));
+    let mut rows = Vec::new();
+    let mut written = Vec::new();
+    for p in pending {
+        let mut s = match p {
+            Pending::Ready(s) => s,
+            Pending::File(f) => {
+                bar.set_message(format!("loading {}", f.display()));
+                let l = raster_io::load_scene(&f)?;
+                NamedShot {
+                    name: f.file_stem().map_or("scene".into(), |x| x.to_string_lossy().into_owned()),
+                    shot: l.shot,
+                }
+            }
+        };
+        if let Some((w, h)) = a.resolution {
+            s.shot.width = w;
+            s.shot.height = h;
+        }
+        let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
+        bar.set_message(format!("{} raycast (reference)", s.name));
+        let reference = visibility_image::RayCast.render(&view);
+        for &m in &methods {
+            bar.set_message(format!("{} {}", s.name, m.name()));
+            let method = m.instance();
+            let mut row = Row {
+                scene: s.name.clone(),
+                method: m.name(),
+                status: String::new(),
+                equal: 0,
+                ties: 0,
+                mismatches: 0,
+                ms: 0.0,
+            };
+            if let Some(req) = method.domain().violation(&s.shot.scene) {
+                row.status = format!("skipped: outside domain ({req})");
+            } else if let Some(why) = m.too_costly(&s.shot) {
+                row.status = format!("skipped: too slow ({why})");
+            } else {
+                let t = Instant::now();
+                let r = method.render(&view);
+                row.ms = t.elapsed().as_secs_f64() * 1e3;
+                let cmp = r.visible.compare(&reference.visible, &view);
+                row.equal = cmp.equal;
+                row.ties = cmp.ties();
+                row.mismatches = cmp.mismatches;
+                row.status = if cmp.mismatches == 0 { "ok".into() } else { "MISMATCH".into() };
+                if cmp.mismatches > 0 {
+                    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+                    let p = out.join(format!("{}-{}-diff.png", s.name, m.name()));
+                    raster_io::write_png_rgb8(&p, &cmp.diff_image(&r.visible))?;
+                    written.push(p);
+                }
+            }
+            rows.push(row);
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    let mut table = String::from("| scene | method | equal | ties | mismatches | ms | status |\n|---|---|---:|---:|---:|---:|---|\n");
+    for r in &rows {
+        let _ = writeln!(
+            table,
+            "| {} | {} | {} | {} | {} | {:.1} | {} |",
+            r.scene, r.method, r.equal, r.ties, r.mismatches, r.ms, r.status
+        );
+    }
+    print!("{table}");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let report = out.join("report.md");
+    raster_io::write_atomic(&report, format!("# cargo xtask verify\n\n{}\n\n{table}", notes.join("\n")).as_bytes())?;
+    written.push(report);
+    let bad: u64 = rows.iter().map(|r| r.mismatches).sum();
+    let ran = rows.iter().filter(|r| r.status == "ok" || r.status == "MISMATCH").count();
+    println!("{ran} runs, {} skipped, {bad} mismatched pixels (reference: raycast)", rows.len() - ran);
+    for w in &written {
+        println!("wrote {}", w.display());
+    }
+    Ok(if bad == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
