@@ -46,7 +46,7 @@ impl Method {
         match self {
             Method::RayCastBrute => {
                 let work = shot.scene.triangles().len() as f64 * f64::from(shot.width) * f64::from(shot.height);
-                (work > 2e9).then(|| format!("{work:.1e} ray-triangle tests"))
+                (work > 1e9).then(|| format!("{work:.1e} ray-triangle tests"))
             }
             _ => None,
         }
