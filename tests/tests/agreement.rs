@@ -1,0 +1,27 @@
+//! Seeded property tests: the z-buffer and ray casting agree on random scenes outside the
+//! tie band, and BVH ray casting equals the brute-force loop bit for bit.
+
+use glam::DVec3;
+use proptest::prelude::*;
+use raster_core::{Camera, HiddenSurface, Projection};
+use visibility_image::{RayCast, RayCastBrute, ZBuffer};
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, rng_seed: proptest::test_runner::RngSeed::Fixed(0x5eed), failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn zbuffer_and_raycast_agree(seed in any::<u64>(), n in 1usize..80, w in 8u32..72, h in 8u32..72, ortho in any::<bool>()) {
+        let mut shot = testkit::scenes::random_triangles(seed, n, w, h);
+        if ortho {
+            shot.camera = Camera::new(DVec3::new(0.3, 0.4, 4.0), DVec3::ZERO, DVec3::Y,
+                Projection::Orthographic { height: 3.0 }, 1.0, 8.0).unwrap();
+        }
+        let view = shot.view().unwrap();
+        let z = ZBuffer::default().render(&view).visible;
+        let r = RayCast.render(&view).visible;
+        let cmp = z.compare(&r, &view);
+        prop_assert_eq!(cmp.mismatches, 0, "mismatches at {:?}", cmp.mismatch_positions);
+        let b = RayCastBrute.render(&view).visible;
+        prop_assert_eq!(b, r);
+    }
+}
