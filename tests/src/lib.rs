@@ -8,8 +8,15 @@ use raster_core::{Framebuffer, HiddenSurface, Shot, View};
 /// # Panics
 /// If the pool cannot be built or the view is invalid (test helpers only).
 #[must_use]
-pub fn render_with_threads(method: &dyn HiddenSurface, shot: &Shot, threads: usize) -> raster_core::VisibleSet {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+pub fn render_with_threads(
+    method: &dyn HiddenSurface,
+    shot: &Shot,
+    threads: usize,
+) -> raster_core::VisibleSet {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool");
     pool.install(|| {
         let view = shot.view().expect("view");
         method.render(&view).visible
@@ -37,7 +44,11 @@ pub fn coverage_counts(view: &View<'_>) -> (raster_core::Buffer<u8>, raster_core
     for t in &tris {
         let v = view.triangle(t.triangle);
         let n = (v[1] - v[0]).cross(v[2] - v[0]);
-        let facing = if view.camera().is_perspective() { n.dot(v[0]) < 0.0 } else { n.z > 0.0 };
+        let facing = if view.camera().is_perspective() {
+            n.dot(v[0]) < 0.0
+        } else {
+            n.z > 0.0
+        };
         let buf = if facing { &mut front } else { &mut back };
         t.for_each_pixel(0, h, |x, y| {
             let c = buf.get(x, y);

@@ -10,7 +10,12 @@ use realism_tests::{all_methods, render_with_threads};
 use visibility_image::{RayCast, ZBuffer};
 
 fn ids_seen(v: &raster_core::VisibleSet) -> BTreeSet<u32> {
-    v.ids().as_slice().iter().copied().filter(|&i| i != BACKGROUND).collect()
+    v.ids()
+        .as_slice()
+        .iter()
+        .copied()
+        .filter(|&i| i != BACKGROUND)
+        .collect()
 }
 
 #[test]
@@ -18,7 +23,10 @@ fn face_ids_survive_clipping() {
     let shot = testkit::scenes::near_far_crossing(128, 96);
     let view = shot.view().unwrap();
     let (tris, rep) = view.raster_triangles();
-    assert!(rep.clipped >= 3, "the floor and the wall cross near or far: {rep:?}");
+    assert!(
+        rep.clipped >= 3,
+        "the floor and the wall cross near or far: {rep:?}"
+    );
     let tf = shot.scene.triangle_faces();
     for t in &tris {
         assert_eq!(t.face, tf[t.triangle as usize]);
@@ -51,8 +59,19 @@ fn face_ids_survive_triangulation() {
 /// is exact in f32: the translated scene is the same scene.
 fn grid_scene(w: u32, h: u32) -> Shot {
     let mut s = testkit::scenes::random_triangles(42, 60, w, h);
-    s.scene = s.scene.map_positions(|p| (p * 8.0 * 16.0).round() / 16.0).unwrap();
-    s.camera = Camera::new(DVec3::new(2.4, 3.2, 32.0), DVec3::ZERO, DVec3::Y, Projection::Perspective { fovy_deg: 45.0 }, 8.0, 64.0).unwrap();
+    s.scene = s
+        .scene
+        .map_positions(|p| (p * 8.0 * 16.0).round() / 16.0)
+        .unwrap();
+    s.camera = Camera::new(
+        DVec3::new(2.4, 3.2, 32.0),
+        DVec3::ZERO,
+        DVec3::Y,
+        Projection::Perspective { fovy_deg: 45.0 },
+        8.0,
+        64.0,
+    )
+    .unwrap();
     s
 }
 
@@ -63,7 +82,13 @@ fn check_same(a: &Shot, b: &Shot) {
         let ra = m.render(&va).visible;
         let rb = m.render(&vb).visible;
         let cmp = ra.compare(&rb, &va);
-        assert_eq!(cmp.mismatches, 0, "{}: {:?}", m.name(), cmp.mismatch_positions);
+        assert_eq!(
+            cmp.mismatches,
+            0,
+            "{}: {:?}",
+            m.name(),
+            cmp.mismatch_positions
+        );
         assert!(ra.covered() > 100);
     }
 }
@@ -90,8 +115,20 @@ fn scaling_by_1e_4_keeps_the_visible_set() {
         let s = 1e-4f32;
         let c = &base.camera;
         let sd = f64::from(s);
-        let camera = Camera::new(c.eye() * sd, c.target() * sd, c.up(), c.projection(), c.near() * sd, c.far() * sd).unwrap();
-        let scaled = Shot { scene: base.scene.map_positions(|p| p * s).unwrap(), camera, ..base.clone() };
+        let camera = Camera::new(
+            c.eye() * sd,
+            c.target() * sd,
+            c.up(),
+            c.projection(),
+            c.near() * sd,
+            c.far() * sd,
+        )
+        .unwrap();
+        let scaled = Shot {
+            scene: base.scene.map_positions(|p| p * s).unwrap(),
+            camera,
+            ..base.clone()
+        };
         check_same(&base, &scaled);
     }
 }
@@ -107,7 +144,12 @@ fn results_do_not_depend_on_thread_count() {
         for m in all_methods() {
             let one = render_with_threads(m.as_ref(), &case, 1);
             for t in [2, 8] {
-                assert_eq!(render_with_threads(m.as_ref(), &case, t), one, "{} with {t} threads", m.name());
+                assert_eq!(
+                    render_with_threads(m.as_ref(), &case, t),
+                    one,
+                    "{} with {t} threads",
+                    m.name()
+                );
             }
         }
     }

@@ -5,7 +5,9 @@
 use std::collections::HashMap;
 
 use glam::{DVec3, Quat, Vec3};
-use raster_core::{Camera, Framebuffer, HiddenSurface, Projection, SceneBuilder, Shot, brute_closest_hit};
+use raster_core::{
+    Camera, Framebuffer, HiddenSurface, Projection, SceneBuilder, Shot, brute_closest_hit,
+};
 use realism_tests::coverage_counts;
 use testkit::meshes::{add_grid_cube, add_icosphere};
 
@@ -18,18 +20,30 @@ fn meshes() -> Vec<(&'static str, raster_core::Scene)> {
         b.build().unwrap()
     };
     vec![
-        ("cube", build(&|b| {
-            add_grid_cube(b, 8, 0, |p| p);
-        })),
-        ("cube-moved", build(&|b| {
-            add_grid_cube(b, 8, 0, moved);
-        })),
-        ("icosphere", build(&|b| {
-            add_icosphere(b, 3, 0, |p| p);
-        })),
-        ("icosphere-moved", build(&|b| {
-            add_icosphere(b, 3, 0, moved);
-        })),
+        (
+            "cube",
+            build(&|b| {
+                add_grid_cube(b, 8, 0, |p| p);
+            }),
+        ),
+        (
+            "cube-moved",
+            build(&|b| {
+                add_grid_cube(b, 8, 0, moved);
+            }),
+        ),
+        (
+            "icosphere",
+            build(&|b| {
+                add_icosphere(b, 3, 0, |p| p);
+            }),
+        ),
+        (
+            "icosphere-moved",
+            build(&|b| {
+                add_icosphere(b, 3, 0, moved);
+            }),
+        ),
     ]
 }
 
@@ -37,15 +51,32 @@ fn camera_for(scene: &raster_core::Scene, ortho: bool) -> Camera {
     let (lo, hi) = scene.bounds();
     let c = ((lo + hi) / 2.0).as_dvec3();
     let r = f64::from((hi - lo).length());
-    let proj = if ortho { Projection::Orthographic { height: r * 1.2 } } else { Projection::Perspective { fovy_deg: 50.0 } };
-    Camera::new(c + DVec3::new(0.37, 0.51, 1.3).normalize() * r * 1.6, c, DVec3::Y, proj, r * 0.2, r * 4.0).unwrap()
+    let proj = if ortho {
+        Projection::Orthographic { height: r * 1.2 }
+    } else {
+        Projection::Perspective { fovy_deg: 50.0 }
+    };
+    Camera::new(
+        c + DVec3::new(0.37, 0.51, 1.3).normalize() * r * 1.6,
+        c,
+        DVec3::Y,
+        proj,
+        r * 0.2,
+        r * 4.0,
+    )
+    .unwrap()
 }
 
 #[test]
 fn closed_convex_meshes_cover_each_centre_once() {
     for (name, scene) in meshes() {
         for ortho in [false, true] {
-            let shot = Shot { scene: scene.clone(), camera: camera_for(&scene, ortho), width: 97, height: 83 };
+            let shot = Shot {
+                scene: scene.clone(),
+                camera: camera_for(&scene, ortho),
+                width: 97,
+                height: 83,
+            };
             let view = shot.view().unwrap();
             let (front, back) = coverage_counts(&view);
             let vis = visibility_image::ZBuffer::default().render(&view).visible;
@@ -53,13 +84,26 @@ fn closed_convex_meshes_cover_each_centre_once() {
             for y in 0..83 {
                 for x in 0..97 {
                     let (f, b) = (front.get(x, y), back.get(x, y));
-                    assert!(f <= 1 && b <= 1, "{name} ortho={ortho}: pixel {x},{y} covered {f} + {b} times");
-                    assert_eq!(f, b, "{name} ortho={ortho}: pixel {x},{y}: a hole in one layer");
-                    assert_eq!(f == 1, vis.ids().get(x, y) != raster_core::BACKGROUND, "{name}: {x},{y}");
+                    assert!(
+                        f <= 1 && b <= 1,
+                        "{name} ortho={ortho}: pixel {x},{y} covered {f} + {b} times"
+                    );
+                    assert_eq!(
+                        f, b,
+                        "{name} ortho={ortho}: pixel {x},{y}: a hole in one layer"
+                    );
+                    assert_eq!(
+                        f == 1,
+                        vis.ids().get(x, y) != raster_core::BACKGROUND,
+                        "{name}: {x},{y}"
+                    );
                     covered += u32::from(f);
                 }
             }
-            assert!(covered > 400, "{name}: the mesh should fill much of the image ({covered})");
+            assert!(
+                covered > 400,
+                "{name}: the mesh should fill much of the image ({covered})"
+            );
         }
     }
 }
@@ -67,7 +111,12 @@ fn closed_convex_meshes_cover_each_centre_once() {
 #[test]
 fn rays_at_shared_vertices_and_edges_never_pass_through() {
     for (name, scene) in meshes() {
-        let shot = Shot { scene: scene.clone(), camera: camera_for(&scene, false), width: 64, height: 64 };
+        let shot = Shot {
+            scene: scene.clone(),
+            camera: camera_for(&scene, false),
+            width: 64,
+            height: 64,
+        };
         let view = shot.view().unwrap();
         let vp = view.view_positions();
         let (lo, hi) = scene.bounds();
@@ -105,11 +154,18 @@ fn rays_at_shared_vertices_and_edges_never_pass_through() {
         targets.sort_by(|x, y| x.0.to_array().partial_cmp(&y.0.to_array()).unwrap());
         let mut rays = 0;
         for (target, front) in targets {
-            let origins: &[DVec3] = if front { &[DVec3::ZERO, inside] } else { &[inside] };
+            let origins: &[DVec3] = if front {
+                &[DVec3::ZERO, inside]
+            } else {
+                &[inside]
+            };
             for &origin in origins {
                 let d = target - origin;
                 let bvh = view.bvh().closest_hit(origin, d, 1e-9, f64::INFINITY);
-                assert!(bvh.is_some(), "{name}: ray from {origin} at {target} passed through");
+                assert!(
+                    bvh.is_some(),
+                    "{name}: ray from {origin} at {target} passed through"
+                );
                 if rays % 7 == 0 {
                     let brute = brute_closest_hit(&view, origin, d, 1e-9, f64::INFINITY);
                     assert_eq!(bvh, brute, "{name}: BVH and brute force disagree");

@@ -45,7 +45,9 @@ impl Method {
     pub fn too_costly(self, shot: &Shot) -> Option<String> {
         match self {
             Method::RayCastBrute => {
-                let work = shot.scene.triangles().len() as f64 * f64::from(shot.width) * f64::from(shot.height);
+                let work = shot.scene.triangles().len() as f64
+                    * f64::from(shot.width)
+                    * f64::from(shot.height);
                 (work > 1e9).then(|| format!("{work:.1e} ray-triangle tests"))
             }
             _ => None,

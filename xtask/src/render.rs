@@ -63,8 +63,12 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
             })
             .collect();
         t.sort_by(f64::total_cmp);
-        let median = if n % 2 == 1 { t[n as usize / 2] } else { (t[n as usize / 2 - 1] + t[n as usize / 2]) / 2.0 };
-        println!(
+        let median = if n % 2 == 1 {
+            t[n as usize / 2]
+        } else {
+            (t[n as usize / 2 - 1] + t[n as usize / 2]) / 2.0
+        };
+        out!(
             "{{\"scene\":\"{}\",\"method\":\"{}\",\"width\":{},\"height\":{},\"triangles\":{},\"threads\":{},\"runs\":{},\"median_ms\":{:.3},\"min_ms\":{:.3},\"max_ms\":{:.3}}}",
             s.name,
             method.name(),
@@ -78,13 +82,16 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
             t[n as usize - 1]
         );
     }
-    let out = a.output.clone().unwrap_or_else(|| crate::out_dir().join(format!("{}.png", s.name)));
+    let out = a
+        .output
+        .clone()
+        .unwrap_or_else(|| crate::out_dir().join(format!("{}.png", s.name)));
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     let img = shading_local::flat(&view, &rendered.visible);
     raster_io::write_png_linear(&out, &img)?;
-    println!(
+    out!(
         "rendered {} with {} at {}x{} in {:.1} ms (first run): {}",
         s.name,
         method.name(),
@@ -93,14 +100,14 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
         first_ms,
         rendered.report
     );
-    println!("wrote {}", out.display());
+    out!("wrote {}", out.display());
     if let Some(p) = &a.ids {
         raster_io::write_ids_png(p, rendered.visible.ids())?;
-        println!("wrote {} (id map)", p.display());
+        out!("wrote {} (id map)", p.display());
     }
     if let Some(p) = &a.depth {
         raster_io::write_depth(p, rendered.visible.depth())?;
-        println!("wrote {} (depth, f32 little-endian)", p.display());
+        out!("wrote {} (depth, f32 little-endian)", p.display());
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -7,7 +7,10 @@ use raster_core::Shot;
 
 /// The workspace root (xtask lives one level below it).
 pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask has a parent").to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask has a parent")
+        .to_path_buf()
 }
 
 /// `../shared/models` beside the workspace, when present.
@@ -29,21 +32,31 @@ pub struct NamedShot {
 pub fn resolve(arg: &str) -> Result<NamedShot> {
     let key = arg.replace('-', "_");
     if let Some(l) = testkit::embedded::load(&key) {
-        return Ok(NamedShot { name: key, shot: l.shot });
+        return Ok(NamedShot {
+            name: key,
+            shot: l.shot,
+        });
     }
     let path = Path::new(arg);
     if !path.exists() {
         let names: Vec<&str> = testkit::embedded::MODELS.iter().map(|m| m.0).collect();
-        anyhow::bail!("{arg}: no such scene file, nor an embedded model (embedded: {})", names.join(", "));
+        anyhow::bail!(
+            "{arg}: no such scene file, nor an embedded model (embedded: {})",
+            names.join(", ")
+        );
     }
     let l = raster_io::load_scene(path)?;
-    let name = path.file_stem().map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+    let name = path
+        .file_stem()
+        .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
     Ok(NamedShot { name, shot: l.shot })
 }
 
 /// The scene files of `../shared/models`, sorted by name.
 pub fn shared_scene_files() -> Result<Vec<PathBuf>> {
-    let Some(dir) = shared_models() else { return Ok(Vec::new()) };
+    let Some(dir) = shared_models() else {
+        return Ok(Vec::new());
+    };
     let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
         .with_context(|| format!("reading {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))

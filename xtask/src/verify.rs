@@ -35,7 +35,10 @@ pub struct VerifyArgs {
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s.split_once('x').ok_or("expected WxH")?;
-    Ok((w.parse().map_err(|e| format!("{e}"))?, h.parse().map_err(|e| format!("{e}"))?))
+    Ok((
+        w.parse().map_err(|e| format!("{e}"))?,
+        h.parse().map_err(|e| format!("{e}"))?,
+    ))
 }
 
 /// A scene to load when its turn comes (the shared models are large).
@@ -57,13 +60,19 @@ struct Row {
 /// Runs `verify`.
 pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
     let methods = crate::chosen(&a.methods);
-    let out = a.out.clone().unwrap_or_else(|| crate::out_dir().join("verify"));
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::out_dir().join("verify"));
     let mut pending: Vec<Pending> = Vec::new();
     let mut notes = Vec::new();
     if a.scenes.is_empty() {
         for c in testkit::scenes::suite(a.size, a.size) {
             let mut shot = c.shot;
-            if testkit::embedded::MODELS.iter().any(|m| m.0.replace('_', "-") == c.name) {
+            if testkit::embedded::MODELS
+                .iter()
+                .any(|m| m.0.replace('_', "-") == c.name)
+            {
                 // Embedded models at their own scene size.
                 let l = testkit::embedded::load(&c.name.replace('-', "_")).expect("embedded");
                 shot = l.shot;
@@ -73,10 +82,17 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         match shared_models() {
             Some(dir) => {
                 let files = shared_scene_files()?;
-                notes.push(format!("added {} scenes from {}", files.len(), dir.display()));
+                notes.push(format!(
+                    "added {} scenes from {}",
+                    files.len(),
+                    dir.display()
+                ));
                 pending.extend(files.into_iter().map(Pending::File));
             }
-            None => notes.push("../shared/models is not present: verifying the embedded and generated scenes only".into()),
+            None => notes.push(
+                "../shared/models is not present: verifying the embedded and generated scenes only"
+                    .into(),
+            ),
         }
     } else {
         for s in &a.scenes {
@@ -84,7 +100,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         }
     }
     for n in &notes {
-        println!("{n}");
+        out!("{n}");
     }
     let bar = ProgressBar::new((pending.len() * methods.len()) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("template"));
@@ -97,7 +113,9 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                 bar.set_message(format!("loading {}", f.display()));
                 let l = raster_io::load_scene(&f)?;
                 NamedShot {
-                    name: f.file_stem().map_or("scene".into(), |x| x.to_string_lossy().into_owned()),
+                    name: f
+                        .file_stem()
+                        .map_or("scene".into(), |x| x.to_string_lossy().into_owned()),
                     shot: l.shot,
                 }
             }
@@ -133,9 +151,14 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                 row.equal = cmp.equal;
                 row.ties = cmp.ties();
                 row.mismatches = cmp.mismatches;
-                row.status = if cmp.mismatches == 0 { "ok".into() } else { "MISMATCH".into() };
+                row.status = if cmp.mismatches == 0 {
+                    "ok".into()
+                } else {
+                    "MISMATCH".into()
+                };
                 if cmp.mismatches > 0 {
-                    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+                    std::fs::create_dir_all(&out)
+                        .with_context(|| format!("creating {}", out.display()))?;
                     let p = out.join(format!("{}-{}-diff.png", s.name, m.name()));
                     raster_io::write_png_rgb8(&p, &cmp.diff_image(&r.visible))?;
                     written.push(p);
@@ -146,7 +169,9 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         }
     }
     bar.finish_and_clear();
-    let mut table = String::from("| scene | method | equal | ties | mismatches | ms | status |\n|---|---|---:|---:|---:|---:|---|\n");
+    let mut table = String::from(
+        "| scene | method | equal | ties | mismatches | ms | status |\n|---|---|---:|---:|---:|---:|---|\n",
+    );
     for r in &rows {
         let _ = writeln!(
             table,
@@ -154,16 +179,29 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             r.scene, r.method, r.equal, r.ties, r.mismatches, r.ms, r.status
         );
     }
-    print!("{table}");
+    out_raw!("{table}");
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let report = out.join("report.md");
-    raster_io::write_atomic(&report, format!("# cargo xtask verify\n\n{}\n\n{table}", notes.join("\n")).as_bytes())?;
+    raster_io::write_atomic(
+        &report,
+        format!("# cargo xtask verify\n\n{}\n\n{table}", notes.join("\n")).as_bytes(),
+    )?;
     written.push(report);
     let bad: u64 = rows.iter().map(|r| r.mismatches).sum();
-    let ran = rows.iter().filter(|r| r.status == "ok" || r.status == "MISMATCH").count();
-    println!("{ran} runs, {} skipped, {bad} mismatched pixels (reference: raycast)", rows.len() - ran);
+    let ran = rows
+        .iter()
+        .filter(|r| r.status == "ok" || r.status == "MISMATCH")
+        .count();
+    out!(
+        "{ran} runs, {} skipped, {bad} mismatched pixels (reference: raycast)",
+        rows.len() - ran
+    );
     for w in &written {
-        println!("wrote {}", w.display());
+        out!("wrote {}", w.display());
     }
-    Ok(if bad == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    Ok(if bad == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }

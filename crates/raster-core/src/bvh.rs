@@ -106,7 +106,10 @@ fn padded_aabb(v: &[DVec3; 3]) -> Aabb {
     let m = lo.abs().max(hi.abs()).max_element().max(1e-30) as f32;
     let eps = Vec3A::splat(m * 16.0 * f32::EPSILON);
     // Rounding to f32 moves a coordinate by at most half an ulp of m: far inside eps.
-    Aabb::new(Vec3A::from(lo.as_vec3()) - eps, Vec3A::from(hi.as_vec3()) + eps)
+    Aabb::new(
+        Vec3A::from(lo.as_vec3()) - eps,
+        Vec3A::from(hi.as_vec3()) + eps,
+    )
 }
 
 /// A BVH over a view's triangles, in view space.
@@ -126,7 +129,8 @@ impl Bvh {
         let n = view.scene().triangles().len();
         let verts: Vec<[DVec3; 3]> = (0..n as u32).map(|t| view.triangle(t)).collect();
         let boxes: Vec<PaddedBox> = verts.iter().map(|v| PaddedBox(padded_aabb(v))).collect();
-        let bvh = obvhs::cwbvh::builder::build_cwbvh(&boxes, preset.params(), &mut Duration::default());
+        let bvh =
+            obvhs::cwbvh::builder::build_cwbvh(&boxes, preset.params(), &mut Duration::default());
         let faces = view.scene().triangle_faces();
         let tris = bvh
             .primitive_indices
@@ -154,7 +158,12 @@ impl Bvh {
 
     fn traversal_ray(origin: DVec3, dir: DVec3, tmax: f64) -> Ray {
         let tmax = (tmax as f32).next_up();
-        Ray::new(origin.as_vec3().into(), dir.as_vec3().into(), 0.0, if tmax.is_nan() { f32::INFINITY } else { tmax })
+        Ray::new(
+            origin.as_vec3().into(),
+            dir.as_vec3().into(),
+            0.0,
+            if tmax.is_nan() { f32::INFINITY } else { tmax },
+        )
     }
 
     /// The closest hit with `t` in `[tmin, tmax]` (ties: smallest face id).
@@ -164,28 +173,32 @@ impl Bvh {
         let mut best: Option<Hit> = None;
         let mut hit = RayHit::none();
         let mut limit = tmax;
-        self.bvh.ray_traverse(Self::traversal_ray(origin, dir, tmax), &mut hit, |_, slot| {
-            let (v, face, tri) = &self.tris[slot];
-            match wr.intersect(v[0], v[1], v[2], tmin, limit) {
-                Some(h) => {
-                    let cand = Hit {
-                        triangle: *tri,
-                        face: *face,
-                        t: h.t,
-                        u: h.u,
-                        v: h.v,
-                    };
-                    if cand.better_than(&best) {
-                        best = Some(cand);
-                        limit = h.t;
-                        (h.t as f32).next_up()
-                    } else {
-                        f32::INFINITY
+        self.bvh.ray_traverse(
+            Self::traversal_ray(origin, dir, tmax),
+            &mut hit,
+            |_, slot| {
+                let (v, face, tri) = &self.tris[slot];
+                match wr.intersect(v[0], v[1], v[2], tmin, limit) {
+                    Some(h) => {
+                        let cand = Hit {
+                            triangle: *tri,
+                            face: *face,
+                            t: h.t,
+                            u: h.u,
+                            v: h.v,
+                        };
+                        if cand.better_than(&best) {
+                            best = Some(cand);
+                            limit = h.t;
+                            (h.t as f32).next_up()
+                        } else {
+                            f32::INFINITY
+                        }
                     }
+                    None => f32::INFINITY,
                 }
-                None => f32::INFINITY,
-            }
-        });
+            },
+        );
         best
     }
 
@@ -193,20 +206,28 @@ impl Bvh {
     #[must_use]
     pub fn any_hit(&self, origin: DVec3, dir: DVec3, tmin: f64, tmax: f64) -> bool {
         let wr = WatertightRay::new(origin, dir);
-        !self.bvh.ray_traverse_miss(Self::traversal_ray(origin, dir, tmax), |_, slot| {
-            let (v, _, _) = &self.tris[slot];
-            if wr.intersect(v[0], v[1], v[2], tmin, tmax).is_some() {
-                0.0
-            } else {
-                f32::INFINITY
-            }
-        })
+        !self
+            .bvh
+            .ray_traverse_miss(Self::traversal_ray(origin, dir, tmax), |_, slot| {
+                let (v, _, _) = &self.tris[slot];
+                if wr.intersect(v[0], v[1], v[2], tmin, tmax).is_some() {
+                    0.0
+                } else {
+                    f32::INFINITY
+                }
+            })
     }
 }
 
 /// The closest hit by testing every triangle of the view: the reference for [`Bvh`].
 #[must_use]
-pub fn brute_closest_hit(view: &View<'_>, origin: DVec3, dir: DVec3, tmin: f64, tmax: f64) -> Option<Hit> {
+pub fn brute_closest_hit(
+    view: &View<'_>,
+    origin: DVec3,
+    dir: DVec3,
+    tmin: f64,
+    tmax: f64,
+) -> Option<Hit> {
     let wr = WatertightRay::new(origin, dir);
     let faces = view.scene().triangle_faces();
     let mut best: Option<Hit> = None;

@@ -33,7 +33,9 @@ pub enum CameraError {
     #[error("camera: up is zero or parallel to the view direction")]
     BadUp,
     /// `near`/`far` out of order or out of range.
-    #[error("camera: need 0 < near < far (orthographic: 0 <= near < far), got near = {near}, far = {far}")]
+    #[error(
+        "camera: need 0 < near < far (orthographic: 0 <= near < far), got near = {near}, far = {far}"
+    )]
     BadRange {
         /// Near plane.
         near: f64,
@@ -205,7 +207,10 @@ mod tests {
         )
         .unwrap();
         assert_eq!(c.to_view(DVec3::ZERO), DVec3::new(0.0, 0.0, -5.0));
-        assert_eq!(c.to_view(DVec3::new(1.0, 2.0, 5.0)), DVec3::new(1.0, 2.0, 0.0));
+        assert_eq!(
+            c.to_view(DVec3::new(1.0, 2.0, 5.0)),
+            DVec3::new(1.0, 2.0, 0.0)
+        );
         let (hx, hy) = c.half_extent(2.0);
         assert!((hy - 1.0).abs() < 1e-15 && (hx - 2.0).abs() < 1e-15);
     }

@@ -105,11 +105,17 @@ impl<T: Copy> Framebuffer for Buffer<T> {
         self.height
     }
     fn get(&self, x: u32, y: u32) -> T {
-        assert!(x < self.width && y < self.height, "pixel ({x}, {y}) out of bounds");
+        assert!(
+            x < self.width && y < self.height,
+            "pixel ({x}, {y}) out of bounds"
+        );
         self.data[y as usize * self.width as usize + x as usize]
     }
     fn set(&mut self, x: u32, y: u32, p: T) {
-        assert!(x < self.width && y < self.height, "pixel ({x}, {y}) out of bounds");
+        assert!(
+            x < self.width && y < self.height,
+            "pixel ({x}, {y}) out of bounds"
+        );
         self.data[y as usize * self.width as usize + x as usize] = p;
     }
 }
@@ -134,7 +140,10 @@ impl MaskBuffer {
         }
     }
     fn index(&self, x: u32, y: u32) -> usize {
-        assert!(x < self.width && y < self.height, "pixel ({x}, {y}) out of bounds");
+        assert!(
+            x < self.width && y < self.height,
+            "pixel ({x}, {y}) out of bounds"
+        );
         y as usize * self.width as usize + x as usize
     }
     /// Sets bit `(x, y)` and returns whether it was clear before.

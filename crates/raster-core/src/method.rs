@@ -41,9 +41,7 @@ impl Domain {
     pub fn violation(&self, scene: &Scene) -> Option<Requirement> {
         self.0.iter().copied().find(|r| match r {
             Requirement::NoIntersectingFaces => !scene.intersections().none(),
-            Requirement::ClosedOrientedObjects => {
-                !scene.traits().closed_objects.iter().all(|&c| c)
-            }
+            Requirement::ClosedOrientedObjects => !scene.traits().closed_objects.iter().all(|&c| c),
             Requirement::PlanarFaces => scene.traits().non_planar_faces > 0,
         })
     }

@@ -69,7 +69,8 @@ pub fn setup_triangle(
     height: u32,
 ) -> Option<RasterTriangle> {
     let mut p = v.map(|q| [snap(q.x), snap(q.y)]);
-    let area = (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+    let area =
+        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
     if area == 0 {
         return None;
     }
@@ -212,11 +213,13 @@ mod tests {
         let q = |x: f64, y: f64| DVec2::new(x, y);
         let v = [q(0.25, 0.75), q(9.5, 2.125), q(4.0625, 8.8125)];
         let got = covered(v, 10, 10);
-        let e = |a: DVec2, b: DVec2, p: DVec2| (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+        let e =
+            |a: DVec2, b: DVec2, p: DVec2| (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
         for y in 0..10 {
             for x in 0..10 {
                 let p = q(f64::from(x) + 0.5, f64::from(y) + 0.5);
-                let inside = e(v[0], v[1], p) > 0.0 && e(v[1], v[2], p) > 0.0 && e(v[2], v[0], p) > 0.0;
+                let inside =
+                    e(v[0], v[1], p) > 0.0 && e(v[1], v[2], p) > 0.0 && e(v[2], v[0], p) > 0.0;
                 assert_eq!(got.contains(&(x, y)), inside, "pixel {x},{y}");
             }
         }

@@ -61,7 +61,14 @@ impl WatertightRay {
     /// Intersects triangle `(v0, v1, v2)` for `t` in `[tmin, tmax]` (both ends included).
     #[must_use]
     #[inline]
-    pub fn intersect(&self, v0: DVec3, v1: DVec3, v2: DVec3, tmin: f64, tmax: f64) -> Option<TriangleHit> {
+    pub fn intersect(
+        &self,
+        v0: DVec3,
+        v1: DVec3,
+        v2: DVec3,
+        tmin: f64,
+        tmax: f64,
+    ) -> Option<TriangleHit> {
         let [kx, ky, kz] = self.k;
         let s = self.shear;
         // Translate to the ray origin, then shear and permute.
@@ -151,10 +158,16 @@ mod tests {
         for i in 1..1000 {
             let s = f64::from(i) / 1000.0;
             let target = p[0] + (p[2] - p[0]) * s;
-            let r = WatertightRay::new(DVec3::new(0.1, 0.2, 0.0), target - DVec3::new(0.1, 0.2, 0.0));
+            let r = WatertightRay::new(
+                DVec3::new(0.1, 0.2, 0.0),
+                target - DVec3::new(0.1, 0.2, 0.0),
+            );
             let h1 = r.intersect(p[0], p[1], p[2], 0.0, f64::INFINITY);
             let h2 = r.intersect(p[0], p[2], p[3], 0.0, f64::INFINITY);
-            assert!(h1.is_some() || h2.is_some(), "ray {i} passed through the edge: {r:?}");
+            assert!(
+                h1.is_some() || h2.is_some(),
+                "ray {i} passed through the edge: {r:?}"
+            );
         }
     }
 }

@@ -438,7 +438,8 @@ impl Scene {
     }
     /// Which faces intersect, computed on first use and then kept.
     pub fn intersections(&self) -> &Intersections {
-        self.intersections.get_or_init(|| Intersections::compute(self))
+        self.intersections
+            .get_or_init(|| Intersections::compute(self))
     }
     /// Axis-aligned bounds `(min, max)` of the positions used by faces.
     #[must_use]

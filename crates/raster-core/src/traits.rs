@@ -75,7 +75,10 @@ impl SceneTraits {
                         e.1 += dir;
                     }
                 }
-                let p: Vec<DVec3> = v.iter().map(|&i| scene.positions()[i as usize].as_dvec3()).collect();
+                let p: Vec<DVec3> = v
+                    .iter()
+                    .map(|&i| scene.positions()[i as usize].as_dvec3())
+                    .collect();
                 let n = newell_normal(&p);
                 let repeated = (0..v.len()).any(|i| v[i] == v[(i + 1) % v.len()]);
                 if repeated || n == DVec3::ZERO {
@@ -83,7 +86,9 @@ impl SceneTraits {
                 } else if p.len() > 3 {
                     let n = n.normalize();
                     let c = p.iter().copied().sum::<DVec3>() / p.len() as f64;
-                    let (lo, hi) = p.iter().fold((p[0], p[0]), |(l, h), &q| (l.min(q), h.max(q)));
+                    let (lo, hi) = p
+                        .iter()
+                        .fold((p[0], p[0]), |(l, h), &q| (l.min(q), h.max(q)));
                     let size = (hi - lo).length();
                     let off = p.iter().map(|&q| (q - c).dot(n).abs()).fold(0.0, f64::max);
                     if off > 1e-6 * size {
@@ -148,7 +153,11 @@ impl Intersections {
             (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
             |(l, h), b| (l.min(b.0), h.max(b.1)),
         );
-        let mean = boxes.iter().map(|b| f64::from((b.1 - b.0).max_element())).sum::<f64>() / n.max(1) as f64;
+        let mean = boxes
+            .iter()
+            .map(|b| f64::from((b.1 - b.0).max_element()))
+            .sum::<f64>()
+            / n.max(1) as f64;
         let diag = f64::from((hi - lo).max_element()).max(1e-30);
         let mut cell = (2.0 * mean).max(diag / 256.0).max(diag * 1e-9);
         // Grow cells until insertions stay within 8 per triangle.

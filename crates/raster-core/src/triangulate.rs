@@ -129,11 +129,7 @@ mod tests {
     fn area2(poly: &[Vec3], tris: &[(usize, usize, usize)]) -> f64 {
         tris.iter()
             .map(|&(a, b, c)| {
-                let (a, b, c) = (
-                    poly[a].as_dvec3(),
-                    poly[b].as_dvec3(),
-                    poly[c].as_dvec3(),
-                );
+                let (a, b, c) = (poly[a].as_dvec3(), poly[b].as_dvec3(), poly[c].as_dvec3());
                 (b - a).cross(c - a).z
             })
             .sum()

@@ -78,7 +78,12 @@ pub struct View<'s> {
 
 impl<'s> View<'s> {
     /// Prepares `scene` seen by `camera` at `width` x `height` pixels.
-    pub fn new(scene: &'s Scene, camera: &Camera, width: u32, height: u32) -> Result<Self, ViewError> {
+    pub fn new(
+        scene: &'s Scene,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<Self, ViewError> {
         Self::check_size(width, height)?;
         let (hx, hy) = camera.half_extent(f64::from(width) / f64::from(height));
         let positions = scene
@@ -211,7 +216,11 @@ impl<'s> View<'s> {
     #[must_use]
     #[inline]
     pub fn nearness_to_depth(&self, k: f64) -> f64 {
-        if self.camera.is_perspective() { 1.0 / k } else { -k }
+        if self.camera.is_perspective() {
+            1.0 / k
+        } else {
+            -k
+        }
     }
 
     /// The nearness plane over the image of the plane through view-space triangle `v`, or
@@ -278,14 +287,19 @@ impl<'s> View<'s> {
                     let c = v.map(|p| self.to_clip(p));
                     let codes = c.map(|q| vol.outcode(q));
                     let face = faces[t];
-                    let mut emit = |s: [DVec2; 3], rep: &mut PrepareReport| {
-                        match setup_triangle(s, plane, t as u32, face, self.width, self.height) {
-                            Some(r) => {
-                                rep.raster_triangles += 1;
-                                out.push(r);
-                            }
-                            None => rep.empty += 1,
+                    let mut emit = |s: [DVec2; 3], rep: &mut PrepareReport| match setup_triangle(
+                        s,
+                        plane,
+                        t as u32,
+                        face,
+                        self.width,
+                        self.height,
+                    ) {
+                        Some(r) => {
+                            rep.raster_triangles += 1;
+                            out.push(r);
                         }
+                        None => rep.empty += 1,
                     };
                     if codes[0] & codes[1] & codes[2] != 0 {
                         rep.culled += 1;
@@ -298,7 +312,11 @@ impl<'s> View<'s> {
                         if vol.clip_polygon(&mut poly, &mut scratch) {
                             let s0 = self.clip_to_screen(poly[0]);
                             for i in 1..poly.len() - 1 {
-                                let s = [s0, self.clip_to_screen(poly[i]), self.clip_to_screen(poly[i + 1])];
+                                let s = [
+                                    s0,
+                                    self.clip_to_screen(poly[i]),
+                                    self.clip_to_screen(poly[i + 1]),
+                                ];
                                 emit(s, &mut rep);
                             }
                         } else {
@@ -325,6 +343,7 @@ impl<'s> View<'s> {
 
     /// The BVH over the view-space triangles, built on first use and kept.
     pub fn bvh(&self) -> &Bvh {
-        self.bvh.get_or_init(|| Bvh::build(self, crate::bvh::BuildPreset::Medium))
+        self.bvh
+            .get_or_init(|| Bvh::build(self, crate::bvh::BuildPreset::Medium))
     }
 }

@@ -98,7 +98,8 @@ impl VisibleSet {
     /// From an id buffer and a depth buffer of the same size.
     #[must_use]
     pub fn from_parts(ids: Buffer<u32>, depth: Buffer<f32>) -> Option<Self> {
-        (ids.width() == depth.width() && ids.height() == depth.height()).then_some(Self { ids, depth })
+        (ids.width() == depth.width() && ids.height() == depth.height())
+            .then_some(Self { ids, depth })
     }
     /// Width.
     #[must_use]
@@ -123,7 +124,11 @@ impl VisibleSet {
     /// Number of pixels showing a face.
     #[must_use]
     pub fn covered(&self) -> u64 {
-        self.ids.as_slice().iter().filter(|&&i| i != BACKGROUND).count() as u64
+        self.ids
+            .as_slice()
+            .iter()
+            .filter(|&&i| i != BACKGROUND)
+            .count() as u64
     }
 
     /// Compares with `other` (same size) pixel by pixel, classifying differences by the tie
@@ -133,9 +138,17 @@ impl VisibleSet {
     /// When the sizes differ from each other or from the view.
     #[must_use]
     pub fn compare(&self, other: &VisibleSet, view: &View<'_>) -> Comparison {
-        assert_eq!((self.width(), self.height()), (other.width(), other.height()), "size mismatch");
+        assert_eq!(
+            (self.width(), self.height()),
+            (other.width(), other.height()),
+            "size mismatch"
+        );
         let w = self.width();
-        assert_eq!((w, self.height()), (view.width(), view.height()), "view size mismatch");
+        assert_eq!(
+            (w, self.height()),
+            (view.width(), view.height()),
+            "view size mismatch"
+        );
         let mut classes = Buffer::new(w, self.height(), 0u8);
         let mut cmp = Comparison {
             equal: 0,
@@ -201,7 +214,11 @@ pub fn edge_distance(view: &View<'_>, face: u32, p: DVec2) -> f64 {
 fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     let ab = b - a;
     let l2 = ab.length_squared();
-    let t = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if l2 > 0.0 {
+        ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (a + ab * t - p).length()
 }
 
@@ -244,7 +261,13 @@ pub fn classify_difference(view: &View<'_>, x: u32, y: u32, a: u32, b: u32) -> O
         return Some(TieKind::Edge);
     }
     let dtol = DEPTH_TOLERANCE * view.depth_range();
-    let depth = |f: u32| if f == BACKGROUND { f64::INFINITY } else { face_depth(view, f, p) };
+    let depth = |f: u32| {
+        if f == BACKGROUND {
+            f64::INFINITY
+        } else {
+            face_depth(view, f, p)
+        }
+    };
     let (da, db) = (depth(a), depth(b));
     if da.is_finite() && db.is_finite() && (da - db).abs() < dtol {
         return Some(TieKind::Depth);

@@ -63,21 +63,35 @@ pub fn write_png_linear(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoErr
 pub fn write_png_rgb8(path: &Path, img: &Buffer<[u8; 3]>) -> Result<(), IoError> {
     let raw: Vec<u8> = img.as_slice().iter().flatten().copied().collect();
     let buf = ImageBuffer::<Rgb<u8>, _>::from_raw(img.width(), img.height(), raw).expect("size");
-    write_atomic(path, &encode(path, DynamicImage::ImageRgb8(buf), ImageFormat::Png)?)
+    write_atomic(
+        path,
+        &encode(path, DynamicImage::ImageRgb8(buf), ImageFormat::Png)?,
+    )
 }
 
 /// Writes an id map: RGBA 8-bit, each pixel's id as little-endian u32 (BACKGROUND is white).
 pub fn write_ids_png(path: &Path, ids: &Buffer<u32>) -> Result<(), IoError> {
-    let raw: Vec<u8> = ids.as_slice().iter().flat_map(|i| i.to_le_bytes()).collect();
+    let raw: Vec<u8> = ids
+        .as_slice()
+        .iter()
+        .flat_map(|i| i.to_le_bytes())
+        .collect();
     let buf = ImageBuffer::<Rgba<u8>, _>::from_raw(ids.width(), ids.height(), raw).expect("size");
-    write_atomic(path, &encode(path, DynamicImage::ImageRgba8(buf), ImageFormat::Png)?)
+    write_atomic(
+        path,
+        &encode(path, DynamicImage::ImageRgba8(buf), ImageFormat::Png)?,
+    )
 }
 
 /// Reads an id map written by [`write_ids_png`] (or any RGBA8 PNG in that encoding).
 pub fn read_ids_png(path: &Path) -> Result<Buffer<u32>, IoError> {
-    let img = image::open(path).map_err(|e| IoError::file(path, format!("cannot read PNG: {e}")))?;
+    let img =
+        image::open(path).map_err(|e| IoError::file(path, format!("cannot read PNG: {e}")))?;
     if img.color() != image::ColorType::Rgba8 {
-        return Err(IoError::file(path, format!("an id map must be RGBA 8-bit, this is {:?}", img.color())));
+        return Err(IoError::file(
+            path,
+            format!("an id map must be RGBA 8-bit, this is {:?}", img.color()),
+        ));
     }
     let img = img.to_rgba8();
     let (w, h) = img.dimensions();
@@ -87,7 +101,11 @@ pub fn read_ids_png(path: &Path) -> Result<Buffer<u32>, IoError> {
 
 /// Writes a depth map: raw little-endian f32, rows top first.
 pub fn write_depth(path: &Path, depth: &Buffer<f32>) -> Result<(), IoError> {
-    let raw: Vec<u8> = depth.as_slice().iter().flat_map(|d| d.to_le_bytes()).collect();
+    let raw: Vec<u8> = depth
+        .as_slice()
+        .iter()
+        .flat_map(|d| d.to_le_bytes())
+        .collect();
     write_atomic(path, &raw)
 }
 
@@ -96,9 +114,19 @@ pub fn read_depth(path: &Path, width: u32, height: u32) -> Result<Buffer<f32>, I
     let raw = std::fs::read(path).map_err(|e| IoError::file(path, format!("cannot read: {e}")))?;
     let n = width as usize * height as usize;
     if raw.len() != 4 * n {
-        return Err(IoError::file(path, format!("a {width}x{height} depth map has {} bytes, this file has {}", 4 * n, raw.len())));
+        return Err(IoError::file(
+            path,
+            format!(
+                "a {width}x{height} depth map has {} bytes, this file has {}",
+                4 * n,
+                raw.len()
+            ),
+        ));
     }
-    let d = raw.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    let d = raw
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect();
     Ok(Buffer::from_vec(width, height, d).expect("size"))
 }
 
@@ -106,12 +134,16 @@ pub fn read_depth(path: &Path, width: u32, height: u32) -> Result<Buffer<f32>, I
 pub fn write_exr(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
     let raw: Vec<f32> = img.as_slice().iter().flatten().copied().collect();
     let buf = ImageBuffer::<Rgb<f32>, _>::from_raw(img.width(), img.height(), raw).expect("size");
-    write_atomic(path, &encode(path, DynamicImage::ImageRgb32F(buf), ImageFormat::OpenExr)?)
+    write_atomic(
+        path,
+        &encode(path, DynamicImage::ImageRgb32F(buf), ImageFormat::OpenExr)?,
+    )
 }
 
 /// Reads an OpenEXR file as linear RGB.
 pub fn read_exr(path: &Path) -> Result<Buffer<[f32; 3]>, IoError> {
-    let img = image::open(path).map_err(|e| IoError::file(path, format!("cannot read EXR: {e}")))?;
+    let img =
+        image::open(path).map_err(|e| IoError::file(path, format!("cannot read EXR: {e}")))?;
     let img = img.to_rgb32f();
     let (w, h) = img.dimensions();
     Ok(Buffer::from_vec(w, h, img.pixels().map(|p| p.0).collect()).expect("size"))

@@ -38,7 +38,13 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
     let mut mtllibs = Vec::new();
     let mut usemtl = Vec::new();
     // Forward references are resolved after the scan: keep raw indices first.
-    let mut raw_faces: Vec<(usize, Vec<(i64, Option<i64>, Option<i64>)>, usize, usize, usize)> = Vec::new();
+    let mut raw_faces: Vec<(
+        usize,
+        Vec<(i64, Option<i64>, Option<i64>)>,
+        usize,
+        usize,
+        usize,
+    )> = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let ln = i + 1;
         let mut words = line.split_whitespace();
@@ -47,18 +53,30 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
         match kw {
             "v" => {
                 if rest.len() < 3 {
-                    return Err(IoError::at(path, ln, format!("vertex needs 3 coordinates, found {}", rest.len())));
+                    return Err(IoError::at(
+                        path,
+                        ln,
+                        format!("vertex needs 3 coordinates, found {}", rest.len()),
+                    ));
                 }
                 let mut c = [0f32; 3];
                 for (k, w) in rest[..3].iter().enumerate() {
-                    c[k] = parse_f32(w).ok_or_else(|| IoError::at(path, ln, format!("bad vertex coordinate `{w}`")))?;
+                    c[k] = parse_f32(w).ok_or_else(|| {
+                        IoError::at(path, ln, format!("bad vertex coordinate `{w}`"))
+                    })?;
                 }
                 match rest.len() {
                     3 => {}
                     4 => {
-                        let w = parse_f32(rest[3]).ok_or_else(|| IoError::at(path, ln, format!("bad vertex w `{}`", rest[3])))?;
+                        let w = parse_f32(rest[3]).ok_or_else(|| {
+                            IoError::at(path, ln, format!("bad vertex w `{}`", rest[3]))
+                        })?;
                         if w == 0.0 || !w.is_finite() {
-                            return Err(IoError::at(path, ln, format!("vertex w must be finite and non-zero, found {w}")));
+                            return Err(IoError::at(
+                                path,
+                                ln,
+                                format!("vertex w must be finite and non-zero, found {w}"),
+                            ));
                         }
                         for x in &mut c {
                             *x /= w;
@@ -66,13 +84,30 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
                     }
                     6 => {
                         for w in &rest[3..] {
-                            parse_f32(w).ok_or_else(|| IoError::at(path, ln, format!("bad vertex colour `{w}`")))?;
+                            parse_f32(w).ok_or_else(|| {
+                                IoError::at(path, ln, format!("bad vertex colour `{w}`"))
+                            })?;
                         }
                     }
-                    n => return Err(IoError::at(path, ln, format!("vertex has {n} values; expected 3, 4 (with w) or 6 (with colour)"))),
+                    n => {
+                        return Err(IoError::at(
+                            path,
+                            ln,
+                            format!(
+                                "vertex has {n} values; expected 3, 4 (with w) or 6 (with colour)"
+                            ),
+                        ));
+                    }
                 }
                 if c.iter().any(|x| !x.is_finite()) {
-                    return Err(IoError::at(path, ln, format!("vertex coordinate is not finite: {} {} {}", c[0], c[1], c[2])));
+                    return Err(IoError::at(
+                        path,
+                        ln,
+                        format!(
+                            "vertex coordinate is not finite: {} {} {}",
+                            c[0], c[1], c[2]
+                        ),
+                    ));
                 }
                 positions.push(Vec3::from(c));
             }
@@ -90,19 +125,40 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
             }
             "f" => {
                 if rest.len() < 3 {
-                    return Err(IoError::at(path, ln, format!("face needs at least 3 vertices, found {}", rest.len())));
+                    return Err(IoError::at(
+                        path,
+                        ln,
+                        format!("face needs at least 3 vertices, found {}", rest.len()),
+                    ));
                 }
                 let mut refs = Vec::with_capacity(rest.len());
                 for w in &rest {
                     let mut parts = w.split('/');
-                    let idx = |p: Option<&str>, what: &str, required: bool| -> Result<Option<i64>, IoError> {
+                    let idx = |p: Option<&str>,
+                               what: &str,
+                               required: bool|
+                     -> Result<Option<i64>, IoError> {
                         match p {
                             None | Some("") if !required => Ok(None),
-                            None | Some("") => Err(IoError::at(path, ln, format!("face vertex `{w}` has no {what} index"))),
+                            None | Some("") => Err(IoError::at(
+                                path,
+                                ln,
+                                format!("face vertex `{w}` has no {what} index"),
+                            )),
                             Some(s) => match s.parse::<i64>() {
-                                Ok(0) => Err(IoError::at(path, ln, format!("face vertex `{w}`: {what} index 0 is invalid (indices start at 1)"))),
+                                Ok(0) => Err(IoError::at(
+                                    path,
+                                    ln,
+                                    format!(
+                                        "face vertex `{w}`: {what} index 0 is invalid (indices start at 1)"
+                                    ),
+                                )),
                                 Ok(v) => Ok(Some(v)),
-                                Err(_) => Err(IoError::at(path, ln, format!("face vertex `{w}`: bad {what} index"))),
+                                Err(_) => Err(IoError::at(
+                                    path,
+                                    ln,
+                                    format!("face vertex `{w}`: bad {what} index"),
+                                )),
                             },
                         }
                     };
@@ -110,7 +166,11 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
                     let t = idx(parts.next(), "texture", false)?;
                     let n = idx(parts.next(), "normal", false)?;
                     if parts.next().is_some() {
-                        return Err(IoError::at(path, ln, format!("face vertex `{w}` has too many parts")));
+                        return Err(IoError::at(
+                            path,
+                            ln,
+                            format!("face vertex `{w}` has too many parts"),
+                        ));
                     }
                     refs.push((v, t, n));
                 }
@@ -139,7 +199,11 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
             let r = if i > 0 { i - 1 } else { now as i64 + i };
             let limit = if i > 0 { all } else { now };
             if r < 0 || r as usize >= limit {
-                return Err(IoError::at(path, ln, format!("{what} index {i} is out of range (there are {limit})")));
+                return Err(IoError::at(
+                    path,
+                    ln,
+                    format!("{what} index {i} is out of range (there are {limit})"),
+                ));
             }
             Ok(r as usize)
         };
@@ -174,7 +238,14 @@ fn scan_mtl(path: &Path, text: &str) -> Result<(), IoError> {
             "Ns" | "Ni" | "d" | "Tr" => 1,
             "illum" => {
                 if rest.len() != 1 || rest[0].parse::<u8>().is_err() {
-                    return Err(IoError::at(path, ln, format!("illum needs one integer 0..=255, found `{}`", rest.join(" "))));
+                    return Err(IoError::at(
+                        path,
+                        ln,
+                        format!(
+                            "illum needs one integer 0..=255, found `{}`",
+                            rest.join(" ")
+                        ),
+                    ));
                 }
                 continue;
             }
@@ -187,7 +258,11 @@ fn scan_mtl(path: &Path, text: &str) -> Result<(), IoError> {
             _ => continue,
         };
         if rest.len() < need {
-            return Err(IoError::at(path, ln, format!("{kw} needs {need} number(s), found {}", rest.len())));
+            return Err(IoError::at(
+                path,
+                ln,
+                format!("{kw} needs {need} number(s), found {}", rest.len()),
+            ));
         }
         for w in &rest[..need] {
             match parse_f32(w) {
@@ -202,7 +277,10 @@ fn scan_mtl(path: &Path, text: &str) -> Result<(), IoError> {
 fn convert_material(m: &tobj::Material) -> Material {
     let d = Material::default();
     let v = |a: Option<[f32; 3]>, dflt: Vec3| a.map_or(dflt, Vec3::from);
-    let tr = m.unknown_param.get("Tr").and_then(|s| s.trim().parse::<f32>().ok());
+    let tr = m
+        .unknown_param
+        .get("Tr")
+        .and_then(|s| s.trim().parse::<f32>().ok());
     Material {
         name: m.name.clone(),
         ka: v(m.ambient, Vec3::ZERO),
@@ -229,7 +307,11 @@ pub struct ObjStats {
 
 /// Loads the OBJ at `path` (and its MTL files) into `builder`, numbering its faces after
 /// those already there.
-pub fn load_obj(source: &dyn Source, path: &Path, builder: &mut SceneBuilder) -> Result<ObjStats, IoError> {
+pub fn load_obj(
+    source: &dyn Source,
+    path: &Path,
+    builder: &mut SceneBuilder,
+) -> Result<ObjStats, IoError> {
     let text = read_text(source, path)?;
     let scan = scan_obj(path, &text)?;
     let dir = path.parent().unwrap_or(Path::new(""));
@@ -254,7 +336,11 @@ pub fn load_obj(source: &dyn Source, path: &Path, builder: &mut SceneBuilder) ->
     }
     for (ln, name) in &scan.usemtl {
         if !by_name.contains_key(name) {
-            return Err(IoError::at(path, *ln, format!("usemtl `{name}`: no such material in the MTL files")));
+            return Err(IoError::at(
+                path,
+                *ln,
+                format!("usemtl `{name}`: no such material in the MTL files"),
+            ));
         }
     }
     // Geometry through tobj, materials resolved by us.
@@ -271,7 +357,10 @@ pub fn load_obj(source: &dyn Source, path: &Path, builder: &mut SceneBuilder) ->
     })
     .map_err(|e| IoError::file(path, format!("OBJ error: {e}")))?;
     let mat_base = materials.len();
-    let local: Vec<u32> = materials.iter().map(|m| builder.material(convert_material(m))).collect();
+    let local: Vec<u32> = materials
+        .iter()
+        .map(|m| builder.material(convert_material(m)))
+        .collect();
     let mut default_mat: Option<u32> = None;
     let mut face = 0usize;
     for model in &models {
@@ -297,15 +386,23 @@ pub fn load_obj(source: &dyn Source, path: &Path, builder: &mut SceneBuilder) ->
             start += n as usize;
             // Cross-check against the scan: same face, same positions.
             let Some((ln, want)) = scan.faces.get(face) else {
-                return Err(IoError::file(path, "tobj returned more faces than the file has `f` records"));
+                return Err(IoError::file(
+                    path,
+                    "tobj returned more faces than the file has `f` records",
+                ));
             };
             let ok = idx.len() == want.len()
                 && idx.iter().zip(want).all(|(&i, &w)| {
                     let p = &mesh.positions[3 * i as usize..3 * i as usize + 3];
-                    Vec3::new(p[0], p[1], p[2]).to_array().map(f32::to_bits) == scan.positions[w].to_array().map(f32::to_bits)
+                    Vec3::new(p[0], p[1], p[2]).to_array().map(f32::to_bits)
+                        == scan.positions[w].to_array().map(f32::to_bits)
                 });
             if !ok {
-                return Err(IoError::at(path, *ln, "face does not match what tobj loaded (unsupported OBJ construct)"));
+                return Err(IoError::at(
+                    path,
+                    *ln,
+                    "face does not match what tobj loaded (unsupported OBJ construct)",
+                ));
             }
             let verts: Vec<u32> = idx.iter().map(|&i| base[i as usize]).collect();
             builder.face(&verts, mat);
@@ -313,7 +410,13 @@ pub fn load_obj(source: &dyn Source, path: &Path, builder: &mut SceneBuilder) ->
         }
     }
     if face != scan.faces.len() {
-        return Err(IoError::file(path, format!("tobj returned {face} faces, the file has {} `f` records", scan.faces.len())));
+        return Err(IoError::file(
+            path,
+            format!(
+                "tobj returned {face} faces, the file has {} `f` records",
+                scan.faces.len()
+            ),
+        ));
     }
     Ok(ObjStats {
         faces: face,
@@ -331,7 +434,8 @@ mod tests {
         let src = Memory::new().with("m.obj", obj).with("m.mtl", mtl);
         let mut b = SceneBuilder::new();
         load_obj(&src, Path::new("m.obj"), &mut b)?;
-        b.build().map_err(|e| IoError::file(Path::new("m.obj"), e.to_string()))
+        b.build()
+            .map_err(|e| IoError::file(Path::new("m.obj"), e.to_string()))
     }
 
     #[test]

@@ -102,22 +102,43 @@ pub fn load_scene_from(source: &dyn Source, path: &Path) -> Result<LoadedScene, 
     let projection = match c.projection.as_str() {
         "perspective" => {
             if c.height.is_some() {
-                return Err(at(cspan, "camera: `height` is for orthographic cameras; use `fovy`".into()));
+                return Err(at(
+                    cspan,
+                    "camera: `height` is for orthographic cameras; use `fovy`".into(),
+                ));
             }
             Projection::Perspective {
-                fovy_deg: c.fovy.ok_or_else(|| at(cspan.clone(), "camera: a perspective camera needs `fovy`".into()))?,
+                fovy_deg: c.fovy.ok_or_else(|| {
+                    at(
+                        cspan.clone(),
+                        "camera: a perspective camera needs `fovy`".into(),
+                    )
+                })?,
             }
         }
         "orthographic" => {
             if c.fovy.is_some() {
-                return Err(at(cspan, "camera: `fovy` is for perspective cameras; use `height`".into()));
+                return Err(at(
+                    cspan,
+                    "camera: `fovy` is for perspective cameras; use `height`".into(),
+                ));
             }
             Projection::Orthographic {
-                height: c.height.ok_or_else(|| at(cspan.clone(), "camera: an orthographic camera needs `height`".into()))?,
+                height: c.height.ok_or_else(|| {
+                    at(
+                        cspan.clone(),
+                        "camera: an orthographic camera needs `height`".into(),
+                    )
+                })?,
             }
         }
         other => {
-            return Err(at(cspan, format!("camera: projection must be \"perspective\" or \"orthographic\", not {other:?}")));
+            return Err(at(
+                cspan,
+                format!(
+                    "camera: projection must be \"perspective\" or \"orthographic\", not {other:?}"
+                ),
+            ));
         }
     };
     let camera = Camera::new(
@@ -145,7 +166,10 @@ pub fn load_scene_from(source: &dyn Source, path: &Path) -> Result<LoadedScene, 
         let mp = dir.join(&m.get_ref().path);
         load_obj(source, &mp, &mut builder).map_err(|e| {
             if e.path == mp && e.line.is_none() && e.message.starts_with("cannot read") {
-                at(mspan.clone(), format!("mesh {}: {}", mp.display(), e.message))
+                at(
+                    mspan.clone(),
+                    format!("mesh {}: {}", mp.display(), e.message),
+                )
             } else {
                 e
             }
@@ -155,7 +179,10 @@ pub fn load_scene_from(source: &dyn Source, path: &Path) -> Result<LoadedScene, 
     // Lighting.
     if let Some(l) = doc.lighting {
         if l.ambient.iter().any(|x| !x.is_finite() || *x < 0.0) {
-            return Err(IoError::file(path, "lighting: ambient must be finite and non-negative"));
+            return Err(IoError::file(
+                path,
+                "lighting: ambient must be finite and non-negative",
+            ));
         }
         builder.ambient(Vec3::from(l.ambient));
     }
@@ -164,17 +191,27 @@ pub fn load_scene_from(source: &dyn Source, path: &Path) -> Result<LoadedScene, 
         let l = l.into_inner();
         let finite = |v: [f32; 3]| v.iter().all(|x| x.is_finite());
         if !finite(l.intensity) || l.intensity.iter().any(|&x| x < 0.0) {
-            return Err(at(span, "light: intensity must be finite and non-negative".into()));
+            return Err(at(
+                span,
+                "light: intensity must be finite and non-negative".into(),
+            ));
         }
         let light = match l.kind.as_str() {
             "point" => {
                 if l.direction.is_some() {
                     return Err(at(span, "light: a point light has no `direction`".into()));
                 }
-                let position = l.position.ok_or_else(|| at(span.clone(), "light: a point light needs `position`".into()))?;
+                let position = l.position.ok_or_else(|| {
+                    at(span.clone(), "light: a point light needs `position`".into())
+                })?;
                 let attenuation = l.attenuation.unwrap_or([1.0, 0.0, 0.0]);
-                if !finite(position) || !finite(attenuation) || attenuation.iter().any(|&x| x < 0.0) {
-                    return Err(at(span, "light: position and attenuation must be finite (attenuation non-negative)".into()));
+                if !finite(position) || !finite(attenuation) || attenuation.iter().any(|&x| x < 0.0)
+                {
+                    return Err(at(
+                        span,
+                        "light: position and attenuation must be finite (attenuation non-negative)"
+                            .into(),
+                    ));
                 }
                 Light::Point {
                     position: Vec3::from(position),
@@ -184,22 +221,40 @@ pub fn load_scene_from(source: &dyn Source, path: &Path) -> Result<LoadedScene, 
             }
             "directional" => {
                 if l.position.is_some() || l.attenuation.is_some() {
-                    return Err(at(span, "light: a directional light has only `direction` and `intensity`".into()));
+                    return Err(at(
+                        span,
+                        "light: a directional light has only `direction` and `intensity`".into(),
+                    ));
                 }
-                let d = l.direction.ok_or_else(|| at(span.clone(), "light: a directional light needs `direction`".into()))?;
+                let d = l.direction.ok_or_else(|| {
+                    at(
+                        span.clone(),
+                        "light: a directional light needs `direction`".into(),
+                    )
+                })?;
                 if !finite(d) || Vec3::from(d) == Vec3::ZERO {
-                    return Err(at(span, "light: direction must be finite and not zero".into()));
+                    return Err(at(
+                        span,
+                        "light: direction must be finite and not zero".into(),
+                    ));
                 }
                 Light::Directional {
                     direction: Vec3::from(d),
                     intensity: Vec3::from(l.intensity),
                 }
             }
-            other => return Err(at(span, format!("light: kind must be \"point\" or \"directional\", not {other:?}"))),
+            other => {
+                return Err(at(
+                    span,
+                    format!("light: kind must be \"point\" or \"directional\", not {other:?}"),
+                ));
+            }
         };
         builder.light(light);
     }
-    let scene = builder.build().map_err(|e| IoError::file(path, e.to_string()))?;
+    let scene = builder
+        .build()
+        .map_err(|e| IoError::file(path, e.to_string()))?;
     Ok(LoadedScene {
         shot: Shot {
             scene,

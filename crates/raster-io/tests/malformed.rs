@@ -26,36 +26,108 @@ fn the_good_scene_loads() {
 
 #[test]
 fn toml_errors() {
-    check("unknown_key", "{dir}/unknown_key.toml:6: unknown field `fov`, expected one of `eye`, `target`, `up`, `projection`, `fovy`, `height`, `near`, `far`");
-    check("wrong_type", "{dir}/wrong_type.toml:7: invalid type: string \"half\", expected f64");
+    check(
+        "unknown_key",
+        "{dir}/unknown_key.toml:6: unknown field `fov`, expected one of `eye`, `target`, `up`, `projection`, `fovy`, `height`, `near`, `far`",
+    );
+    check(
+        "wrong_type",
+        "{dir}/wrong_type.toml:7: invalid type: string \"half\", expected f64",
+    );
     check("duplicate_key", "{dir}/duplicate_key.toml:9: duplicate key");
-    check("near_after_far", "{dir}/near_after_far.toml:1: camera: need 0 < near < far (orthographic: 0 <= near < far), got near = 20, far = 10");
-    check("bad_projection", "{dir}/bad_projection.toml:1: camera: projection must be \"perspective\" or \"orthographic\", not \"fisheye\"");
-    check("zero_width", "{dir}/zero_width.toml:10: image size 0x16: width and height must be at least 1");
-    check("huge_width", "{dir}/huge_width.toml:10: image size 100000x16 is over the cap (16384 a side, 67108864 pixels)");
+    check(
+        "near_after_far",
+        "{dir}/near_after_far.toml:1: camera: need 0 < near < far (orthographic: 0 <= near < far), got near = 20, far = 10",
+    );
+    check(
+        "bad_projection",
+        "{dir}/bad_projection.toml:1: camera: projection must be \"perspective\" or \"orthographic\", not \"fisheye\"",
+    );
+    check(
+        "zero_width",
+        "{dir}/zero_width.toml:10: image size 0x16: width and height must be at least 1",
+    );
+    check(
+        "huge_width",
+        "{dir}/huge_width.toml:10: image size 100000x16 is over the cap (16384 a side, 67108864 pixels)",
+    );
     check("no_mesh", "{dir}/no_mesh.toml:1: missing field `mesh`");
-    check("missing_obj", "{dir}/missing_obj.toml:14: mesh {dir}/missing.obj: cannot read: No such file or directory (os error 2)");
-    check("syntax", "{dir}/syntax.toml:10: unclosed table, expected `]`");
-    check("point_without_position", "{dir}/point_without_position.toml:17: light: a point light needs `position`");
+    check(
+        "missing_obj",
+        "{dir}/missing_obj.toml:14: mesh {dir}/missing.obj: cannot read: No such file or directory (os error 2)",
+    );
+    check(
+        "syntax",
+        "{dir}/syntax.toml:10: unclosed table, expected `]`",
+    );
+    check(
+        "point_without_position",
+        "{dir}/point_without_position.toml:17: light: a point light needs `position`",
+    );
 }
 
 #[test]
 fn obj_and_mtl_errors() {
-    check("obj_index_out_of_range", "{dir}/obj_index_out_of_range.obj:6: position index 9 is out of range (there are 3)");
-    check("obj_index_zero", "{dir}/obj_index_zero.obj:4: face vertex `0`: position index 0 is invalid (indices start at 1)");
-    check("obj_negative_out_of_range", "{dir}/obj_negative_out_of_range.obj:4: position index -4 is out of range (there are 3)");
-    check("obj_bad_index", "{dir}/obj_bad_index.obj:4: face vertex `x`: bad position index");
-    check("obj_two_vertex_face", "{dir}/obj_two_vertex_face.obj:3: face needs at least 3 vertices, found 2");
-    check("obj_nan", "{dir}/obj_nan.obj:2: vertex coordinate is not finite: NaN 0 0");
-    check("obj_inf", "{dir}/obj_inf.obj:2: vertex coordinate is not finite: 1 inf 0");
-    check("obj_short_vertex", "{dir}/obj_short_vertex.obj:1: vertex needs 3 coordinates, found 2");
-    check("obj_bad_float", "{dir}/obj_bad_float.obj:2: bad vertex coordinate `abc`");
-    check("obj_w_zero", "{dir}/obj_w_zero.obj:1: vertex w must be finite and non-zero, found 0");
+    check(
+        "obj_index_out_of_range",
+        "{dir}/obj_index_out_of_range.obj:6: position index 9 is out of range (there are 3)",
+    );
+    check(
+        "obj_index_zero",
+        "{dir}/obj_index_zero.obj:4: face vertex `0`: position index 0 is invalid (indices start at 1)",
+    );
+    check(
+        "obj_negative_out_of_range",
+        "{dir}/obj_negative_out_of_range.obj:4: position index -4 is out of range (there are 3)",
+    );
+    check(
+        "obj_bad_index",
+        "{dir}/obj_bad_index.obj:4: face vertex `x`: bad position index",
+    );
+    check(
+        "obj_two_vertex_face",
+        "{dir}/obj_two_vertex_face.obj:3: face needs at least 3 vertices, found 2",
+    );
+    check(
+        "obj_nan",
+        "{dir}/obj_nan.obj:2: vertex coordinate is not finite: NaN 0 0",
+    );
+    check(
+        "obj_inf",
+        "{dir}/obj_inf.obj:2: vertex coordinate is not finite: 1 inf 0",
+    );
+    check(
+        "obj_short_vertex",
+        "{dir}/obj_short_vertex.obj:1: vertex needs 3 coordinates, found 2",
+    );
+    check(
+        "obj_bad_float",
+        "{dir}/obj_bad_float.obj:2: bad vertex coordinate `abc`",
+    );
+    check(
+        "obj_w_zero",
+        "{dir}/obj_w_zero.obj:1: vertex w must be finite and non-zero, found 0",
+    );
     check("obj_empty", "{dir}/obj_empty.toml: the scene has no faces");
-    check("obj_unknown_material", "{dir}/obj_unknown_material.obj:5: usemtl `nosuch`: no such material in the MTL files");
-    check("obj_missing_mtl", "{dir}/nosuch.mtl: cannot read: No such file or directory (os error 2) (mtllib on line 1 of {dir}/obj_missing_mtl.obj)");
-    check("obj_normal_out_of_range", "{dir}/obj_normal_out_of_range.obj:5: normal index 2 is out of range (there are 1)");
+    check(
+        "obj_unknown_material",
+        "{dir}/obj_unknown_material.obj:5: usemtl `nosuch`: no such material in the MTL files",
+    );
+    check(
+        "obj_missing_mtl",
+        "{dir}/nosuch.mtl: cannot read: No such file or directory (os error 2) (mtllib on line 1 of {dir}/obj_missing_mtl.obj)",
+    );
+    check(
+        "obj_normal_out_of_range",
+        "{dir}/obj_normal_out_of_range.obj:5: normal index 2 is out of range (there are 1)",
+    );
     check("obj_not_utf8", "{dir}/obj_not_utf8.obj:4: not UTF-8 text");
-    check("mtl_bad_float", "{dir}/bad_float.mtl:2: Kd: bad number `zz`");
-    check("mtl_bad_illum", "{dir}/bad_illum.mtl:3: illum needs one integer 0..=255, found `999`");
+    check(
+        "mtl_bad_float",
+        "{dir}/bad_float.mtl:2: Kd: bad number `zz`",
+    );
+    check(
+        "mtl_bad_illum",
+        "{dir}/bad_illum.mtl:3: illum needs one integer 0..=255, found `999`",
+    );
 }

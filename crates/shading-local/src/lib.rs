@@ -17,14 +17,20 @@
 //! ```
 
 use glam::{DVec2, DVec3, Vec3};
-use raster_core::{BACKGROUND, Buffer, Framebuffer, Light, View, VisibleSet, triangulate::newell_normal};
+use raster_core::{
+    BACKGROUND, Buffer, Framebuffer, Light, View, VisibleSet, triangulate::newell_normal,
+};
 
 /// Unit world-space normal of every face (Newell's normal; zero for degenerate faces).
 #[must_use]
 pub fn face_normals(scene: &raster_core::Scene) -> Vec<DVec3> {
     (0..scene.face_count() as u32)
         .map(|f| {
-            let p: Vec<DVec3> = scene.face_vertices(f).iter().map(|&i| scene.positions()[i as usize].as_dvec3()).collect();
+            let p: Vec<DVec3> = scene
+                .face_vertices(f)
+                .iter()
+                .map(|&i| scene.positions()[i as usize].as_dvec3())
+                .collect();
             newell_normal(&p).normalize_or_zero()
         })
         .collect()
@@ -56,14 +62,21 @@ pub fn flat(view: &View<'_>, visible: &VisibleSet) -> Buffer<[f32; 3]> {
         let mut c = m.ka * scene.ambient() + m.ke;
         for l in scene.lights() {
             let (dir, att, ip) = match *l {
-                Light::Point { position, intensity, attenuation } => {
+                Light::Point {
+                    position,
+                    intensity,
+                    attenuation,
+                } => {
                     let v = position.as_dvec3() - world;
                     let dist = v.length();
                     let a = attenuation.as_dvec3();
                     let f = (1.0 / (a.x + a.y * dist + a.z * dist * dist)).min(1.0);
                     (v / dist, if f.is_finite() { f } else { 1.0 }, intensity)
                 }
-                Light::Directional { direction, intensity } => (-direction.as_dvec3().normalize_or_zero(), 1.0, intensity),
+                Light::Directional {
+                    direction,
+                    intensity,
+                } => (-direction.as_dvec3().normalize_or_zero(), 1.0, intensity),
             };
             let ndl = n.dot(dir).max(0.0);
             c += m.kd * ip * (ndl * att) as f32;

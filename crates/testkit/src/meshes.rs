@@ -12,7 +12,13 @@ pub fn add_box(b: &mut SceneBuilder, lo: Vec3, hi: Vec3, material: u32) -> u32 {
 }
 
 /// Adds a box whose corners are mapped by `f` (rotations, shears); returns the first face id.
-pub fn add_transformed_box(b: &mut SceneBuilder, lo: Vec3, hi: Vec3, material: u32, f: impl Fn(Vec3) -> Vec3) -> u32 {
+pub fn add_transformed_box(
+    b: &mut SceneBuilder,
+    lo: Vec3,
+    hi: Vec3,
+    material: u32,
+    f: impl Fn(Vec3) -> Vec3,
+) -> u32 {
     let c: Vec<u32> = (0..8)
         .map(|i| {
             let p = Vec3::new(
@@ -77,7 +83,12 @@ pub fn add_grid_cube(b: &mut SceneBuilder, n: u32, material: u32, f: impl Fn(Vec
 
 /// Adds an icosphere of radius 1 (subdivided `level` times) mapped by `f`: closed, outward.
 /// Returns the number of faces added.
-pub fn add_icosphere(b: &mut SceneBuilder, level: u32, material: u32, f: impl Fn(Vec3) -> Vec3) -> u32 {
+pub fn add_icosphere(
+    b: &mut SceneBuilder,
+    level: u32,
+    material: u32,
+    f: impl Fn(Vec3) -> Vec3,
+) -> u32 {
     let t = (1.0 + 5f32.sqrt()) / 2.0;
     let mut verts: Vec<Vec3> = [
         [-1.0, t, 0.0],
@@ -97,10 +108,26 @@ pub fn add_icosphere(b: &mut SceneBuilder, level: u32, material: u32, f: impl Fn
     .map(|v| Vec3::from(*v).normalize())
     .collect();
     let mut faces: Vec<[usize; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..level {
         let mut mid: HashMap<(usize, usize), usize> = HashMap::new();

@@ -35,7 +35,11 @@ fn materials(b: &mut SceneBuilder, n: usize, rng: &mut ChaCha8Rng) -> Vec<u32> {
         .map(|i| {
             b.material(Material {
                 name: format!("m{i}"),
-                kd: Vec3::new(rng.random_range(0.2..1.0), rng.random_range(0.2..1.0), rng.random_range(0.2..1.0)),
+                kd: Vec3::new(
+                    rng.random_range(0.2..1.0),
+                    rng.random_range(0.2..1.0),
+                    rng.random_range(0.2..1.0),
+                ),
                 ..Material::default()
             })
         })
@@ -86,17 +90,30 @@ pub fn random_triangles(seed: u64, n: usize, width: u32, height: u32) -> Shot {
     let mut b = SceneBuilder::new();
     let mats = materials(&mut b, 4, &mut rng);
     for i in 0..n {
-        let c = Vec3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+        let c = Vec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
         let v: Vec<u32> = (0..3)
             .map(|_| {
-                let d = Vec3::new(rng.random_range(-0.6..0.6), rng.random_range(-0.6..0.6), rng.random_range(-0.6..0.6));
+                let d = Vec3::new(
+                    rng.random_range(-0.6..0.6),
+                    rng.random_range(-0.6..0.6),
+                    rng.random_range(-0.6..0.6),
+                );
                 b.position(c + d)
             })
             .collect();
         b.face(&v, mats[i % mats.len()]);
     }
     lit(&mut b);
-    shot(b, persp([0.3, 0.4, 4.0], [0.0, 0.0, 0.0], 45.0, 1.0, 8.0), width, height)
+    shot(
+        b,
+        persp([0.3, 0.4, 4.0], [0.0, 0.0, 0.0], 45.0, 1.0, 8.0),
+        width,
+        height,
+    )
 }
 
 /// Boxes rotated at random and pushed into each other.
@@ -112,12 +129,27 @@ pub fn interpenetrating_boxes(seed: u64, width: u32, height: u32) -> Shot {
             rng.random_range(0.0..3.0),
             rng.random_range(0.0..3.0),
         );
-        let c = Vec3::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
+        let c = Vec3::new(
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-0.5..0.5),
+        );
         let s = 0.3 + 0.1 * i as f32;
-        add_transformed_box(&mut b, Vec3::splat(-s), Vec3::new(s, s * 0.6, s * 1.4), m, |p| q * p + c);
+        add_transformed_box(
+            &mut b,
+            Vec3::splat(-s),
+            Vec3::new(s, s * 0.6, s * 1.4),
+            m,
+            |p| q * p + c,
+        );
     }
     lit(&mut b);
-    shot(b, persp([1.0, 1.5, 4.0], [0.0, 0.0, 0.0], 40.0, 1.5, 7.0), width, height)
+    shot(
+        b,
+        persp([1.0, 1.5, 4.0], [0.0, 0.0, 0.0], 40.0, 1.5, 7.0),
+        width,
+        height,
+    )
 }
 
 /// A floor from behind the eye to beyond the far plane, a wall crossing the near plane at a
@@ -127,16 +159,36 @@ pub fn near_far_crossing(width: u32, height: u32) -> Shot {
     let mut b = SceneBuilder::new();
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let m = materials(&mut b, 3, &mut rng);
-    let floor = [[-50.0, -1.0, 20.0], [50.0, -1.0, 20.0], [50.0, -1.0, -200.0], [-50.0, -1.0, -200.0]]
-        .map(|p| b.position(Vec3::from(p)));
+    let floor = [
+        [-50.0, -1.0, 20.0],
+        [50.0, -1.0, 20.0],
+        [50.0, -1.0, -200.0],
+        [-50.0, -1.0, -200.0],
+    ]
+    .map(|p| b.position(Vec3::from(p)));
     b.face(&floor, m[0]);
     // A wall at a grazing angle through the near plane (eye at z = 5, near = 0.5).
-    let wall = [[-3.0, -1.0, 6.0], [0.6, -1.0, -30.0], [0.6, 3.0, -30.0], [-3.0, 3.0, 6.0]]
-        .map(|p| b.position(Vec3::from(p)));
+    let wall = [
+        [-3.0, -1.0, 6.0],
+        [0.6, -1.0, -30.0],
+        [0.6, 3.0, -30.0],
+        [-3.0, 3.0, 6.0],
+    ]
+    .map(|p| b.position(Vec3::from(p)));
     b.face(&wall, m[1]);
-    add_box(&mut b, Vec3::new(0.8, -1.0, -26.0), Vec3::new(3.0, 1.5, -18.0), m[2]);
+    add_box(
+        &mut b,
+        Vec3::new(0.8, -1.0, -26.0),
+        Vec3::new(3.0, 1.5, -18.0),
+        m[2],
+    );
     lit(&mut b);
-    shot(b, persp([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], 60.0, 0.5, 28.0), width, height)
+    shot(
+        b,
+        persp([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], 60.0, 0.5, 28.0),
+        width,
+        height,
+    )
 }
 
 /// An orthographic camera with one world unit per pixel: vertices and edges lie exactly on
@@ -169,14 +221,21 @@ pub fn edges_through_centres(width: u32, height: u32) -> Shot {
         y += step;
     }
     // A diagonal sliver in front whose edges pass through centres.
-    let s = [centre(0.5, 0.5, -0.5), centre(w - 0.5, h - 0.5, -0.5), centre(w - 0.5, h - 1.5, -0.5)].map(|p| b.position(p));
+    let s = [
+        centre(0.5, 0.5, -0.5),
+        centre(w - 0.5, h - 0.5, -0.5),
+        centre(w - 0.5, h - 1.5, -0.5),
+    ]
+    .map(|p| b.position(p));
     b.face(&s, m[2]);
     lit(&mut b);
     let cam = Camera::new(
         DVec3::new(0.0, 0.0, 0.0),
         DVec3::new(0.0, 0.0, -1.0),
         DVec3::Y,
-        Projection::Orthographic { height: f64::from(height) },
+        Projection::Orthographic {
+            height: f64::from(height),
+        },
         0.1,
         10.0,
     )
@@ -209,15 +268,38 @@ pub fn concave_face(width: u32, height: u32) -> Shot {
     let m = materials(&mut b, 2, &mut rng);
     // Comb: base along the bottom, three teeth up; v0 sits at a notch so the fan is invalid.
     let comb = [
-        [-0.5, 0.2], [-0.3, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0],
-        [1.0, 1.0], [0.3, 1.0], [0.5, 0.2], [0.1, 0.2], [0.0, 1.0], [-0.1, 0.2],
+        [-0.5, 0.2],
+        [-0.3, 1.0],
+        [-1.0, 1.0],
+        [-1.0, -1.0],
+        [1.0, -1.0],
+        [1.0, 1.0],
+        [0.3, 1.0],
+        [0.5, 0.2],
+        [0.1, 0.2],
+        [0.0, 1.0],
+        [-0.1, 0.2],
     ];
-    let ids: Vec<u32> = comb.iter().map(|p| b.position(Vec3::new(p[0], p[1], 0.0))).collect();
+    let ids: Vec<u32> = comb
+        .iter()
+        .map(|p| b.position(Vec3::new(p[0], p[1], 0.0)))
+        .collect();
     b.face(&ids, m[0]);
-    let back = [[-1.2, -0.5, -0.6], [1.2, -0.5, -0.6], [1.2, 1.3, 0.4], [-1.2, 1.3, 0.4]].map(|p| b.position(Vec3::from(p)));
+    let back = [
+        [-1.2, -0.5, -0.6],
+        [1.2, -0.5, -0.6],
+        [1.2, 1.3, 0.4],
+        [-1.2, 1.3, 0.4],
+    ]
+    .map(|p| b.position(Vec3::from(p)));
     b.face(&back, m[1]);
     lit(&mut b);
-    shot(b, persp([0.2, 0.1, 4.0], [0.0, 0.1, 0.0], 40.0, 1.0, 10.0), width, height)
+    shot(
+        b,
+        persp([0.2, 0.1, 4.0], [0.0, 0.1, 0.0], 40.0, 1.0, 10.0),
+        width,
+        height,
+    )
 }
 
 /// The generated part of the verify suite, at one size.
@@ -229,9 +311,15 @@ pub fn generated(width: u32, height: u32) -> Vec<Case> {
     };
     vec![
         case("random-triangles", random_triangles(1, 200, width, height)),
-        case("interpenetrating-boxes", interpenetrating_boxes(2, width, height)),
+        case(
+            "interpenetrating-boxes",
+            interpenetrating_boxes(2, width, height),
+        ),
         case("near-far-crossing", near_far_crossing(width, height)),
-        case("edges-through-centres", edges_through_centres(width, height)),
+        case(
+            "edges-through-centres",
+            edges_through_centres(width, height),
+        ),
         case("orthographic", orthographic(width, height)),
         case("concave-face", concave_face(width, height)),
     ]
@@ -260,7 +348,10 @@ mod tests {
         let a = random_triangles(5, 50, 16, 16);
         let b = random_triangles(5, 50, 16, 16);
         assert_eq!(a.scene.positions(), b.scene.positions());
-        assert!(!a.scene.intersections().none(), "random triangles intersect");
+        assert!(
+            !a.scene.intersections().none(),
+            "random triangles intersect"
+        );
         let boxes = interpenetrating_boxes(2, 16, 16);
         assert!(boxes.scene.traits().closed && boxes.scene.traits().oriented);
         assert!(!boxes.scene.intersections().none());

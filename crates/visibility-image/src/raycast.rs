@@ -24,7 +24,10 @@ pub struct RayCast;
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct RayCastBrute;
 
-fn cast(view: &View<'_>, hit: impl Fn(DVec3, DVec3, f64, f64) -> Option<Hit> + Sync) -> (VisibleSet, u64) {
+fn cast(
+    view: &View<'_>,
+    hit: impl Fn(DVec3, DVec3, f64, f64) -> Option<Hit> + Sync,
+) -> (VisibleSet, u64) {
     let (w, h) = (view.width(), view.height());
     let (near, far) = (view.camera().near(), view.camera().far());
     let mut ids = Buffer::new(w, h, BACKGROUND);
@@ -77,9 +80,16 @@ impl HiddenSurface for RayCastBrute {
     }
 
     fn render(&self, view: &View<'_>) -> Rendered {
-        let (visible, hits) = cast(view, |o, d, tmin, tmax| brute_closest_hit(view, o, d, tmin, tmax));
+        let (visible, hits) = cast(view, |o, d, tmin, tmax| {
+            brute_closest_hit(view, o, d, tmin, tmax)
+        });
         let mut report = report(view, hits);
-        report.add("triangle_tests", u64::from(view.width()) * u64::from(view.height()) * view.scene().triangles().len() as u64);
+        report.add(
+            "triangle_tests",
+            u64::from(view.width())
+                * u64::from(view.height())
+                * view.scene().triangles().len() as u64,
+        );
         Rendered { visible, report }
     }
 }

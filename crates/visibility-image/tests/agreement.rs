@@ -11,7 +11,13 @@ fn all_methods_agree_on_the_suite() {
         let z = ZBuffer::default().render(&view);
         let r = RayCast.render(&view);
         let cmp = z.visible.compare(&r.visible, &view);
-        assert_eq!(cmp.mismatches, 0, "{}: zbuffer vs raycast at {:?}", case.name, &cmp.mismatch_positions[..cmp.mismatch_positions.len().min(5)]);
+        assert_eq!(
+            cmp.mismatches,
+            0,
+            "{}: zbuffer vs raycast at {:?}",
+            case.name,
+            &cmp.mismatch_positions[..cmp.mismatch_positions.len().min(5)]
+        );
         assert!(r.visible.covered() > 0, "{}: nothing visible", case.name);
         if case.shot.scene.triangles().len() < 2000 {
             let b = RayCastBrute.render(&view);

@@ -1,0 +1,149 @@
+//! Tidy checks (rust-analyzer style): what the docs promise about the tree is true.
+
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
+}
+
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        if p.is_dir() {
+            if name != "target" && !name.starts_with('.') && name != "out" {
+                rust_files(&p, out);
+            }
+        } else if name.ends_with(".rs") {
+            out.push(p);
+        }
+    }
+}
+
+fn all_rust_files() -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    for d in ["crates", "xtask", "tests"] {
+        rust_files(&root().join(d), &mut v);
+    }
+    v
+}
+
+#[test]
+fn every_rust_file_starts_with_a_module_doc() {
+    let bad: Vec<_> = all_rust_files()
+        .into_iter()
+        .filter(|p| !std::fs::read_to_string(p).unwrap().starts_with("//!"))
+        .collect();
+    assert!(bad.is_empty(), "files without a leading //! line: {bad:?}");
+}
+
+#[test]
+fn no_mul_add_or_fast_math() {
+    for p in all_rust_files() {
+        if p.ends_with("tidy.rs") {
+            continue;
+        }
+        let s = std::fs::read_to_string(&p).unwrap();
+        assert!(!s.contains(".mul_add("), "{} uses mul_add", p.display());
+    }
+    let cargo = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
+    assert!(!cargo.contains("fast-math"));
+}
+
+#[test]
+fn architecture_md_names_only_paths_that_exist() {
+    let text = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
+    let mut checked = 0;
+    let mut section = String::new();
+    for line in text.lines() {
+        if let Some(h) = line.strip_prefix("### `") {
+            section = h.trim_end_matches('`').to_owned();
+        }
+        for (i, part) in line.split('`').enumerate() {
+            if i % 2 == 0 || !(part.ends_with(".rs") || part.ends_with('/')) || part.contains(' ') {
+                continue;
+            }
+            let direct = root().join(part);
+            let under_section = root().join(&section).join(part);
+            let under_src = root().join(&section).join("src").join(part);
+            assert!(
+                direct.exists() || under_section.exists() || under_src.exists(),
+                "ARCHITECTURE.md names `{part}` (section {section}), which does not exist"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 20, "only {checked} paths checked");
+}
+
+fn dependencies(krate: &str) -> String {
+    std::fs::read_to_string(root().join("crates").join(krate).join("Cargo.toml")).unwrap()
+}
+
+#[test]
+fn visibility_crates_do_not_depend_on_each_other() {
+    let crates = [
+        "visibility-object",
+        "visibility-list-priority",
+        "visibility-image",
+    ];
+    for a in crates {
+        let manifest = dependencies(a);
+        let deps = manifest.split("[dev-dependencies]").next().unwrap();
+        for b in crates {
+            if a != b {
+                assert!(
+                    !deps.contains(&format!("{b}.workspace")) && !deps.contains(&format!("{b} =")),
+                    "{a} depends on {b}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn one_glam_in_the_lock_file() {
+    let lock = std::fs::read_to_string(root().join("Cargo.lock")).unwrap();
+    let n = lock.matches("name = \"glam\"").count();
+    assert_eq!(n, 1, "Cargo.lock holds {n} glam versions");
+}
+
+#[test]
+fn ci_runs_the_readme_test_command() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let ci = std::fs::read_to_string(root().join(".ci/run")).unwrap();
+    let cmd = readme
+        .lines()
+        .find(|l| l.starts_with("cargo test"))
+        .expect("README has a test command")
+        .split('#')
+        .next()
+        .unwrap()
+        .trim();
+    assert!(
+        ci.lines().any(|l| l.trim() == cmd),
+        ".ci/run does not run `{cmd}`"
+    );
+}
+
+#[test]
+fn no_crate_but_xtask_prints() {
+    for p in all_rust_files() {
+        let s = p.to_string_lossy();
+        if !s.contains("/crates/") || s.contains("/benches/") || s.contains("/tests/") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap();
+        for bad in ["println!", "eprintln!", "print!(", "std::fs::"] {
+            let allowed = bad == "std::fs::" && (s.contains("raster-io") || s.contains("testkit"));
+            assert!(
+                allowed || !text.contains(bad),
+                "{} contains {bad}",
+                p.display()
+            );
+        }
+    }
+}
