@@ -118,6 +118,8 @@ pub struct Bvh {
     bvh: CwBvh,
     // Triangles in BVH slot order: vertices, face id, scene triangle index.
     tris: Vec<([DVec3; 3], u32, u32)>,
+    // BVH slot of each scene triangle.
+    slot_of: Vec<u32>,
     build_time: Duration,
 }
 
@@ -137,9 +139,14 @@ impl Bvh {
             .iter()
             .map(|&i| (verts[i as usize], faces[i as usize], i))
             .collect();
+        let mut slot_of = vec![0u32; n];
+        for (slot, &i) in bvh.primitive_indices.iter().enumerate() {
+            slot_of[i as usize] = slot as u32;
+        }
         Self {
             bvh,
             tris,
+            slot_of,
             build_time: start.elapsed(),
         }
     }
@@ -169,36 +176,53 @@ impl Bvh {
     /// The closest hit with `t` in `[tmin, tmax]` (ties: smallest face id).
     #[must_use]
     pub fn closest_hit(&self, origin: DVec3, dir: DVec3, tmin: f64, tmax: f64) -> Option<Hit> {
+        self.closest_hit_with_hint(origin, dir, tmin, tmax, None)
+    }
+
+    /// [`Bvh::closest_hit`], first testing scene triangle `hint` (for example the hit of the
+    /// neighbouring pixel): a hit there bounds the traversal, which then only visits boxes
+    /// that can hold a hit as near or nearer. The result is the same with or without a hint.
+    #[must_use]
+    pub fn closest_hit_with_hint(&self, origin: DVec3, dir: DVec3, tmin: f64, tmax: f64, hint: Option<u32>) -> Option<Hit> {
         let wr = WatertightRay::new(origin, dir);
         let mut best: Option<Hit> = None;
-        let mut hit = RayHit::none();
         let mut limit = tmax;
-        self.bvh.ray_traverse(
-            Self::traversal_ray(origin, dir, tmax),
-            &mut hit,
-            |_, slot| {
-                let (v, face, tri) = &self.tris[slot];
-                match wr.intersect(v[0], v[1], v[2], tmin, limit) {
-                    Some(h) => {
-                        let cand = Hit {
-                            triangle: *tri,
-                            face: *face,
-                            t: h.t,
-                            u: h.u,
-                            v: h.v,
-                        };
-                        if cand.better_than(&best) {
-                            best = Some(cand);
-                            limit = h.t;
-                            (h.t as f32).next_up()
-                        } else {
-                            f32::INFINITY
-                        }
+        if let Some(&slot) = hint.and_then(|t| self.slot_of.get(t as usize)) {
+            let (v, face, tri) = &self.tris[slot as usize];
+            if let Some(h) = wr.intersect(v[0], v[1], v[2], tmin, limit) {
+                best = Some(Hit {
+                    triangle: *tri,
+                    face: *face,
+                    t: h.t,
+                    u: h.u,
+                    v: h.v,
+                });
+                limit = h.t;
+            }
+        }
+        let mut hit = RayHit::none();
+        self.bvh.ray_traverse(Self::traversal_ray(origin, dir, limit), &mut hit, |_, slot| {
+            let (v, face, tri) = &self.tris[slot];
+            match wr.intersect(v[0], v[1], v[2], tmin, limit) {
+                Some(h) => {
+                    let cand = Hit {
+                        triangle: *tri,
+                        face: *face,
+                        t: h.t,
+                        u: h.u,
+                        v: h.v,
+                    };
+                    if cand.better_than(&best) {
+                        best = Some(cand);
+                        limit = h.t;
+                        (h.t as f32).next_up()
+                    } else {
+                        f32::INFINITY
                     }
-                    None => f32::INFINITY,
                 }
-            },
-        );
+                None => f32::INFINITY,
+            }
+        });
         best
     }
 

@@ -14,5 +14,6 @@
 pub mod embedded;
 pub mod meshes;
 pub mod scenes;
+pub mod stress;
 
 pub use scenes::Case;

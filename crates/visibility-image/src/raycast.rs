@@ -26,7 +26,7 @@ pub struct RayCastBrute;
 
 fn cast(
     view: &View<'_>,
-    hit: impl Fn(DVec3, DVec3, f64, f64) -> Option<Hit> + Sync,
+    hit: impl Fn(DVec3, DVec3, f64, f64, Option<u32>) -> Option<Hit> + Sync,
 ) -> (VisibleSet, u64) {
     let (w, h) = (view.width(), view.height());
     let (near, far) = (view.camera().near(), view.camera().far());
@@ -39,13 +39,18 @@ fn cast(
         .enumerate()
         .map(|(y, (id_row, depth_row))| {
             let mut n = 0;
+            // The previous pixel's triangle bounds the next ray's traversal; it changes the
+            // work, never the result.
+            let mut hint = None;
             for x in 0..w {
                 let (o, d) = view.pixel_ray(x, y as u32);
-                if let Some(hh) = hit(o, d, near, far) {
+                let found = hit(o, d, near, far, hint);
+                if let Some(hh) = found {
                     id_row[x as usize] = hh.face;
                     depth_row[x as usize] = hh.t as f32;
                     n += 1;
                 }
+                hint = found.map(|h| h.triangle);
             }
             n
         })
@@ -67,7 +72,7 @@ impl HiddenSurface for RayCast {
 
     fn render(&self, view: &View<'_>) -> Rendered {
         let bvh = view.bvh();
-        let (visible, hits) = cast(view, |o, d, tmin, tmax| bvh.closest_hit(o, d, tmin, tmax));
+        let (visible, hits) = cast(view, |o, d, tmin, tmax, hint| bvh.closest_hit_with_hint(o, d, tmin, tmax, hint));
         let mut report = report(view, hits);
         report.add("bvh_nodes", bvh.node_count() as u64);
         Rendered { visible, report }
@@ -80,7 +85,7 @@ impl HiddenSurface for RayCastBrute {
     }
 
     fn render(&self, view: &View<'_>) -> Rendered {
-        let (visible, hits) = cast(view, |o, d, tmin, tmax| {
+        let (visible, hits) = cast(view, |o, d, tmin, tmax, _| {
             brute_closest_hit(view, o, d, tmin, tmax)
         });
         let mut report = report(view, hits);
