@@ -17,9 +17,11 @@ macro_rules! out_raw {
     }};
 }
 
+mod bench;
 mod methods;
 mod render;
 mod scenes;
+mod stress;
 mod verify;
 
 use std::path::PathBuf;
@@ -46,6 +48,10 @@ enum Command {
     Render(render::RenderArgs),
     /// Run every method on every scene of the suite and fail on any mismatch.
     Verify(verify::VerifyArgs),
+    /// Run time against error for every method's quality knobs (tables and charts).
+    Bench(bench::BenchArgs),
+    /// The numerical stability suite (scale, translation, degenerate input, ...).
+    Stress(stress::StressArgs),
 }
 
 fn main() -> ExitCode {
@@ -62,6 +68,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(a) => render::run(&a),
         Command::Verify(a) => verify::run(&a),
+        Command::Bench(a) => bench::run(&a),
+        Command::Stress(a) => stress::run(&a),
     };
     match result {
         Ok(code) => code,

@@ -40,6 +40,16 @@ impl Method {
         }
     }
 
+    /// The run-time-against-error curves of this method's quality knobs (`cargo xtask
+    /// bench`): register a new method's curves here.
+    pub fn curves(self, ctx: &crate::bench::Ctx) -> anyhow::Result<Vec<crate::bench::Curve>> {
+        Ok(match self {
+            Method::ZBuffer => vec![crate::bench::depth_storage_curve(ctx)?],
+            Method::RayCast => vec![crate::bench::bvh_preset_curve(ctx)?],
+            Method::RayCastBrute => vec![crate::bench::brute_curve(ctx)?],
+        })
+    }
+
     /// Why verify should not run this method on `shot` although it is in its domain (too
     /// slow to be useful), if so.
     pub fn too_costly(self, shot: &Shot) -> Option<String> {

@@ -183,7 +183,14 @@ impl Bvh {
     /// neighbouring pixel): a hit there bounds the traversal, which then only visits boxes
     /// that can hold a hit as near or nearer. The result is the same with or without a hint.
     #[must_use]
-    pub fn closest_hit_with_hint(&self, origin: DVec3, dir: DVec3, tmin: f64, tmax: f64, hint: Option<u32>) -> Option<Hit> {
+    pub fn closest_hit_with_hint(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+        hint: Option<u32>,
+    ) -> Option<Hit> {
         let wr = WatertightRay::new(origin, dir);
         let mut best: Option<Hit> = None;
         let mut limit = tmax;
@@ -201,28 +208,32 @@ impl Bvh {
             }
         }
         let mut hit = RayHit::none();
-        self.bvh.ray_traverse(Self::traversal_ray(origin, dir, limit), &mut hit, |_, slot| {
-            let (v, face, tri) = &self.tris[slot];
-            match wr.intersect(v[0], v[1], v[2], tmin, limit) {
-                Some(h) => {
-                    let cand = Hit {
-                        triangle: *tri,
-                        face: *face,
-                        t: h.t,
-                        u: h.u,
-                        v: h.v,
-                    };
-                    if cand.better_than(&best) {
-                        best = Some(cand);
-                        limit = h.t;
-                        (h.t as f32).next_up()
-                    } else {
-                        f32::INFINITY
+        self.bvh.ray_traverse(
+            Self::traversal_ray(origin, dir, limit),
+            &mut hit,
+            |_, slot| {
+                let (v, face, tri) = &self.tris[slot];
+                match wr.intersect(v[0], v[1], v[2], tmin, limit) {
+                    Some(h) => {
+                        let cand = Hit {
+                            triangle: *tri,
+                            face: *face,
+                            t: h.t,
+                            u: h.u,
+                            v: h.v,
+                        };
+                        if cand.better_than(&best) {
+                            best = Some(cand);
+                            limit = h.t;
+                            (h.t as f32).next_up()
+                        } else {
+                            f32::INFINITY
+                        }
                     }
+                    None => f32::INFINITY,
                 }
-                None => f32::INFINITY,
-            }
-        });
+            },
+        );
         best
     }
 

@@ -5,7 +5,15 @@ use glam::{DVec3, Vec3};
 use raster_core::{Camera, Projection, SceneBuilder, Shot};
 
 fn camera(near: f64, far: f64) -> Camera {
-    Camera::new(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y, Projection::Perspective { fovy_deg: 40.0 }, near, far).expect("valid camera")
+    Camera::new(
+        DVec3::new(0.0, 0.0, 4.0),
+        DVec3::ZERO,
+        DVec3::Y,
+        Projection::Perspective { fovy_deg: 40.0 },
+        near,
+        far,
+    )
+    .expect("valid camera")
 }
 
 fn shot(b: SceneBuilder, camera: Camera, w: u32, h: u32) -> Shot {
@@ -23,7 +31,12 @@ fn shot(b: SceneBuilder, camera: Camera, w: u32, h: u32) -> Shot {
 pub fn degenerate_faces(w: u32, h: u32) -> (Shot, usize) {
     let mut b = SceneBuilder::new();
     let p = |b: &mut SceneBuilder, x: f32, y: f32, z: f32| b.position(Vec3::new(x, y, z));
-    let q = [p(&mut b, -1.0, -1.0, 0.0), p(&mut b, 1.0, -1.0, 0.0), p(&mut b, 1.0, 1.0, 0.0), p(&mut b, -1.0, 1.0, 0.0)];
+    let q = [
+        p(&mut b, -1.0, -1.0, 0.0),
+        p(&mut b, 1.0, -1.0, 0.0),
+        p(&mut b, 1.0, 1.0, 0.0),
+        p(&mut b, -1.0, 1.0, 0.0),
+    ];
     b.face(&q, 0);
     let a = p(&mut b, -0.5, -0.5, 0.5);
     let c = p(&mut b, 0.5, 0.5, 0.5);
@@ -45,12 +58,22 @@ pub fn slivers(width_px: f64, w: u32, h: u32) -> Shot {
     let cam = camera(1.0, 10.0);
     // World size of a pixel at depth 4: 2 tan(20 deg) * 4 / h.
     let px = (2.0 * 20f64.to_radians().tan() * 4.0 / f64::from(h)) as f32;
-    let q = [[-2.0, -2.0, -0.5], [2.0, -2.0, -0.5], [2.0, 2.0, -0.5], [-2.0, 2.0, -0.5]].map(|v| b.position(Vec3::from(v)));
+    let q = [
+        [-2.0, -2.0, -0.5],
+        [2.0, -2.0, -0.5],
+        [2.0, 2.0, -0.5],
+        [-2.0, 2.0, -0.5],
+    ]
+    .map(|v| b.position(Vec3::from(v)));
     b.face(&q, 0);
     for k in 0..9 {
         let y = -1.2 + 0.3 * k as f32;
         let s = width_px as f32 * px;
-        let v = [b.position(Vec3::new(-1.5, y, 0.0)), b.position(Vec3::new(1.5, y + 0.37, 0.0)), b.position(Vec3::new(1.5, y + 0.37 + s, 0.0))];
+        let v = [
+            b.position(Vec3::new(-1.5, y, 0.0)),
+            b.position(Vec3::new(1.5, y + 0.37, 0.0)),
+            b.position(Vec3::new(1.5, y + 0.37 + s, 0.0)),
+        ];
         b.face(&v, 0);
     }
     shot(b, cam, w, h)
@@ -64,7 +87,13 @@ pub fn coplanar_pair(gap_rel: f64, w: u32, h: u32) -> (Shot, u32) {
     let gap = (gap_rel * (far - near)) as f32;
     let mut b = SceneBuilder::new();
     let quad = |b: &mut SceneBuilder, dz: f32| {
-        [[-1.0, -1.0, 0.3], [1.0, -1.0, -0.3], [1.0, 1.0, -0.1], [-1.0, 1.0, 0.5]].map(|v| b.position(Vec3::new(v[0], v[1], v[2] + dz)))
+        [
+            [-1.0, -1.0, 0.3],
+            [1.0, -1.0, -0.3],
+            [1.0, 1.0, -0.1],
+            [-1.0, 1.0, 0.5],
+        ]
+        .map(|v| b.position(Vec3::new(v[0], v[1], v[2] + dz)))
     };
     let back = quad(&mut b, 0.0);
     let front = quad(&mut b, gap);

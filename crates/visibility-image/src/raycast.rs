@@ -71,8 +71,18 @@ impl HiddenSurface for RayCast {
     }
 
     fn render(&self, view: &View<'_>) -> Rendered {
-        let bvh = view.bvh();
-        let (visible, hits) = cast(view, |o, d, tmin, tmax, hint| bvh.closest_hit_with_hint(o, d, tmin, tmax, hint));
+        Self::render_with(view, view.bvh())
+    }
+}
+
+impl RayCast {
+    /// Casts the view's rays through a given BVH of the view (for example one built with
+    /// another [`raster_core::BuildPreset`]): the result is the same for every BVH.
+    #[must_use]
+    pub fn render_with(view: &View<'_>, bvh: &raster_core::Bvh) -> Rendered {
+        let (visible, hits) = cast(view, |o, d, tmin, tmax, hint| {
+            bvh.closest_hit_with_hint(o, d, tmin, tmax, hint)
+        });
         let mut report = report(view, hits);
         report.add("bvh_nodes", bvh.node_count() as u64);
         Rendered { visible, report }

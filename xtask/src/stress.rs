@@ -1,0 +1,371 @@
+//! `cargo xtask stress`: the numerical stability suite. Every registered method on every
+//! case, compared with f64 ray casting; a table of case x method, and a non-zero exit where
+//! a method fails a case inside its domain. Register a new method's cases in
+//! [`crate::methods::Method`] (its domain decides where it must pass).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use glam::{DVec3, Vec3};
+use indicatif::{ProgressBar, ProgressStyle};
+use raster_core::{BACKGROUND, Camera, HiddenSurface, Shot, View, VisibleSet};
+use visibility_image::{DepthStorage, RayCast, ZBuffer};
+
+use crate::methods::Method;
+
+/// Arguments of `stress`.
+#[derive(Debug, clap::Args)]
+pub struct StressArgs {
+    /// Only these methods.
+    methods: Vec<Method>,
+    /// Skip the largest resolutions (8192 x 8192).
+    #[arg(long)]
+    quick: bool,
+    /// Output folder for the report (default: target/stress).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+struct Row {
+    case: String,
+    method: String,
+    equal: u64,
+    ties: u64,
+    mismatches: u64,
+    error: f64,
+    status: String,
+    pass: bool,
+}
+
+/// A case: a shot to render and the shot (same image) whose ray-cast visible set it must match.
+struct Case {
+    name: String,
+    shot: Shot,
+    reference: Option<Shot>,
+    note: String,
+}
+
+fn grid_base(w: u32, h: u32) -> Shot {
+    // Coordinates on a 1/16 grid: adding 1e3 or 1e6 is exact in f32.
+    let mut s = testkit::scenes::interpenetrating_boxes(5, w, h);
+    s.scene = s
+        .scene
+        .map_positions(|p| (p * 8.0 * 16.0).round() / 16.0)
+        .expect("valid");
+    s.camera = Camera::new(
+        DVec3::new(8.0, 12.0, 32.0),
+        DVec3::ZERO,
+        DVec3::Y,
+        raster_core::Projection::Perspective { fovy_deg: 40.0 },
+        12.0,
+        56.0,
+    )
+    .expect("valid");
+    s
+}
+
+fn transformed(base: &Shot, scale: f32, offset: f32) -> Shot {
+    let c = &base.camera;
+    let (s, o) = (f64::from(scale), DVec3::splat(f64::from(offset)));
+    let camera = Camera::new(
+        c.eye() * s + o,
+        c.target() * s + o,
+        c.up(),
+        match c.projection() {
+            raster_core::Projection::Orthographic { height } => {
+                raster_core::Projection::Orthographic { height: height * s }
+            }
+            p => p,
+        },
+        c.near() * s,
+        c.far() * s,
+    )
+    .expect("valid");
+    Shot {
+        scene: base
+            .scene
+            .map_positions(|p| p * scale + Vec3::splat(offset))
+            .expect("valid"),
+        camera,
+        ..base.clone()
+    }
+}
+
+fn cases(quick: bool) -> Vec<Case> {
+    let mut v = Vec::new();
+    let case = |name: String, shot: Shot, reference: Option<Shot>, note: &str| Case {
+        name,
+        shot,
+        reference,
+        note: note.into(),
+    };
+    let base = grid_base(192, 192);
+    for (label, scale, offset) in [
+        ("translate 1e3", 1.0, 1e3),
+        ("translate 1e6", 1.0, 1e6),
+        ("scale 1e-4", 1e-4, 0.0),
+        ("scale 1e4", 1e4, 0.0),
+    ] {
+        v.push(case(
+            label.into(),
+            transformed(&base, scale, offset),
+            Some(base.clone()),
+            "against ray casting of the untransformed scene",
+        ));
+    }
+    let (deg, n) = testkit::stress::degenerate_faces(128, 128);
+    v.push(case(
+        "degenerate faces".into(),
+        deg,
+        None,
+        &format!("{n} zero-area faces: skipped and counted"),
+    ));
+    for w in [1e-4, 1e-2] {
+        v.push(case(
+            format!("slivers {w:.0e} px"),
+            testkit::stress::slivers(w, 192, 192),
+            None,
+            "",
+        ));
+    }
+    v.push(case(
+        "vertices and edges on pixel centres".into(),
+        testkit::scenes::edges_through_centres(128, 128),
+        None,
+        "",
+    ));
+    v.push(case(
+        "near/far crossing, grazing".into(),
+        testkit::scenes::near_far_crossing(192, 144),
+        None,
+        "",
+    ));
+    for r in [1e3, 1e5, 1e7] {
+        v.push(case(
+            format!("far/near {r:.0e}"),
+            testkit::stress::far_near_ratio(r, 192, 192),
+            None,
+            "",
+        ));
+    }
+    let mut sizes = vec![
+        (1, 1),
+        (2, 3),
+        (7, 5),
+        (333, 197),
+        (1024, 1024),
+        (4096, 2160),
+    ];
+    if !quick {
+        sizes.push((8192, 8192));
+    }
+    for (w, h) in sizes {
+        v.push(case(
+            format!("resolution {w}x{h}"),
+            testkit::scenes::cornell_box(w, h),
+            None,
+            "",
+        ));
+    }
+    v
+}
+
+fn compare(result: &VisibleSet, reference: &VisibleSet, view: &View<'_>) -> (u64, u64, u64, f64) {
+    let c = result.compare(reference, view);
+    let covered = reference.covered().max(1);
+    (
+        c.equal,
+        c.ties(),
+        c.mismatches,
+        c.mismatches as f64 / covered as f64,
+    )
+}
+
+/// Smallest relative gap (of `far - near`) at which `m` still shows the front face of a
+/// nearly coplanar pair everywhere outside edge ties; and whether every gap above the tie
+/// band was resolved.
+fn smallest_gap(m: &dyn HiddenSurface) -> (Option<f64>, bool) {
+    let mut smallest = None;
+    let mut ok_above_band = true;
+    for k in 1..=12 {
+        let gap = 10f64.powi(-k);
+        let (shot, front) = testkit::stress::coplanar_pair(gap, 96, 96);
+        let view = shot.view().expect("valid");
+        let r = m.render(&view).visible;
+        // Truth, analytically: the front face wherever it covers the centre.
+        let resolved = r.ids().as_slice().iter().enumerate().all(|(i, &id)| {
+            let (x, y) = ((i % 96) as u32, (i / 96) as u32);
+            let p = glam::DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+            let truth = if raster_core::visible::face_depth(&view, front, p).is_finite() {
+                front
+            } else if raster_core::visible::face_depth(&view, 0, p).is_finite() {
+                0
+            } else {
+                BACKGROUND
+            };
+            id == truth
+                || raster_core::visible::classify_difference(&view, x, y, id, truth)
+                    == Some(raster_core::TieKind::Edge)
+        });
+        if resolved {
+            smallest = Some(gap);
+        } else if gap >= raster_core::visible::DEPTH_TOLERANCE {
+            ok_above_band = false;
+        }
+    }
+    (smallest, ok_above_band)
+}
+
+/// Runs `stress`.
+pub fn run(a: &StressArgs) -> Result<ExitCode> {
+    let methods = crate::chosen(&a.methods);
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::scenes::root().join("target").join("stress"));
+    let cases = cases(a.quick);
+    let bar = ProgressBar::new((cases.len() * methods.len()) as u64);
+    bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("template"));
+    let mut rows = Vec::new();
+    let mut notes = Vec::new();
+    for c in &cases {
+        bar.set_message(c.name.clone());
+        let view = c.shot.view().with_context(|| c.name.clone())?;
+        let ref_shot = c.reference.as_ref().unwrap_or(&c.shot);
+        let ref_view = ref_shot.view()?;
+        let reference = RayCast.render(&ref_view).visible;
+        if !c.note.is_empty() {
+            notes.push(format!("{}: {}", c.name, c.note));
+        }
+        for &m in &methods {
+            let method = m.instance();
+            let mut row = Row {
+                case: c.name.clone(),
+                method: m.name().into(),
+                equal: 0,
+                ties: 0,
+                mismatches: 0,
+                error: 0.0,
+                status: String::new(),
+                pass: true,
+            };
+            if let Some(req) = method.domain().violation(&c.shot.scene) {
+                row.status = format!("outside domain ({req})");
+            } else if let Some(why) = m.too_costly(&c.shot) {
+                row.status = format!("skipped: too slow ({why})");
+            } else {
+                let r =
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| method.render(&view)));
+                match r {
+                    Ok(r) => {
+                        let (e, t, mm, err) = compare(&r.visible, &reference, &ref_view);
+                        (row.equal, row.ties, row.mismatches, row.error) = (e, t, mm, err);
+                        row.pass = mm == 0;
+                        let skipped = r.report.get("degenerate").unwrap_or(0)
+                            + r.report.get("empty").unwrap_or(0);
+                        row.status = if row.pass { "ok".into() } else { "FAIL".into() };
+                        if skipped > 0 {
+                            row.status +=
+                                &format!(" ({skipped} degenerate/empty triangles skipped)");
+                        }
+                    }
+                    Err(_) => {
+                        row.pass = false;
+                        row.status = "FAIL: panicked".into();
+                    }
+                }
+            }
+            rows.push(row);
+            bar.inc(1);
+        }
+    }
+    // Resolution caps: requests beyond them are refused with a clear error.
+    for (w, h) in [(16385, 16), (8193, 8193), (0, 5)] {
+        let s = testkit::scenes::cornell_box(w, h);
+        let (status, pass) = match s.view() {
+            Err(e) => (format!("refused: {e}"), true),
+            Ok(_) => ("FAIL: accepted".to_owned(), false),
+        };
+        rows.push(Row {
+            case: format!("resolution {w}x{h}"),
+            method: "(all)".into(),
+            equal: 0,
+            ties: 0,
+            mismatches: 0,
+            error: 0.0,
+            status,
+            pass,
+        });
+    }
+    // Nearly coplanar stacks: the smallest gap each method resolves.
+    let mut gaps = String::from("| method | smallest gap resolved (of far - near) |\n|---|---:|\n");
+    let mut gap_methods: Vec<(String, Box<dyn HiddenSurface>)> = methods
+        .iter()
+        .map(|m| (m.name().to_owned(), m.instance()))
+        .collect();
+    if methods.contains(&Method::ZBuffer) {
+        for s in &DepthStorage::ALL[1..] {
+            gap_methods.push((
+                format!("zbuffer ({})", s.name()),
+                Box::new(ZBuffer { depth: *s }),
+            ));
+        }
+    }
+    for (name, m) in &gap_methods {
+        bar.set_message(format!("coplanar gaps {name}"));
+        let (g, ok) = smallest_gap(m.as_ref());
+        let _ = writeln!(
+            gaps,
+            "| {name} | {} |",
+            g.map_or("none".into(), |g| format!("{g:.0e}"))
+        );
+        // Only the default configurations of registered methods must resolve every gap
+        // above the tie band; the storage variants are reported.
+        if !ok && !name.contains('(') {
+            rows.push(Row {
+                case: "coplanar stack".into(),
+                method: name.clone(),
+                equal: 0,
+                ties: 0,
+                mismatches: 1,
+                error: 0.0,
+                status: "FAIL: a gap above the tie band was not resolved".into(),
+                pass: false,
+            });
+        }
+    }
+    bar.finish_and_clear();
+    let mut table = String::from(
+        "| case | method | equal | ties | mismatches | error | status |\n|---|---|---:|---:|---:|---:|---|\n",
+    );
+    for r in &rows {
+        let _ = writeln!(
+            table,
+            "| {} | {} | {} | {} | {} | {:.2e} | {} |",
+            r.case, r.method, r.equal, r.ties, r.mismatches, r.error, r.status
+        );
+    }
+    let report = format!(
+        "# cargo xtask stress\n\nMachine: {}. Reference: f64 ray casting (raycast). error = mismatches / covered pixels.\n\n{}\n\n{table}\n## Nearly coplanar faces\n\n{gaps}",
+        crate::bench::machine(),
+        notes
+            .iter()
+            .map(|n| format!("- {n}"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    out_raw!("{table}\n{gaps}");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let p = out.join("report.md");
+    raster_io::write_atomic(&p, report.as_bytes())?;
+    let failed = rows.iter().filter(|r| !r.pass).count();
+    out!("{} rows, {failed} failed", rows.len());
+    out!("wrote {}", p.display());
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}

@@ -1,0 +1,136 @@
+//! The runner from the outside: outputs, errors, and that a failing render leaves an
+//! existing output file untouched.
+
+use std::process::Command;
+
+fn xtask(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .output()
+        .expect("xtask runs")
+}
+
+#[test]
+fn render_writes_the_png_id_map_and_depth() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("c.png");
+    let ids = dir.path().join("c.ids.png");
+    let depth = dir.path().join("c.f32");
+    let o = xtask(&[
+        "render",
+        "cornell_box",
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--method",
+        "raycast",
+        "-o",
+        png.to_str().unwrap(),
+        "--ids",
+        ids.to_str().unwrap(),
+        "--depth",
+        depth.to_str().unwrap(),
+        "--time",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let json = stdout
+        .lines()
+        .find(|l| l.starts_with('{'))
+        .expect("a timing line");
+    assert!(
+        json.contains("\"method\":\"raycast\"") && json.contains("\"median_ms\":"),
+        "{json}"
+    );
+    assert!(stdout.contains("wrote"), "{stdout}");
+    let id_map = raster_io::read_ids_png(&ids).unwrap();
+    let d = raster_io::read_depth(&depth, 64, 48).unwrap();
+    // The id map is the ray-cast visible set of the embedded Cornell box.
+    let shot = testkit::scenes::cornell_box(64, 48);
+    let view = shot.view().unwrap();
+    let want = raster_core::HiddenSurface::render(&visibility_image::RayCast, &view).visible;
+    assert_eq!(&id_map, want.ids());
+    assert_eq!(&d, want.depth());
+    assert!(image_size(&png) == (64, 48));
+}
+
+fn image_size(p: &std::path::Path) -> (u32, u32) {
+    let img = raster_io::read_ids_png(p).err();
+    // A colour PNG is RGB, not an id map: reading it as one fails with a clear error.
+    assert!(img.unwrap().to_string().contains("RGBA"));
+    let bytes = std::fs::read(p).unwrap();
+    let w = u32::from_be_bytes([bytes[16], bytes[17], bytes[18], bytes[19]]);
+    let h = u32::from_be_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]);
+    (w, h)
+}
+
+#[test]
+fn a_failing_render_leaves_the_existing_output_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("keep.png");
+    std::fs::write(&png, b"precious").unwrap();
+    let bad_scene = dir.path().join("bad.toml");
+    std::fs::write(&bad_scene, "[camera]\neye = [0.0, 0.0, 1.0]\nbogus = 1\n").unwrap();
+    for args in [
+        vec![
+            "render",
+            bad_scene.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+        ],
+        vec!["render", "no-such-scene.toml", "-o", png.to_str().unwrap()],
+        vec![
+            "render",
+            "cornell_box",
+            "--width",
+            "100000",
+            "-o",
+            png.to_str().unwrap(),
+        ],
+    ] {
+        let o = xtask(&args);
+        assert!(!o.status.success(), "{args:?} should fail");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.starts_with("error: "), "{err}");
+        assert_eq!(std::fs::read(&png).unwrap(), b"precious", "{args:?}");
+    }
+    let o = xtask(&[
+        "render",
+        bad_scene.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.toml:3: unknown field `bogus`"), "{err}");
+    let o = xtask(&["render", "cornell_box", "--width", "100000"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("over the cap"));
+    // Only the temp-free original is in the folder.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+}
+
+#[test]
+fn verify_passes_on_an_embedded_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = xtask(&[
+        "verify",
+        "cornell_box",
+        "platonic_solids",
+        "--resolution",
+        "96x64",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("| cornell_box | zbuffer | 6144 | 0 | 0 |"),
+        "{stdout}"
+    );
+    assert!(dir.path().join("report.md").exists());
+}
