@@ -142,14 +142,12 @@ fn bench_scenes(quick: bool) -> Result<Vec<(String, Shot)>> {
             testkit::scenes::embedded("spot", 256, 256).expect("embedded"),
         ),
     ];
-    if !quick {
-        if let Some(dir) = crate::scenes::shared_models() {
-            for n in ["bunny", "dragon"] {
-                let mut s = raster_io::load_scene(&dir.join(format!("{n}.toml")))?.shot;
-                s.width = 512;
-                s.height = 512;
-                v.push((n.to_owned(), s));
-            }
+    if let (false, Some(dir)) = (quick, crate::scenes::shared_models()) {
+        for n in ["bunny", "dragon"] {
+            let mut s = raster_io::load_scene(&dir.join(format!("{n}.toml")))?.shot;
+            s.width = 512;
+            s.height = 512;
+            v.push((n.to_owned(), s));
         }
     }
     Ok(v)

@@ -43,7 +43,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
 
 /// A scene to load when its turn comes (the shared models are large).
 enum Pending {
-    Ready(NamedShot),
+    Ready(Box<NamedShot>),
     File(PathBuf),
 }
 
@@ -77,7 +77,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                 let l = testkit::embedded::load(&c.name.replace('-', "_")).expect("embedded");
                 shot = l.shot;
             }
-            pending.push(Pending::Ready(NamedShot { name: c.name, shot }));
+            pending.push(Pending::Ready(Box::new(NamedShot { name: c.name, shot })));
         }
         match shared_models() {
             Some(dir) => {
@@ -96,7 +96,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         }
     } else {
         for s in &a.scenes {
-            pending.push(Pending::Ready(resolve(s)?));
+            pending.push(Pending::Ready(Box::new(resolve(s)?)));
         }
     }
     for n in &notes {
@@ -108,7 +108,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
     let mut written = Vec::new();
     for p in pending {
         let mut s = match p {
-            Pending::Ready(s) => s,
+            Pending::Ready(s) => *s,
             Pending::File(f) => {
                 bar.set_message(format!("loading {}", f.display()));
                 let l = raster_io::load_scene(&f)?;

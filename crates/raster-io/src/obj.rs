@@ -27,6 +27,16 @@ struct Scan {
     usemtl: Vec<(usize, String)>,
 }
 
+/// A face as scanned: line, `(v, vt, vn)` references, and the counts of positions,
+/// texture coordinates and normals defined before it (for negative references).
+type RawFace = (
+    usize,
+    Vec<(i64, Option<i64>, Option<i64>)>,
+    usize,
+    usize,
+    usize,
+);
+
 fn parse_f32(s: &str) -> Option<f32> {
     s.parse::<f32>().ok()
 }
@@ -38,13 +48,7 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
     let mut mtllibs = Vec::new();
     let mut usemtl = Vec::new();
     // Forward references are resolved after the scan: keep raw indices first.
-    let mut raw_faces: Vec<(
-        usize,
-        Vec<(i64, Option<i64>, Option<i64>)>,
-        usize,
-        usize,
-        usize,
-    )> = Vec::new();
+    let mut raw_faces: Vec<RawFace> = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let ln = i + 1;
         let mut words = line.split_whitespace();
@@ -349,7 +353,6 @@ pub fn load_obj(
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let (models, _) = tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, |p| {
         let mtext = read_text(source, &dir.join(p)).map_err(|_| tobj::LoadError::OpenFileFailed)?;
