@@ -1,19 +1,24 @@
-//! Ray queries over a view's triangles: an obvhs CWBVH (Ylitie, Karras and Laine 2017, built
-//! by PLOC, Meister and Bittner 2018) traversed with our own watertight triangle test.
+//! Ray queries over a view's triangles: an obvhs BVH2 (built by PLOC, Meister and Bittner
+//! 2018) traversed with our own watertight triangle test.
 //!
 //! obvhs's bundled triangle test and its slab test on zero-thickness boxes lose rays through
 //! shared edges (../shared/DEPENDENCIES.md section 4.4), so the BVH is built from AABBs padded
-//! by 16 ulps of their largest coordinate, the traversal ray is f32 but every triangle test is
-//! the f64 watertight test of [`crate::ray`] on the f64 view-space triangle. Build
-//! O(n log n), query O(log n) expected. Ties: among hits at exactly the same `t` the smallest
-//! face id wins (then the smallest triangle index), so the BVH and the brute-force loop
-//! ([`brute_closest_hit`]) return the same hit, bit for bit, whatever the traversal order.
+//! by 16 ulps of their largest coordinate, and every triangle test is the f64 watertight test
+//! of [`crate::ray`] on the f64 view-space triangle. Single rays ([`Bvh::closest_hit`],
+//! [`Bvh::any_hit`]) use obvhs's traversal; coherent primary rays use tile casting
+//! ([`Bvh::closest_hits_in_tile`], after the frustum traversal of Reshetov, Soupikov and
+//! Hurley 2005): one traversal per tile with the tile's frustum collects the leaves it can
+//! reach, sorted near to far, and each ray of the tile then tests only those leaves, stopping
+//! at the first leaf beyond its nearest hit. Build O(n log n), query O(log n) expected.
+//! Ties: among hits at exactly the same `t` the smallest face id wins (then the smallest
+//! triangle index), so every query path and the brute-force loop ([`brute_closest_hit`])
+//! return the same hit, bit for bit, whatever the traversal order.
 
 use std::time::Duration;
 
 use glam::{DVec3, Vec3A};
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::CwBvh;
+use obvhs::bvh2::Bvh2;
 use obvhs::ray::{Ray, RayHit};
 use obvhs::{Boundable, BvhBuildParams};
 
@@ -113,14 +118,21 @@ fn padded_aabb(v: &[DVec3; 3]) -> Aabb {
 }
 
 /// A BVH over a view's triangles, in view space.
-#[derive(Debug)]
 pub struct Bvh {
-    bvh: CwBvh,
+    bvh: Bvh2,
     // Triangles in BVH slot order: vertices, face id, scene triangle index.
     tris: Vec<([DVec3; 3], u32, u32)>,
-    // BVH slot of each scene triangle.
-    slot_of: Vec<u32>,
     build_time: Duration,
+}
+
+impl std::fmt::Debug for Bvh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Bvh")
+            .field("nodes", &self.bvh.nodes.len())
+            .field("triangles", &self.tris.len())
+            .field("build_time", &self.build_time)
+            .finish()
+    }
 }
 
 impl Bvh {
@@ -132,21 +144,16 @@ impl Bvh {
         let verts: Vec<[DVec3; 3]> = (0..n as u32).map(|t| view.triangle(t)).collect();
         let boxes: Vec<PaddedBox> = verts.iter().map(|v| PaddedBox(padded_aabb(v))).collect();
         let bvh =
-            obvhs::cwbvh::builder::build_cwbvh(&boxes, preset.params(), &mut Duration::default());
+            obvhs::bvh2::builder::build_bvh2(&boxes, preset.params(), &mut Duration::default());
         let faces = view.scene().triangle_faces();
         let tris = bvh
             .primitive_indices
             .iter()
             .map(|&i| (verts[i as usize], faces[i as usize], i))
             .collect();
-        let mut slot_of = vec![0u32; n];
-        for (slot, &i) in bvh.primitive_indices.iter().enumerate() {
-            slot_of[i as usize] = slot as u32;
-        }
         Self {
             bvh,
             tris,
-            slot_of,
             build_time: start.elapsed(),
         }
     }
@@ -157,7 +164,7 @@ impl Bvh {
         self.build_time
     }
 
-    /// Number of nodes of the 8-wide tree.
+    /// Number of nodes of the binary tree.
     #[must_use]
     pub fn node_count(&self) -> usize {
         self.bvh.nodes.len()
@@ -176,64 +183,102 @@ impl Bvh {
     /// The closest hit with `t` in `[tmin, tmax]` (ties: smallest face id).
     #[must_use]
     pub fn closest_hit(&self, origin: DVec3, dir: DVec3, tmin: f64, tmax: f64) -> Option<Hit> {
-        self.closest_hit_with_hint(origin, dir, tmin, tmax, None)
+        let wr = WatertightRay::new(origin, dir);
+        let mut best: Option<Hit> = None;
+        let mut limit = tmax;
+        let mut hit = RayHit::none();
+        self.bvh.ray_traverse(
+            Self::traversal_ray(origin, dir, tmax),
+            &mut hit,
+            |_, slot| match self.test(&wr, slot, tmin, limit) {
+                Some(cand) if cand.better_than(&best) => {
+                    best = Some(cand);
+                    limit = cand.t;
+                    (cand.t as f32).next_up()
+                }
+                _ => f32::INFINITY,
+            },
+        );
+        best
     }
 
-    /// [`Bvh::closest_hit`], first testing scene triangle `hint` (for example the hit of the
-    /// neighbouring pixel): a hit there bounds the traversal, which then only visits boxes
-    /// that can hold a hit as near or nearer. The result is the same with or without a hint.
+    #[inline]
+    fn test(&self, wr: &WatertightRay, slot: usize, tmin: f64, tmax: f64) -> Option<Hit> {
+        let (v, face, tri) = &self.tris[slot];
+        wr.intersect(v[0], v[1], v[2], tmin, tmax).map(|h| Hit {
+            triangle: *tri,
+            face: *face,
+            t: h.t,
+            u: h.u,
+            v: h.v,
+        })
+    }
+
+    /// The leaves of the BVH that a bundle of rays inside `frustum`, limited to depths in
+    /// `[tmin, tmax]`, can reach, near to far (one traversal for the whole bundle).
+    pub fn leaves_in(&self, frustum: &Frustum, tmin: f64, tmax: f64, out: &mut LeafList) {
+        out.leaves.clear();
+        let nodes = &self.bvh.nodes;
+        let mut stack: Vec<u32> = Vec::with_capacity(64);
+        if !nodes.is_empty() {
+            stack.push(0);
+        }
+        while let Some(n) = stack.pop() {
+            let node = &nodes[n as usize];
+            let (lo, hi) = (node.aabb.min.as_dvec3(), node.aabb.max.as_dvec3());
+            if -hi.z > tmax || -lo.z < tmin || !frustum.may_contain(lo, hi) {
+                continue;
+            }
+            if node.prim_count > 0 {
+                out.leaves.push(Leaf {
+                    near: -hi.z,
+                    lo,
+                    hi,
+                    first: node.first_index,
+                    count: node.prim_count,
+                });
+            } else {
+                stack.push(node.first_index + 1);
+                stack.push(node.first_index);
+            }
+        }
+        out.leaves
+            .sort_unstable_by(|a, b| a.near.total_cmp(&b.near).then(a.first.cmp(&b.first)));
+    }
+
+    /// The closest hit of one ray among `leaves` (which must hold every leaf the ray can
+    /// reach: [`Bvh::leaves_in`] for a frustum holding the ray, or [`LeafList::filter`] of
+    /// such a list): the same hit as [`Bvh::closest_hit`]. Leaves are visited near to far
+    /// until one starts beyond the nearest hit so far.
     #[must_use]
-    pub fn closest_hit_with_hint(
+    pub fn closest_hit_in(
         &self,
+        leaves: &LeafList,
         origin: DVec3,
         dir: DVec3,
         tmin: f64,
         tmax: f64,
-        hint: Option<u32>,
     ) -> Option<Hit> {
         let wr = WatertightRay::new(origin, dir);
+        let inv = DVec3::ONE / dir;
         let mut best: Option<Hit> = None;
         let mut limit = tmax;
-        if let Some(&slot) = hint.and_then(|t| self.slot_of.get(t as usize)) {
-            let (v, face, tri) = &self.tris[slot as usize];
-            if let Some(h) = wr.intersect(v[0], v[1], v[2], tmin, limit) {
-                best = Some(Hit {
-                    triangle: *tri,
-                    face: *face,
-                    t: h.t,
-                    u: h.u,
-                    v: h.v,
-                });
-                limit = h.t;
+        for leaf in &leaves.leaves {
+            if leaf.near > limit {
+                break;
+            }
+            if !slab(origin, dir, inv, leaf.lo, leaf.hi, tmin, limit) {
+                continue;
+            }
+            for slot in leaf.first..leaf.first + leaf.count {
+                if let Some(c) = self.test(&wr, slot as usize, tmin, limit)
+                    && c.better_than(&best)
+                {
+                    limit = c.t;
+                    best = Some(c);
+                }
             }
         }
-        let mut hit = RayHit::none();
-        self.bvh.ray_traverse(
-            Self::traversal_ray(origin, dir, limit),
-            &mut hit,
-            |_, slot| {
-                let (v, face, tri) = &self.tris[slot];
-                match wr.intersect(v[0], v[1], v[2], tmin, limit) {
-                    Some(h) => {
-                        let cand = Hit {
-                            triangle: *tri,
-                            face: *face,
-                            t: h.t,
-                            u: h.u,
-                            v: h.v,
-                        };
-                        if cand.better_than(&best) {
-                            best = Some(cand);
-                            limit = h.t;
-                            (h.t as f32).next_up()
-                        } else {
-                            f32::INFINITY
-                        }
-                    }
-                    None => f32::INFINITY,
-                }
-            },
-        );
         best
     }
 
@@ -251,6 +296,115 @@ impl Bvh {
                     f32::INFINITY
                 }
             })
+    }
+}
+
+/// Does the ray hit box `[lo, hi]` for some `t` in `[tmin, tmax]`? Exact in the limit of
+/// f64 rounding, which the boxes' 16-ulp f32 padding dwarfs; a zero direction component
+/// tests the origin against that slab.
+#[inline]
+fn slab(o: DVec3, d: DVec3, inv: DVec3, lo: DVec3, hi: DVec3, tmin: f64, tmax: f64) -> bool {
+    let (mut t0, mut t1) = (tmin, tmax);
+    for a in 0..3 {
+        if d[a] == 0.0 {
+            if o[a] < lo[a] || o[a] > hi[a] {
+                return false;
+            }
+        } else {
+            let (mut n, mut f) = ((lo[a] - o[a]) * inv[a], (hi[a] - o[a]) * inv[a]);
+            if n > f {
+                std::mem::swap(&mut n, &mut f);
+            }
+            t0 = t0.max(n);
+            t1 = t1.min(f);
+        }
+    }
+    t0 <= t1
+}
+
+/// A BVH leaf reached by a tile: its nearest depth, box and primitive slots.
+#[derive(Debug, Clone, Copy)]
+struct Leaf {
+    near: f64,
+    lo: DVec3,
+    hi: DVec3,
+    first: u32,
+    count: u32,
+}
+
+/// BVH leaves in near-to-far order, as reached by a bundle of rays ([`Bvh::leaves_in`]).
+#[derive(Debug, Default, Clone)]
+pub struct LeafList {
+    leaves: Vec<Leaf>,
+}
+
+impl LeafList {
+    /// An empty list.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Number of leaves.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.leaves.len()
+    }
+    /// True when there is no leaf.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.leaves.is_empty()
+    }
+    /// The leaves of this list that `frustum` (inside the one this list was made for) may
+    /// reach, keeping their order, into `out`.
+    pub fn filter(&self, frustum: &Frustum, out: &mut LeafList) {
+        out.leaves.clear();
+        out.leaves.extend(
+            self.leaves
+                .iter()
+                .filter(|l| frustum.may_contain(l.lo, l.hi)),
+        );
+    }
+}
+
+/// The region of space that the rays of one image tile sweep: four planes `n . p + c >= 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frustum {
+    planes: [(DVec3, f64); 4],
+}
+
+impl Frustum {
+    /// The frustum swept by rays whose origins and directions interpolate the four corner
+    /// rays `corners` (in order around the tile), as pixel rays of a view do.
+    #[must_use]
+    pub fn from_corner_rays(corners: [(DVec3, DVec3); 4]) -> Self {
+        let centre: DVec3 = corners.iter().map(|(o, d)| *o + *d).sum::<DVec3>() / 4.0;
+        let planes = std::array::from_fn(|i| {
+            let (oa, da) = corners[i];
+            let (ob, db) = corners[(i + 1) % 4];
+            // The plane through oa, oa + da and ob + db.
+            let n = da.cross(ob + db - oa);
+            let c = -n.dot(oa);
+            if n.dot(centre) + c < 0.0 {
+                (-n, -c)
+            } else {
+                (n, c)
+            }
+        });
+        Self { planes }
+    }
+
+    /// False only when box `[lo, hi]` lies entirely outside (conservative).
+    #[must_use]
+    #[inline]
+    pub fn may_contain(&self, lo: DVec3, hi: DVec3) -> bool {
+        self.planes.iter().all(|&(n, c)| {
+            let p = DVec3::new(
+                if n.x >= 0.0 { hi.x } else { lo.x },
+                if n.y >= 0.0 { hi.y } else { lo.y },
+                if n.z >= 0.0 { hi.z } else { lo.z },
+            );
+            n.dot(p) + c >= 0.0
+        })
     }
 }
 

@@ -44,7 +44,7 @@ pub mod triangulate;
 pub mod view;
 pub mod visible;
 
-pub use bvh::{BuildPreset, Bvh, Hit, brute_closest_hit};
+pub use bvh::{BuildPreset, Bvh, Frustum, Hit, LeafList, brute_closest_hit};
 pub use camera::{Camera, CameraError, Projection};
 pub use framebuffer::{Buffer, Framebuffer, MaskBuffer};
 pub use method::{Domain, DomainError, HiddenSurface, Rendered, Report, Requirement};

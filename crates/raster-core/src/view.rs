@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use glam::{DVec2, DVec3, DVec4};
 use rayon::prelude::*;
 
-use crate::bvh::Bvh;
+use crate::bvh::{Bvh, Frustum};
 use crate::camera::Camera;
 use crate::clip::ClipVolume;
 use crate::raster::{RasterTriangle, ScreenPlane, setup_triangle};
@@ -172,6 +172,21 @@ impl<'s> View<'s> {
     #[inline]
     pub fn pixel_ray(&self, x: u32, y: u32) -> (DVec3, DVec3) {
         self.ray_through(f64::from(x) + 0.5, f64::from(y) + 0.5)
+    }
+
+    /// The frustum swept by the centre rays of pixels `x0..=x1` x `y0..=y1`, widened by
+    /// 1e-3 pixel on every side (for [`Bvh::closest_hits_in_tile`]).
+    #[must_use]
+    pub fn tile_frustum(&self, x0: u32, y0: u32, x1: u32, y1: u32) -> Frustum {
+        const M: f64 = 1e-3;
+        let (xa, xb) = (f64::from(x0) + 0.5 - M, f64::from(x1) + 0.5 + M);
+        let (ya, yb) = (f64::from(y0) + 0.5 - M, f64::from(y1) + 0.5 + M);
+        Frustum::from_corner_rays([
+            self.ray_through(xa, ya),
+            self.ray_through(xb, ya),
+            self.ray_through(xb, yb),
+            self.ray_through(xa, yb),
+        ])
     }
 
     /// Clip-space vertex `(x / hx, y / hy, depth, w)` of a view-space point.

@@ -13,7 +13,8 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use raster_core::{
-    BACKGROUND, Buffer, HiddenSurface, Hit, Rendered, Report, View, VisibleSet, brute_closest_hit,
+    BACKGROUND, Buffer, Bvh, HiddenSurface, Hit, LeafList, Rendered, Report, View, VisibleSet,
+    brute_closest_hit,
 };
 
 /// Ray casting through the BVH.
@@ -24,9 +25,12 @@ pub struct RayCast;
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct RayCastBrute;
 
-fn cast(
+/// Side of the square pixel blocks that [`RayCast`] traverses the BVH for, together.
+pub const TILE: u32 = 16;
+
+fn cast_per_pixel(
     view: &View<'_>,
-    hit: impl Fn(DVec3, DVec3, f64, f64, Option<u32>) -> Option<Hit> + Sync,
+    hit: impl Fn(DVec3, DVec3, f64, f64) -> Option<Hit> + Sync,
 ) -> (VisibleSet, u64) {
     let (w, h) = (view.width(), view.height());
     let (near, far) = (view.camera().near(), view.camera().far());
@@ -39,23 +43,86 @@ fn cast(
         .enumerate()
         .map(|(y, (id_row, depth_row))| {
             let mut n = 0;
-            // The previous pixel's triangle bounds the next ray's traversal; it changes the
-            // work, never the result.
-            let mut hint = None;
             for x in 0..w {
                 let (o, d) = view.pixel_ray(x, y as u32);
-                let found = hit(o, d, near, far, hint);
-                if let Some(hh) = found {
+                if let Some(hh) = hit(o, d, near, far) {
                     id_row[x as usize] = hh.face;
                     depth_row[x as usize] = hh.t as f32;
                     n += 1;
                 }
-                hint = found.map(|h| h.triangle);
             }
             n
         })
         .sum();
     (VisibleSet::from_parts(ids, depth).expect("same size"), hits)
+}
+
+/// Casts the pixel rays in bundles: one BVH traversal per [`TILE`] x [`TILE`] block with
+/// its frustum, then the block's leaf list narrowed for each 8 x 8 and 4 x 4 sub-block, so
+/// each ray tests only the leaves its own small frustum can reach.
+fn cast_tiles(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, u64) {
+    let (w, h) = (view.width(), view.height());
+    let (near, far) = (view.camera().near(), view.camera().far());
+    let mut ids = Buffer::new(w, h, BACKGROUND);
+    let mut depth = Buffer::new(w, h, f32::INFINITY);
+    let band = (TILE * w) as usize;
+    let (hits, leaves): (u64, u64) = ids
+        .as_mut_slice()
+        .par_chunks_mut(band)
+        .zip(depth.as_mut_slice().par_chunks_mut(band))
+        .enumerate()
+        .map(|(b, (id_band, depth_band))| {
+            let y0 = b as u32 * TILE;
+            let y1 = (y0 + TILE).min(h) - 1;
+            let (mut n, mut l) = (0u64, 0u64);
+            let mut lists = [LeafList::new(), LeafList::new(), LeafList::new()];
+            for x0 in (0..w).step_by(TILE as usize) {
+                let x1 = (x0 + TILE).min(w) - 1;
+                let [big, mid, small] = &mut lists;
+                bvh.leaves_in(&view.tile_frustum(x0, y0, x1, y1), near, far, big);
+                l += big.len() as u64;
+                if big.is_empty() {
+                    continue;
+                }
+                for my in (y0..=y1).step_by(8) {
+                    for mx in (x0..=x1).step_by(8) {
+                        let (mex, mey) = ((mx + 7).min(x1), (my + 7).min(y1));
+                        big.filter(&view.tile_frustum(mx, my, mex, mey), mid);
+                        if mid.is_empty() {
+                            continue;
+                        }
+                        for sy in (my..=mey).step_by(4) {
+                            for sx in (mx..=mex).step_by(4) {
+                                let (sex, sey) = ((sx + 3).min(mex), (sy + 3).min(mey));
+                                mid.filter(&view.tile_frustum(sx, sy, sex, sey), small);
+                                if small.is_empty() {
+                                    continue;
+                                }
+                                for y in sy..=sey {
+                                    for x in sx..=sex {
+                                        let (o, d) = view.pixel_ray(x, y);
+                                        if let Some(hh) = bvh.closest_hit_in(small, o, d, near, far)
+                                        {
+                                            let p = ((y - y0) * w + x) as usize;
+                                            id_band[p] = hh.face;
+                                            depth_band[p] = hh.t as f32;
+                                            n += 1;
+                                        }
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            (n, l)
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    (
+        VisibleSet::from_parts(ids, depth).expect("same size"),
+        hits,
+        leaves,
+    )
 }
 
 fn report(view: &View<'_>, hits: u64) -> Report {
@@ -79,12 +146,11 @@ impl RayCast {
     /// Casts the view's rays through a given BVH of the view (for example one built with
     /// another [`raster_core::BuildPreset`]): the result is the same for every BVH.
     #[must_use]
-    pub fn render_with(view: &View<'_>, bvh: &raster_core::Bvh) -> Rendered {
-        let (visible, hits) = cast(view, |o, d, tmin, tmax, hint| {
-            bvh.closest_hit_with_hint(o, d, tmin, tmax, hint)
-        });
+    pub fn render_with(view: &View<'_>, bvh: &Bvh) -> Rendered {
+        let (visible, hits, leaves) = cast_tiles(view, bvh);
         let mut report = report(view, hits);
         report.add("bvh_nodes", bvh.node_count() as u64);
+        report.add("tile_leaves", leaves);
         Rendered { visible, report }
     }
 }
@@ -95,7 +161,7 @@ impl HiddenSurface for RayCastBrute {
     }
 
     fn render(&self, view: &View<'_>) -> Rendered {
-        let (visible, hits) = cast(view, |o, d, tmin, tmax, _| {
+        let (visible, hits) = cast_per_pixel(view, |o, d, tmin, tmax| {
             brute_closest_hit(view, o, d, tmin, tmax)
         });
         let mut report = report(view, hits);

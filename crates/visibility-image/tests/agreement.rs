@@ -26,3 +26,25 @@ fn all_methods_agree_on_the_suite() {
         println!("{}: equal {} ties {}", case.name, cmp.equal, cmp.ties());
     }
 }
+
+#[test]
+fn tile_casting_equals_single_ray_queries() {
+    for (shot, name) in [
+        (testkit::scenes::embedded("spot", 173, 91).unwrap(), "spot"),
+        (testkit::scenes::orthographic(77, 130), "orthographic"),
+        (testkit::scenes::near_far_crossing(100, 64), "near-far"),
+        (testkit::scenes::edges_through_centres(64, 64), "edges"),
+    ] {
+        let view = shot.view().unwrap();
+        let tiles = RayCast.render(&view).visible;
+        let (near, far) = (view.camera().near(), view.camera().far());
+        for y in 0..view.height() {
+            for x in 0..view.width() {
+                let (o, d) = view.pixel_ray(x, y);
+                let one = view.bvh().closest_hit(o, d, near, far).map_or(raster_core::BACKGROUND, |h| h.face);
+                let i = (y * view.width() + x) as usize;
+                assert_eq!(tiles.ids().as_slice()[i], one, "{name}: pixel {x},{y}");
+            }
+        }
+    }
+}
