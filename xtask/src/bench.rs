@@ -26,7 +26,7 @@ pub struct BenchArgs {
     quick: bool,
     /// Only the curves of these methods.
     methods: Vec<Method>,
-    /// Also run every crate's criterion benches (`cargo bench --workspace`).
+    /// Also run every crate's criterion benches (`cargo bench --workspace --benches`).
     #[arg(long)]
     criterion: bool,
     /// Output folder (default: target/bench).
@@ -410,7 +410,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
         let mut cmd =
             std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
         cmd.current_dir(crate::scenes::root())
-            .args(["bench", "--workspace"]);
+            .args(["bench", "--workspace", "--benches"]);
         if a.quick {
             cmd.args(["--", "--quick"]);
         }

@@ -51,7 +51,7 @@ pub use method::{Domain, DomainError, HiddenSurface, Rendered, Report, Requireme
 pub use raster::{RasterTriangle, SUBPIXEL_BITS, ScreenPlane};
 pub use scene::{BACKGROUND, Face, Light, Material, Object, Scene, SceneBuilder, SceneError};
 pub use traits::{Intersections, SceneTraits};
-pub use view::{MAX_DIMENSION, MAX_PIXELS, PrepareReport, View, ViewError};
+pub use view::{Fragment, MAX_DIMENSION, MAX_PIXELS, PrepareReport, View, ViewError};
 pub use visible::{Comparison, TieKind, VisibleSet};
 
 /// A scene with a camera and an image size: everything one render needs.

@@ -63,6 +63,15 @@ pub struct PrepareReport {
     pub raster_triangles: u64,
 }
 
+/// A point of a triangle seen through a pixel: its view depth and barycentrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fragment {
+    /// View depth (positive in front of the eye).
+    pub depth: f64,
+    /// Weights of the triangle's three vertices (sum 1).
+    pub bary: [f64; 3],
+}
+
 /// A scene, a camera and an image size, prepared once for any number of methods.
 #[derive(Debug)]
 pub struct View<'s> {
@@ -272,6 +281,32 @@ impl<'s> View<'s> {
         plane.a.is_finite().then_some(plane)
     }
 
+    /// Depth and perspective-correct barycentrics of scene triangle `t` at image point
+    /// `(px, py)` (pixel centres at `+0.5`), from the exact intersection of the point's ray
+    /// with the triangle's plane, in f64: what a rasterizing caller interpolates attributes
+    /// with (`a = b0 a0 + b1 a1 + b2 a2`). Weights may be negative for points outside the
+    /// triangle; None when the plane is edge-on to the ray.
+    #[must_use]
+    pub fn fragment(&self, t: u32, px: f64, py: f64) -> Option<Fragment> {
+        let v = self.triangle(t);
+        let (o, d) = self.ray_through(px, py);
+        let n = (v[1] - v[0]).cross(v[2] - v[0]);
+        let den = n.dot(d);
+        if den == 0.0 || !den.is_finite() {
+            return None;
+        }
+        let depth = n.dot(v[0] - o) / den;
+        let p = o + d * depth;
+        // Barycentrics from sub-triangle areas along the normal.
+        let area = n.length_squared();
+        let b1 = (p - v[0]).cross(v[2] - v[0]).dot(n) / area;
+        let b2 = (v[1] - v[0]).cross(p - v[0]).dot(n) / area;
+        Some(Fragment {
+            depth,
+            bary: [1.0 - b1 - b2, b1, b2],
+        })
+    }
+
     /// The screen-space triangles of the scene, clipped to the view volume and set up for
     /// scan conversion, in scene triangle order (parallel, deterministic). Computed anew on
     /// every call: it is the vertex stage of every rasterizing method and timed with it.
@@ -360,5 +395,76 @@ impl<'s> View<'s> {
     pub fn bvh(&self) -> &Bvh {
         self.bvh
             .get_or_init(|| Bvh::build(self, crate::bvh::BuildPreset::Medium))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::Projection;
+    use crate::scene::SceneBuilder;
+    use glam::Vec3;
+
+    fn one_triangle(ortho: bool) -> (Scene, Camera) {
+        let mut b = SceneBuilder::new();
+        let v = [
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -0.5, -1.0),
+            Vec3::new(0.0, 1.0, 0.5),
+        ]
+        .map(|p| b.position(p));
+        b.face(&v, 0);
+        let proj = if ortho {
+            Projection::Orthographic { height: 3.0 }
+        } else {
+            Projection::Perspective { fovy_deg: 50.0 }
+        };
+        (
+            b.build().unwrap(),
+            Camera::new(
+                DVec3::new(0.3, 0.2, 5.0),
+                DVec3::ZERO,
+                DVec3::Y,
+                proj,
+                1.0,
+                10.0,
+            )
+            .unwrap(),
+        )
+    }
+
+    #[test]
+    fn fragments_at_vertices_and_centroid() {
+        for ortho in [false, true] {
+            let (scene, cam) = one_triangle(ortho);
+            let view = View::new(&scene, &cam, 64, 48).unwrap();
+            let v = view.triangle(0);
+            for (k, p) in v.iter().enumerate() {
+                let s = view.project(*p);
+                let f = view.fragment(0, s.x, s.y).unwrap();
+                assert!((f.depth + p.z).abs() < 1e-9, "depth at vertex {k}");
+                for j in 0..3 {
+                    let want = if j == k { 1.0 } else { 0.0 };
+                    assert!(
+                        (f.bary[j] - want).abs() < 1e-9,
+                        "ortho={ortho} vertex {k}: {:?}",
+                        f.bary
+                    );
+                }
+            }
+            // The projected centroid (perspective: not the screen centroid) has weights 1/3.
+            let c = (v[0] + v[1] + v[2]) / 3.0;
+            let s = view.project(c);
+            let f = view.fragment(0, s.x, s.y).unwrap();
+            assert!(
+                f.bary.iter().all(|b| (b - 1.0 / 3.0).abs() < 1e-9),
+                "{:?}",
+                f.bary
+            );
+            // The nearness plane agrees with the fragment depth.
+            let plane = view.nearness_plane(v).unwrap();
+            let k = plane.a * s.x + plane.b * s.y + plane.c;
+            assert!((view.nearness_to_depth(k) - f.depth).abs() < 1e-9);
+        }
     }
 }

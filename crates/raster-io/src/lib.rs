@@ -49,4 +49,4 @@ pub use images::{
 };
 pub use obj::load_obj;
 pub use scene_toml::{LoadedScene, load_scene, load_scene_from};
-pub use source::{FileSystem, Memory, Source};
+pub use source::{FileSystem, MAX_INPUT_BYTES, Memory, Source};

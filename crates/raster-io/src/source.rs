@@ -9,12 +9,23 @@ pub trait Source {
     fn read(&self, path: &Path) -> std::io::Result<Vec<u8>>;
 }
 
+/// Largest input file accepted (1 GiB): a memory cap, so that a wrong path (a disk image, a
+/// device) gives a clear error instead of exhausting memory.
+pub const MAX_INPUT_BYTES: u64 = 1 << 30;
+
 /// The file system.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct FileSystem;
 
 impl Source for FileSystem {
     fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
+        let len = std::fs::metadata(path)?.len();
+        if len > MAX_INPUT_BYTES {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("the file is {len} bytes, over the {MAX_INPUT_BYTES}-byte input cap"),
+            ));
+        }
         std::fs::read(path)
     }
 }

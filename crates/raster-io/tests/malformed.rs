@@ -131,3 +131,22 @@ fn obj_and_mtl_errors() {
         "{dir}/bad_illum.mtl:3: illum needs one integer 0..=255, found `999`",
     );
 }
+
+#[test]
+fn oversized_and_special_files_are_refused_clearly() {
+    // A directory named like a mesh: a read error naming it, not a panic.
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = tmp.path().join("s.toml");
+    let good = std::fs::read_to_string(dir().join("good.toml")).unwrap();
+    std::fs::write(&scene, good.replace("good.obj", "sub")).unwrap();
+    std::fs::create_dir(tmp.path().join("sub")).unwrap();
+    let e = raster_io::load_scene(&scene).unwrap_err().to_string();
+    assert!(e.contains("sub") && e.contains("cannot read"), "{e}");
+    // A sparse file over the input cap is refused before it is read.
+    let big = tmp.path().join("big.obj");
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(raster_io::MAX_INPUT_BYTES + 1).unwrap();
+    std::fs::write(&scene, good.replace("good.obj", "big.obj")).unwrap();
+    let e = raster_io::load_scene(&scene).unwrap_err().to_string();
+    assert!(e.contains("big.obj") && e.contains("input cap"), "{e}");
+}

@@ -41,7 +41,10 @@ fn tile_casting_equals_single_ray_queries() {
         for y in 0..view.height() {
             for x in 0..view.width() {
                 let (o, d) = view.pixel_ray(x, y);
-                let one = view.bvh().closest_hit(o, d, near, far).map_or(raster_core::BACKGROUND, |h| h.face);
+                let one = view
+                    .bvh()
+                    .closest_hit(o, d, near, far)
+                    .map_or(raster_core::BACKGROUND, |h| h.face);
                 let i = (y * view.width() + x) as usize;
                 assert_eq!(tiles.ids().as_slice()[i], one, "{name}: pixel {x},{y}");
             }
