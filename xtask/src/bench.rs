@@ -107,7 +107,10 @@ pub fn depth_storage_curve(ctx: &Ctx) -> Result<Curve> {
         let view = shot.view()?;
         let reference = RayCast.render(&view).visible;
         for storage in DepthStorage::ALL {
-            let z = ZBuffer { depth: storage };
+            let z = ZBuffer {
+                depth: storage,
+                ..ZBuffer::default()
+            };
             let (ms, r) = time_median(ctx.repeats, || z.render(&view));
             let err = r.visible.compare(&reference, &view).mismatches as f64;
             points.push(Point {

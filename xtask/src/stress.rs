@@ -309,7 +309,10 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
         for s in &DepthStorage::ALL[1..] {
             gap_methods.push((
                 format!("zbuffer ({})", s.name()),
-                Box::new(ZBuffer { depth: *s }),
+                Box::new(ZBuffer {
+                    depth: *s,
+                    ..ZBuffer::default()
+                }),
             ));
         }
     }

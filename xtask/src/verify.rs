@@ -125,6 +125,8 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             s.shot.height = h;
         }
         let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
+        // Scene traits are computed once per scene; keep that out of the methods' times.
+        let _ = s.shot.scene.traits();
         bar.set_message(format!("{} raycast (reference)", s.name));
         let reference = visibility_image::RayCast.render(&view);
         for &m in &methods {

@@ -33,6 +33,10 @@ pub struct SceneTraits {
     pub non_manifold_edges: u64,
     /// Per object: closed and oriented on its own.
     pub closed_objects: Vec<bool>,
+    /// Per object: closed, oriented, and every connected shell encloses positive volume
+    /// (faces wind counter-clockwise seen from outside): back faces of such an object are
+    /// never the nearest surface for a ray that starts outside it.
+    pub outward_objects: Vec<bool>,
     /// Faces with zero area or a repeated vertex.
     pub degenerate_faces: u64,
     /// Faces whose vertices leave their plane by more than 1e-6 of their size.
@@ -56,6 +60,7 @@ impl SceneTraits {
         // Topology over all faces, and per object.
         let mut edges: HashMap<(u32, u32), (u32, i32)> = HashMap::new();
         let mut closed_objects = Vec::with_capacity(scene.objects().len());
+        let mut outward_objects = Vec::with_capacity(scene.objects().len());
         let mut degenerate = 0;
         let mut non_planar = 0;
         for (oi, obj) in scene.objects().iter().enumerate() {
@@ -97,7 +102,9 @@ impl SceneTraits {
                 }
             }
             let _ = oi;
-            closed_objects.push(own.values().all(|&(n, d)| n == 2 && d == 0));
+            let closed = own.values().all(|&(n, d)| n == 2 && d == 0);
+            closed_objects.push(closed);
+            outward_objects.push(closed && shells_outward(scene, obj.first_face, obj.face_count));
         }
         let boundary_edges = edges.values().filter(|e| e.0 == 1).count() as u64;
         let non_manifold_edges = edges.values().filter(|e| e.0 > 2).count() as u64;
@@ -108,6 +115,7 @@ impl SceneTraits {
             boundary_edges,
             non_manifold_edges,
             closed_objects,
+            outward_objects,
             degenerate_faces: degenerate,
             non_planar_faces: non_planar,
             concave_faces: scene.concave_face_count() as u64,
@@ -117,6 +125,52 @@ impl SceneTraits {
             any_emissive: m.iter().any(|m| m.is_emissive()),
         }
     }
+}
+
+/// True when every connected shell (faces linked by shared welded vertices) of faces
+/// `first..first + count` encloses a positive signed volume (divergence theorem over the
+/// shared triangulation, in f64).
+fn shells_outward(scene: &Scene, first: u32, count: u32) -> bool {
+    if count == 0 {
+        return false;
+    }
+    // Union-find over vertices, joined by faces.
+    let mut parent: HashMap<u32, u32> = HashMap::new();
+    fn find(p: &mut HashMap<u32, u32>, x: u32) -> u32 {
+        let mut r = x;
+        while let Some(&q) = p.get(&r) {
+            if q == r {
+                break;
+            }
+            r = q;
+        }
+        p.insert(x, r);
+        r
+    }
+    for f in first..first + count {
+        let v = scene.face_vertices(f);
+        let a = find(&mut parent, v[0]);
+        for &w in &v[1..] {
+            let b = find(&mut parent, w);
+            if a != b {
+                parent.insert(b, a);
+            }
+        }
+    }
+    let mut volume: HashMap<u32, f64> = HashMap::new();
+    let tf = scene.triangle_faces();
+    let start = tf.partition_point(|&f| f < first);
+    let pos = scene.positions();
+    for t in start..tf.len() {
+        if tf[t] >= first + count {
+            break;
+        }
+        let tri = scene.triangles()[t];
+        let [a, b, c] = tri.map(|i| pos[i as usize].as_dvec3());
+        let root = find(&mut parent, tri[0]);
+        *volume.entry(root).or_insert(0.0) += a.dot(b.cross(c)) / 6.0;
+    }
+    volume.values().all(|&v| v > 0.0)
 }
 
 /// Which faces of a scene intersect each other (exact; see the module doc).

@@ -61,6 +61,8 @@ pub struct PrepareReport {
     pub empty: u64,
     /// Raster triangles produced.
     pub raster_triangles: u64,
+    /// Back faces left out where culling is exact ([`View::backface_cullable`]).
+    pub backfaces_culled: u64,
 }
 
 /// A point of a triangle seen through a pixel: its view depth and barycentrics.
@@ -307,11 +309,65 @@ impl<'s> View<'s> {
         })
     }
 
+    /// Per object: may its back faces be culled in this view without changing the visible
+    /// set? Yes when the object is closed and outward oriented ([`crate::SceneTraits`]) and
+    /// lies entirely at view depth `>= near` (and `> 0`): then every ray that reaches it
+    /// starts outside it and enters through a front face, nearer than any back face behind
+    /// it, and no near-plane cut exposes its inside. Decided once per view.
+    #[must_use]
+    pub fn backface_cullable(&self) -> Vec<bool> {
+        let scene = self.scene;
+        let traits = scene.traits();
+        let near = self.camera.near();
+        scene
+            .objects()
+            .iter()
+            .enumerate()
+            .map(|(o, obj)| {
+                traits.outward_objects[o]
+                    && (obj.first_face..obj.first_face + obj.face_count).all(|f| {
+                        scene.face_vertices(f).iter().all(|&i| {
+                            let d = -self.positions[i as usize].z;
+                            d >= near && d > 0.0
+                        })
+                    })
+            })
+            .collect()
+    }
+
+    /// True when view-space triangle `v` (wound as in the scene) faces away from the eye.
+    #[must_use]
+    #[inline]
+    pub fn is_back_facing(&self, v: &[DVec3; 3]) -> bool {
+        let n = (v[1] - v[0]).cross(v[2] - v[0]);
+        if self.camera.is_perspective() {
+            n.dot(v[0]) > 0.0
+        } else {
+            n.z < 0.0
+        }
+    }
+
     /// The screen-space triangles of the scene, clipped to the view volume and set up for
     /// scan conversion, in scene triangle order (parallel, deterministic). Computed anew on
     /// every call: it is the vertex stage of every rasterizing method and timed with it.
     #[must_use]
     pub fn raster_triangles(&self) -> (Vec<RasterTriangle>, PrepareReport) {
+        self.raster_triangles_culled(&[])
+    }
+
+    /// [`View::raster_triangles`], leaving out the back faces of the objects marked in
+    /// `cull` (by object index, as [`View::backface_cullable`] decides; missing means no).
+    #[must_use]
+    pub fn raster_triangles_culled(&self, cull: &[bool]) -> (Vec<RasterTriangle>, PrepareReport) {
+        let face_objects: Vec<bool> = if cull.iter().any(|&c| c) {
+            self.scene
+                .faces()
+                .iter()
+                .map(|f| cull.get(f.object as usize).copied().unwrap_or(false))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let vol = ClipVolume {
             near: self.camera.near(),
             far: self.camera.far(),
@@ -330,6 +386,13 @@ impl<'s> View<'s> {
                 for t in ci * CHUNK..((ci + 1) * CHUNK).min(n) {
                     rep.triangles += 1;
                     let v = self.triangle(t as u32);
+                    if !face_objects.is_empty()
+                        && face_objects[faces[t] as usize]
+                        && self.is_back_facing(&v)
+                    {
+                        rep.backfaces_culled += 1;
+                        continue;
+                    }
                     let Some(plane) = self.nearness_plane(v) else {
                         rep.degenerate += 1;
                         continue;
@@ -387,6 +450,7 @@ impl<'s> View<'s> {
             rep.degenerate += r.degenerate;
             rep.empty += r.empty;
             rep.raster_triangles += r.raster_triangles;
+            rep.backfaces_culled += r.backfaces_culled;
         }
         (tris, rep)
     }

@@ -10,7 +10,9 @@
 //! precision loss. Ties: equal stored depth keeps the smaller face id, so the result does not
 //! depend on drawing order or thread count; fragments outside `[near, far]` are rejected per
 //! pixel (exactly as ray casting limits t). Degenerate triangles (zero area on screen,
-//! edge-on to the eye) are skipped and counted.
+//! edge-on to the eye) are skipped and counted. Back faces are culled only where that is
+//! exact (closed, outward-oriented objects wholly beyond the near plane), decided once per
+//! view from the scene's traits and counted (`backfaces_culled`).
 
 use rayon::prelude::*;
 
@@ -82,10 +84,22 @@ impl DepthStorage {
 }
 
 /// The z-buffer method.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ZBuffer {
     /// Depth storage.
     pub depth: DepthStorage,
+    /// Leave out back faces where that is exact (closed, outward objects entirely beyond the
+    /// near plane: [`View::backface_cullable`]); never changes the result.
+    pub cull_backfaces: bool,
+}
+
+impl Default for ZBuffer {
+    fn default() -> Self {
+        Self {
+            depth: DepthStorage::F64,
+            cull_backfaces: true,
+        }
+    }
 }
 
 /// Rows per band of the parallel rasterization.
@@ -98,13 +112,22 @@ impl HiddenSurface for ZBuffer {
 
     fn render(&self, view: &View<'_>) -> Rendered {
         let q = self.depth.quantizer(view);
-        render_with(view, q)
+        let cull = if self.cull_backfaces {
+            view.backface_cullable()
+        } else {
+            Vec::new()
+        };
+        render_with(view, &cull, q)
     }
 }
 
-fn render_with(view: &View<'_>, quantize: impl Fn(f64) -> f64 + Sync + Send + Copy) -> Rendered {
+fn render_with(
+    view: &View<'_>,
+    cull: &[bool],
+    quantize: impl Fn(f64) -> f64 + Sync + Send + Copy,
+) -> Rendered {
     let (w, h) = (view.width(), view.height());
-    let (tris, prep) = view.raster_triangles();
+    let (tris, prep) = view.raster_triangles_culled(cull);
     // Bin triangles into bands of rows (counting sort, keeps scene order within a band).
     let bands = h.div_ceil(BAND) as usize;
     let mut start = vec![0u32; bands + 1];
@@ -168,6 +191,7 @@ fn render_with(view: &View<'_>, quantize: impl Fn(f64) -> f64 + Sync + Send + Co
     let mut report = Report::default();
     report.add("triangles", prep.triangles);
     report.add("culled", prep.culled);
+    report.add("backfaces_culled", prep.backfaces_culled);
     report.add("clipped", prep.clipped);
     report.add("degenerate", prep.degenerate);
     report.add("empty", prep.empty);

@@ -51,3 +51,39 @@ fn tile_casting_equals_single_ray_queries() {
         }
     }
 }
+
+#[test]
+fn backface_culling_is_exact_and_only_where_allowed() {
+    let no_cull = ZBuffer {
+        cull_backfaces: false,
+        ..ZBuffer::default()
+    };
+    for case in testkit::scenes::suite(96, 72) {
+        let view = case.shot.view().unwrap();
+        let culled = ZBuffer::default().render(&view);
+        let full = no_cull.render(&view);
+        let cmp = culled.visible.compare(&full.visible, &view);
+        assert_eq!(cmp.mismatches, 0, "{}", case.name);
+        let n = culled.report.get("backfaces_culled").unwrap();
+        let closed = case.shot.scene.traits().outward_objects.iter().all(|&o| o);
+        assert_eq!(n > 0, closed, "{}: culled {n}, closed {closed}", case.name);
+        assert_eq!(full.report.get("backfaces_culled"), Some(0));
+        assert!(
+            culled.report.get("fragments") < full.report.get("fragments") || !closed,
+            "{}",
+            case.name
+        );
+    }
+    // The near plane cutting through closed boxes exposes their insides: no culling there.
+    let mut s = testkit::scenes::interpenetrating_boxes(2, 64, 64);
+    s.camera = s.camera.with_range(3.9, 7.0).unwrap();
+    let view = s.view().unwrap();
+    assert!(view.backface_cullable().iter().any(|&c| !c));
+    let a = ZBuffer::default().render(&view).visible;
+    let b = no_cull.render(&view).visible;
+    assert_eq!(a.compare(&b, &view).mismatches, 0);
+    assert_eq!(
+        a.compare(&RayCast.render(&view).visible, &view).mismatches,
+        0
+    );
+}
