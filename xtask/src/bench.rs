@@ -26,7 +26,7 @@ pub struct BenchArgs {
     quick: bool,
     /// Only the curves of these methods.
     methods: Vec<Method>,
-    /// Also run every crate's criterion benches (`cargo bench --workspace --benches`).
+    /// Also run every crate's criterion benches (`cargo bench --workspace --bench '*'`).
     #[arg(long)]
     criterion: bool,
     /// Output folder (default: target/bench).
@@ -413,7 +413,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
         let mut cmd =
             std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
         cmd.current_dir(crate::scenes::root())
-            .args(["bench", "--workspace", "--benches"]);
+            .args(["bench", "--workspace", "--bench", "*"]);
         if a.quick {
             cmd.args(["--", "--quick"]);
         }
