@@ -133,7 +133,11 @@ fn ci_runs_the_readme_test_command() {
 fn no_crate_but_xtask_prints() {
     for p in all_rust_files() {
         let s = p.to_string_lossy();
-        if !s.contains("/crates/") || s.contains("/benches/") || s.contains("/tests/") || s.contains("/examples/") {
+        if !s.contains("/crates/")
+            || s.contains("/benches/")
+            || s.contains("/tests/")
+            || s.contains("/examples/")
+        {
             continue;
         }
         let text = std::fs::read_to_string(&p).unwrap();

@@ -180,7 +180,7 @@ pub fn bvh_preset_curve(ctx: &Ctx) -> Result<Curve> {
     Ok(Curve {
         id: "bvh-presets",
         title: "BVH build preset: build time against traversal time (raycast)".into(),
-        reference: "raycast with the medium preset",
+        reference: "raycast with the default (fast) preset",
         x_label: "build time (ms)",
         y_label: "traversal time (ms)",
         x_log: true,

@@ -57,9 +57,9 @@ pub enum BuildPreset {
     Fastest,
     /// `very_fast_build`.
     VeryFast,
-    /// `fast_build`.
+    /// `fast_build` (what [`View::bvh`] uses).
     Fast,
-    /// `medium_build` (the default).
+    /// `medium_build`.
     Medium,
     /// `slow_build` (pre-splitting is ignored for padded boxes).
     Slow,

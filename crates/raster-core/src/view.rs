@@ -455,10 +455,12 @@ impl<'s> View<'s> {
         (tris, rep)
     }
 
-    /// The BVH over the view-space triangles, built on first use and kept.
+    /// The BVH over the view-space triangles, built on first use and kept. Preset `Fast`:
+    /// `cargo xtask bench` measured it building 1.4-1.7x faster than `Medium` while tracing
+    /// as fast or faster on the bunny, the dragon and Spot.
     pub fn bvh(&self) -> &Bvh {
         self.bvh
-            .get_or_init(|| Bvh::build(self, crate::bvh::BuildPreset::Medium))
+            .get_or_init(|| Bvh::build(self, crate::bvh::BuildPreset::Fast))
     }
 }
 
