@@ -64,3 +64,33 @@ impl Method {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Method;
+
+    /// Every registered method gives the same visible set, bit for bit, with 1, 2 and 8
+    /// threads (the registry itself, so a new method is covered when it is added).
+    #[test]
+    fn every_registered_method_is_deterministic_across_thread_counts() {
+        let shots = [
+            testkit::scenes::cornell_box(70, 50),
+            testkit::scenes::random_triangles(4, 120, 64, 48),
+            testkit::scenes::edges_through_centres(48, 48),
+        ];
+        for m in Method::ALL {
+            for shot in &shots {
+                let run = |threads: usize| {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads)
+                        .build()
+                        .unwrap();
+                    pool.install(|| m.instance().render(&shot.view().unwrap()).visible)
+                };
+                let one = run(1);
+                assert_eq!(run(2), one, "{}", m.name());
+                assert_eq!(run(8), one, "{}", m.name());
+            }
+        }
+    }
+}
