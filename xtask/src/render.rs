@@ -50,6 +50,13 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     }
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
     let method = a.method.instance();
+    if let Some(why) = a.method.too_costly(&s.shot) {
+        eprintln!(
+            "warning: {} on {} means {why}; this will take a while",
+            method.name(),
+            s.name
+        );
+    }
     let start = Instant::now();
     let mut rendered = method.render_checked(&view)?;
     let first_ms = start.elapsed().as_secs_f64() * 1e3;

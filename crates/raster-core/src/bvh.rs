@@ -5,11 +5,12 @@
 //! shared edges (../shared/DEPENDENCIES.md section 4.4), so the BVH is built from AABBs padded
 //! by 16 ulps of their largest coordinate, and every triangle test is the f64 watertight test
 //! of [`crate::ray`] on the f64 view-space triangle. Single rays ([`Bvh::closest_hit`],
-//! [`Bvh::any_hit`]) use obvhs's traversal; coherent primary rays use tile casting
-//! ([`Bvh::closest_hits_in_tile`], after the frustum traversal of Reshetov, Soupikov and
-//! Hurley 2005): one traversal per tile with the tile's frustum collects the leaves it can
-//! reach, sorted near to far, and each ray of the tile then tests only those leaves, stopping
-//! at the first leaf beyond its nearest hit. Build O(n log n), query O(log n) expected.
+//! [`Bvh::any_hit`]) use obvhs's traversal; coherent pixel rays are cast in bundles (after
+//! the frustum traversal of Reshetov, Soupikov and Hurley 2005): [`Bvh::leaves_in`]
+//! traverses once per image block with the block's [`Frustum`] and collects the leaves it
+//! can reach, sorted near to far; [`LeafList::filter`] narrows that list for sub-blocks; and
+//! [`Bvh::closest_hit_in`] tests one ray against a list, stopping at the first leaf beyond
+//! its nearest hit. Build O(n log n), query O(log n) expected.
 //! Ties: among hits at exactly the same `t` the smallest face id wins (then the smallest
 //! triangle index), so every query path and the brute-force loop ([`brute_closest_hit`])
 //! return the same hit, bit for bit, whatever the traversal order.

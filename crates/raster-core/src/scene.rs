@@ -102,7 +102,8 @@ pub enum Light {
 /// One polygon of the scene: an OBJ `f` record.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Face {
-    /// Offset of the first vertex index in [`Scene::face_indices`].
+    /// Offset of its first vertex index in the scene's index list (see
+    /// [`Scene::face_vertices`]).
     pub start: u32,
     /// Number of vertices (3 or more).
     pub len: u32,

@@ -186,7 +186,7 @@ impl<'s> View<'s> {
     }
 
     /// The frustum swept by the centre rays of pixels `x0..=x1` x `y0..=y1`, widened by
-    /// 1e-3 pixel on every side (for [`Bvh::closest_hits_in_tile`]).
+    /// 1e-3 pixel on every side (for [`Bvh::leaves_in`] and [`crate::LeafList::filter`]).
     #[must_use]
     pub fn tile_frustum(&self, x0: u32, y0: u32, x1: u32, y1: u32) -> Frustum {
         const M: f64 = 1e-3;
