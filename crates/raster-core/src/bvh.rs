@@ -215,6 +215,108 @@ impl Bvh {
         })
     }
 
+    /// Closest hits of a bundle of rays traversed together near to far, with occlusion:
+    /// the rays come in groups, each inside its frustum (`groups[g] = (frustum, range of
+    /// rays)`), and a node is skipped once it starts beyond the farthest current hit of every
+    /// group whose frustum it meets. Writes `out[i]` for `rays[i]`; the same hits as
+    /// [`Bvh::closest_hit`] per ray. Returns the number of leaves visited.
+    pub fn closest_hits_ordered(
+        &self,
+        groups: &[(Frustum, std::ops::Range<usize>)],
+        rays: &[(DVec3, DVec3)],
+        tmin: f64,
+        tmax: f64,
+        out: &mut [Option<Hit>],
+    ) -> usize {
+        let nodes = &self.bvh.nodes;
+        let mut limit: Vec<f64> = vec![tmax; rays.len()];
+        let prepared: Vec<(WatertightRay, DVec3)> = rays
+            .iter()
+            .map(|&(o, d)| (WatertightRay::new(o, d), DVec3::ONE / d))
+            .collect();
+        for o in out.iter_mut() {
+            *o = None;
+        }
+        // Farthest current limit per group.
+        let mut bound: Vec<f64> = vec![tmax; groups.len()];
+        // Each stacked node carries the groups whose frusta its parent met (a child's box lies
+        // inside its parent's, so no other group can meet it).
+        assert!(groups.len() <= 32, "at most 32 groups per bundle");
+        let all: u32 = if groups.len() == 32 {
+            u32::MAX
+        } else {
+            (1u32 << groups.len()) - 1
+        };
+        let mut stack: Vec<(u32, u32)> = Vec::with_capacity(64);
+        let mut visited = 0;
+        if !nodes.is_empty() {
+            stack.push((0, all));
+        }
+        while let Some((n, parent_mask)) = stack.pop() {
+            let node = &nodes[n as usize];
+            let (lo, hi) = (node.aabb.min.as_dvec3(), node.aabb.max.as_dvec3());
+            if -lo.z < tmin {
+                continue;
+            }
+            let near = -hi.z;
+            let mut mask = 0u32;
+            let mut bits = parent_mask;
+            while bits != 0 {
+                let g = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if near <= bound[g] && groups[g].0.may_contain(lo, hi) {
+                    mask |= 1 << g;
+                }
+            }
+            if mask == 0 {
+                continue;
+            }
+            if node.prim_count == 0 {
+                // Visit the nearer child first: push it last.
+                let (a, b) = (node.first_index, node.first_index + 1);
+                let (na, nb) = (-nodes[a as usize].aabb.max.z, -nodes[b as usize].aabb.max.z);
+                if na <= nb {
+                    stack.push((b, mask));
+                    stack.push((a, mask));
+                } else {
+                    stack.push((a, mask));
+                    stack.push((b, mask));
+                }
+                continue;
+            }
+            visited += 1;
+            let mut bits = mask;
+            while bits != 0 {
+                let g = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let range = &groups[g].1;
+                for r in range.clone() {
+                    if near > limit[r] {
+                        continue;
+                    }
+                    let (o, d) = rays[r];
+                    let (wr, inv) = &prepared[r];
+                    if !slab(o, d, *inv, lo, hi, tmin, limit[r]) {
+                        continue;
+                    }
+                    for slot in node.first_index..node.first_index + node.prim_count {
+                        if let Some(c) = self.test(wr, slot as usize, tmin, limit[r])
+                            && c.better_than(&out[r])
+                        {
+                            limit[r] = c.t;
+                            out[r] = Some(c);
+                        }
+                    }
+                }
+                bound[g] = range
+                    .clone()
+                    .map(|r| limit[r])
+                    .fold(f64::NEG_INFINITY, f64::max);
+            }
+        }
+        visited
+    }
+
     /// The leaves of the BVH that a bundle of rays inside `frustum`, limited to depths in
     /// `[tmin, tmax]`, can reach, near to far (one traversal for the whole bundle).
     pub fn leaves_in(&self, frustum: &Frustum, tmin: f64, tmax: f64, out: &mut LeafList) {

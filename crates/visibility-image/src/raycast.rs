@@ -125,6 +125,68 @@ fn cast_tiles(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, u64) {
     )
 }
 
+/// Casts the pixel rays of dense views (more triangles than pixels) in 8 x 8 bundles of four
+/// 4 x 4 groups, traversed near to far with occlusion ([`Bvh::closest_hits_ordered`]).
+fn cast_ordered(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, u64) {
+    const B: u32 = 8;
+    const G: u32 = 4;
+    let (w, h) = (view.width(), view.height());
+    let (near, far) = (view.camera().near(), view.camera().far());
+    let mut ids = Buffer::new(w, h, BACKGROUND);
+    let mut depth = Buffer::new(w, h, f32::INFINITY);
+    let band = (B * w) as usize;
+    let (hits, leaves): (u64, u64) = ids
+        .as_mut_slice()
+        .par_chunks_mut(band)
+        .zip(depth.as_mut_slice().par_chunks_mut(band))
+        .enumerate()
+        .map(|(b, (id_band, depth_band))| {
+            let y0 = b as u32 * B;
+            let y1 = (y0 + B).min(h) - 1;
+            let (mut n, mut l) = (0u64, 0u64);
+            let mut rays = Vec::with_capacity((B * B) as usize);
+            let mut pixels = Vec::with_capacity((B * B) as usize);
+            let mut groups = Vec::with_capacity(4);
+            let mut out = vec![None; (B * B) as usize];
+            for x0 in (0..w).step_by(B as usize) {
+                let x1 = (x0 + B).min(w) - 1;
+                rays.clear();
+                pixels.clear();
+                groups.clear();
+                for gy in (y0..=y1).step_by(G as usize) {
+                    for gx in (x0..=x1).step_by(G as usize) {
+                        let (ex, ey) = ((gx + G - 1).min(x1), (gy + G - 1).min(y1));
+                        let start = rays.len();
+                        for y in gy..=ey {
+                            for x in gx..=ex {
+                                rays.push(view.pixel_ray(x, y));
+                                pixels.push((x, y));
+                            }
+                        }
+                        groups.push((view.tile_frustum(gx, gy, ex, ey), start..rays.len()));
+                    }
+                }
+                l += bvh.closest_hits_ordered(&groups, &rays, near, far, &mut out[..rays.len()])
+                    as u64;
+                for (&(x, y), hit) in pixels.iter().zip(&out) {
+                    if let Some(hh) = hit {
+                        let p = ((y - y0) * w + x) as usize;
+                        id_band[p] = hh.face;
+                        depth_band[p] = hh.t as f32;
+                        n += 1;
+                    }
+                }
+            }
+            (n, l)
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    (
+        VisibleSet::from_parts(ids, depth).expect("same size"),
+        hits,
+        leaves,
+    )
+}
+
 fn report(view: &View<'_>, hits: u64) -> Report {
     let mut r = Report::default();
     r.add("rays", u64::from(view.width()) * u64::from(view.height()));
@@ -147,7 +209,15 @@ impl RayCast {
     /// another [`raster_core::BuildPreset`]): the result is the same for every BVH.
     #[must_use]
     pub fn render_with(view: &View<'_>, bvh: &Bvh) -> Rendered {
-        let (visible, hits, leaves) = cast_tiles(view, bvh);
+        // Bundles traversed near to far with occlusion win where triangles are dense on the
+        // screen; collected leaf lists win on sparse views (measured on the bunny and dragon).
+        let dense = view.scene().triangles().len() as f64
+            > 0.1 * f64::from(view.width()) * f64::from(view.height());
+        let (visible, hits, leaves) = if dense {
+            cast_ordered(view, bvh)
+        } else {
+            cast_tiles(view, bvh)
+        };
         let mut report = report(view, hits);
         report.add("bvh_nodes", bvh.node_count() as u64);
         report.add("tile_leaves", leaves);
