@@ -288,3 +288,93 @@ pub fn point_at(view: &View<'_>, p: DVec2, t: f64) -> DVec3 {
     let (o, d) = view.ray_through(p.x, p.y);
     o + d * t
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::{Camera, Projection};
+    use crate::scene::SceneBuilder;
+    use glam::Vec3;
+
+    /// An orthographic camera with one world unit per pixel over a 16 x 16 image: face 0 a
+    /// square from x 2..10, y 2..10 (pixels) at depth 2; face 1 the same at depth 2 + gap.
+    fn setup(gap: f32) -> (crate::Scene, Camera) {
+        let mut b = SceneBuilder::new();
+        // World (x, y) = (px - 8, 8 - py).
+        for z in [-2.0, -2.0 - gap] {
+            let q = [[-6.0, 6.0], [2.0, 6.0], [2.0, -2.0], [-6.0, -2.0]]
+                .map(|p| b.position(Vec3::new(p[0], p[1], z)));
+            b.face(&q, 0);
+        }
+        let cam = Camera::new(
+            DVec3::ZERO,
+            DVec3::NEG_Z,
+            DVec3::Y,
+            Projection::Orthographic { height: 16.0 },
+            1.0,
+            11.0,
+        )
+        .unwrap();
+        (b.build().unwrap(), cam)
+    }
+
+    #[test]
+    fn ties_follow_the_conventions() {
+        let (scene, cam) = setup(0.5);
+        let view = View::new(&scene, &cam, 16, 16).unwrap();
+        // Inside both squares, away from edges: 0 and 1 differ by 0.5 in depth (range 10):
+        // a mismatch.
+        assert_eq!(classify_difference(&view, 5, 5, 0, 1), None);
+        // Face against background inside the square: a mismatch.
+        assert_eq!(classify_difference(&view, 5, 5, 0, BACKGROUND), None);
+        // Invalid ids are mismatches.
+        assert_eq!(classify_difference(&view, 5, 5, 0, 7), None);
+        // Outside every face, a face id against background is a mismatch too.
+        assert_eq!(classify_difference(&view, 14, 14, 0, BACKGROUND), None);
+        // The square's left edge is at x = 2 px: the centre of pixel (2, 5) is 0.5 px away.
+        let p = DVec2::new(2.5, 5.5);
+        assert!((edge_distance(&view, 0, p) - 0.5).abs() < 1e-12);
+        // Depth of the faces along a centre ray.
+        assert!((face_depth(&view, 0, DVec2::new(5.5, 5.5)) - 2.0).abs() < 1e-12);
+        assert!(face_depth(&view, 0, DVec2::new(14.5, 14.5)).is_infinite());
+        // Nearly coplanar faces (gap 1e-5 of range 10 = 1e-4 > gap 5e-5): a depth tie.
+        let (scene, cam) = setup(5e-5);
+        let view = View::new(&scene, &cam, 16, 16).unwrap();
+        assert_eq!(classify_difference(&view, 5, 5, 0, 1), Some(TieKind::Depth));
+        // A square with an edge through a row of centres: x = 2.5 px.
+        let mut b = SceneBuilder::new();
+        let q = [[-5.5, 6.0], [2.0, 6.0], [2.0, -2.0], [-5.5, -2.0]]
+            .map(|p| b.position(Vec3::new(p[0], p[1], -2.0)));
+        b.face(&q, 0);
+        let s = b.build().unwrap();
+        let view = View::new(&s, &cam, 16, 16).unwrap();
+        assert_eq!(
+            classify_difference(&view, 2, 5, 0, BACKGROUND),
+            Some(TieKind::Edge)
+        );
+        assert_eq!(classify_difference(&view, 3, 5, 0, BACKGROUND), None);
+    }
+
+    #[test]
+    fn compare_counts_and_diff_image() {
+        let (scene, cam) = setup(0.5);
+        let view = View::new(&scene, &cam, 16, 16).unwrap();
+        let mut a = Buffer::new(16, 16, BACKGROUND);
+        for y in 2..10 {
+            for x in 2..10 {
+                a.set(x, y, 0);
+            }
+        }
+        let mut b = a.clone();
+        b.set(5, 5, 1); // a mismatch
+        let depth = Buffer::new(16, 16, 1.0f32);
+        let va = VisibleSet::from_parts(a, depth.clone()).unwrap();
+        let vb = VisibleSet::from_parts(b, depth).unwrap();
+        let c = va.compare(&vb, &view);
+        assert_eq!((c.equal, c.ties(), c.mismatches), (255, 0, 1));
+        assert_eq!(c.mismatch_positions, vec![(5, 5)]);
+        let img = c.diff_image(&va);
+        assert_eq!(img.get(5, 5), [255, 0, 0]);
+        assert_eq!(img.get(0, 0), [16, 16, 16]);
+    }
+}
