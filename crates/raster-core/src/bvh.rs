@@ -215,6 +215,27 @@ impl Bvh {
         })
     }
 
+    /// Tests the triangles in BVH slots `slots` with `t` in `[tmin, limit]`, keeping the
+    /// better hit in `best` (and its `t` in `limit`) by the tie rule.
+    #[inline]
+    fn test_leaf(
+        &self,
+        wr: &WatertightRay,
+        slots: std::ops::Range<u32>,
+        tmin: f64,
+        limit: &mut f64,
+        best: &mut Option<Hit>,
+    ) {
+        for slot in slots {
+            if let Some(c) = self.test(wr, slot as usize, tmin, *limit)
+                && c.better_than(best)
+            {
+                *limit = c.t;
+                *best = Some(c);
+            }
+        }
+    }
+
     /// Closest hits of a bundle of rays traversed together near to far, with occlusion:
     /// the rays come in groups, each inside its frustum (`groups[g] = (frustum, range of
     /// rays)`), and a node is skipped once it starts beyond the farthest current hit of every
@@ -299,14 +320,13 @@ impl Bvh {
                     if !slab(o, d, *inv, lo, hi, tmin, limit[r]) {
                         continue;
                     }
-                    for slot in node.first_index..node.first_index + node.prim_count {
-                        if let Some(c) = self.test(wr, slot as usize, tmin, limit[r])
-                            && c.better_than(&out[r])
-                        {
-                            limit[r] = c.t;
-                            out[r] = Some(c);
-                        }
-                    }
+                    self.test_leaf(
+                        wr,
+                        node.first_index..node.first_index + node.prim_count,
+                        tmin,
+                        &mut limit[r],
+                        &mut out[r],
+                    );
                 }
                 bound[g] = range
                     .clone()
@@ -373,14 +393,13 @@ impl Bvh {
             if !slab(origin, dir, inv, leaf.lo, leaf.hi, tmin, limit) {
                 continue;
             }
-            for slot in leaf.first..leaf.first + leaf.count {
-                if let Some(c) = self.test(&wr, slot as usize, tmin, limit)
-                    && c.better_than(&best)
-                {
-                    limit = c.t;
-                    best = Some(c);
-                }
-            }
+            self.test_leaf(
+                &wr,
+                leaf.first..leaf.first + leaf.count,
+                tmin,
+                &mut limit,
+                &mut best,
+            );
         }
         best
     }

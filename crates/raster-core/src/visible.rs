@@ -10,7 +10,7 @@
 //! mismatch. This is the rule of ../shared/peers/compare_ids.py, computed independently of
 //! any method: from the scene's faces, in f64.
 
-use glam::{DVec2, DVec3};
+use glam::DVec2;
 
 use crate::clip::ClipVolume;
 use crate::framebuffer::{Buffer, Framebuffer};
@@ -282,19 +282,12 @@ pub fn classify_difference(view: &View<'_>, x: u32, y: u32, a: u32, b: u32) -> O
     None
 }
 
-/// View-space hit point of depth `t` on the ray through `p` (for callers that shade).
-#[must_use]
-pub fn point_at(view: &View<'_>, p: DVec2, t: f64) -> DVec3 {
-    let (o, d) = view.ray_through(p.x, p.y);
-    o + d * t
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::camera::{Camera, Projection};
     use crate::scene::SceneBuilder;
-    use glam::Vec3;
+    use glam::{DVec3, Vec3};
 
     /// An orthographic camera with one world unit per pixel over a 16 x 16 image: face 0 a
     /// square from x 2..10, y 2..10 (pixels) at depth 2; face 1 the same at depth 2 + gap.

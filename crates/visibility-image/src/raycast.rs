@@ -28,163 +28,164 @@ pub struct RayCastBrute;
 /// Side of the square pixel blocks that [`RayCast`] traverses the BVH for, together.
 pub const TILE: u32 = 16;
 
+/// Where a band of rows writes its hits: pixel `(x, y)` of the image, `y` inside the band.
+struct Band<'a> {
+    y0: u32,
+    width: u32,
+    ids: &'a mut [u32],
+    depth: &'a mut [f32],
+    hits: u64,
+}
+
+impl Band<'_> {
+    #[inline]
+    fn put(&mut self, x: u32, y: u32, hit: Option<Hit>) {
+        if let Some(h) = hit {
+            let p = ((y - self.y0) * self.width + x) as usize;
+            self.ids[p] = h.face;
+            self.depth[p] = h.t as f32;
+            self.hits += 1;
+        }
+    }
+}
+
+/// Runs `cast(band, y0, y1)` on bands of `rows` image rows in parallel (each band writes
+/// only its own pixels, so the result does not depend on the thread count); returns the
+/// visible set, the number of hits and the sum of what `cast` returned.
+fn cast_bands(
+    view: &View<'_>,
+    rows: u32,
+    cast: impl Fn(&mut Band<'_>, u32, u32) -> u64 + Sync,
+) -> (VisibleSet, u64, u64) {
+    let (w, h) = (view.width(), view.height());
+    let mut ids = Buffer::new(w, h, BACKGROUND);
+    let mut depth = Buffer::new(w, h, f32::INFINITY);
+    let band = (rows * w) as usize;
+    let (hits, extra) = ids
+        .as_mut_slice()
+        .par_chunks_mut(band)
+        .zip(depth.as_mut_slice().par_chunks_mut(band))
+        .enumerate()
+        .map(|(b, (ids, depth))| {
+            let y0 = b as u32 * rows;
+            let y1 = (y0 + rows).min(h) - 1;
+            let mut band = Band {
+                y0,
+                width: w,
+                ids,
+                depth,
+                hits: 0,
+            };
+            let extra = cast(&mut band, y0, y1);
+            (band.hits, extra)
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    (
+        VisibleSet::from_parts(ids, depth).expect("same size"),
+        hits,
+        extra,
+    )
+}
+
 fn cast_per_pixel(
     view: &View<'_>,
     hit: impl Fn(DVec3, DVec3, f64, f64) -> Option<Hit> + Sync,
 ) -> (VisibleSet, u64) {
-    let (w, h) = (view.width(), view.height());
     let (near, far) = (view.camera().near(), view.camera().far());
-    let mut ids = Buffer::new(w, h, BACKGROUND);
-    let mut depth = Buffer::new(w, h, f32::INFINITY);
-    let hits: u64 = ids
-        .as_mut_slice()
-        .par_chunks_mut(w as usize)
-        .zip(depth.as_mut_slice().par_chunks_mut(w as usize))
-        .enumerate()
-        .map(|(y, (id_row, depth_row))| {
-            let mut n = 0;
-            for x in 0..w {
-                let (o, d) = view.pixel_ray(x, y as u32);
-                if let Some(hh) = hit(o, d, near, far) {
-                    id_row[x as usize] = hh.face;
-                    depth_row[x as usize] = hh.t as f32;
-                    n += 1;
-                }
-            }
-            n
-        })
-        .sum();
-    (VisibleSet::from_parts(ids, depth).expect("same size"), hits)
+    let (visible, hits, _) = cast_bands(view, 1, |band, y, _| {
+        for x in 0..view.width() {
+            let (o, d) = view.pixel_ray(x, y);
+            band.put(x, y, hit(o, d, near, far));
+        }
+        0
+    });
+    (visible, hits)
 }
 
 /// Casts the pixel rays in bundles: one BVH traversal per [`TILE`] x [`TILE`] block with
 /// its frustum, then the block's leaf list narrowed for each 8 x 8 and 4 x 4 sub-block, so
 /// each ray tests only the leaves its own small frustum can reach.
 fn cast_tiles(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, u64) {
-    let (w, h) = (view.width(), view.height());
+    let w = view.width();
     let (near, far) = (view.camera().near(), view.camera().far());
-    let mut ids = Buffer::new(w, h, BACKGROUND);
-    let mut depth = Buffer::new(w, h, f32::INFINITY);
-    let band = (TILE * w) as usize;
-    let (hits, leaves): (u64, u64) = ids
-        .as_mut_slice()
-        .par_chunks_mut(band)
-        .zip(depth.as_mut_slice().par_chunks_mut(band))
-        .enumerate()
-        .map(|(b, (id_band, depth_band))| {
-            let y0 = b as u32 * TILE;
-            let y1 = (y0 + TILE).min(h) - 1;
-            let (mut n, mut l) = (0u64, 0u64);
-            let mut lists = [LeafList::new(), LeafList::new(), LeafList::new()];
-            for x0 in (0..w).step_by(TILE as usize) {
-                let x1 = (x0 + TILE).min(w) - 1;
-                let [big, mid, small] = &mut lists;
-                bvh.leaves_in(&view.tile_frustum(x0, y0, x1, y1), near, far, big);
-                l += big.len() as u64;
-                if big.is_empty() {
-                    continue;
-                }
-                for my in (y0..=y1).step_by(8) {
-                    for mx in (x0..=x1).step_by(8) {
-                        let (mex, mey) = ((mx + 7).min(x1), (my + 7).min(y1));
-                        big.filter(&view.tile_frustum(mx, my, mex, mey), mid);
-                        if mid.is_empty() {
-                            continue;
-                        }
-                        for sy in (my..=mey).step_by(4) {
-                            for sx in (mx..=mex).step_by(4) {
-                                let (sex, sey) = ((sx + 3).min(mex), (sy + 3).min(mey));
-                                mid.filter(&view.tile_frustum(sx, sy, sex, sey), small);
-                                if small.is_empty() {
-                                    continue;
-                                }
-                                for y in sy..=sey {
-                                    for x in sx..=sex {
-                                        let (o, d) = view.pixel_ray(x, y);
-                                        if let Some(hh) = bvh.closest_hit_in(small, o, d, near, far)
-                                        {
-                                            let p = ((y - y0) * w + x) as usize;
-                                            id_band[p] = hh.face;
-                                            depth_band[p] = hh.t as f32;
-                                            n += 1;
-                                        }
-                                    }
+    cast_bands(view, TILE, |band, y0, y1| {
+        let mut leaves = 0u64;
+        let [mut big, mut mid, mut small] = [LeafList::new(), LeafList::new(), LeafList::new()];
+        for x0 in (0..w).step_by(TILE as usize) {
+            let x1 = (x0 + TILE).min(w) - 1;
+            bvh.leaves_in(&view.tile_frustum(x0, y0, x1, y1), near, far, &mut big);
+            leaves += big.len() as u64;
+            if big.is_empty() {
+                continue;
+            }
+            for my in (y0..=y1).step_by(8) {
+                for mx in (x0..=x1).step_by(8) {
+                    let (mex, mey) = ((mx + 7).min(x1), (my + 7).min(y1));
+                    big.filter(&view.tile_frustum(mx, my, mex, mey), &mut mid);
+                    if mid.is_empty() {
+                        continue;
+                    }
+                    for sy in (my..=mey).step_by(4) {
+                        for sx in (mx..=mex).step_by(4) {
+                            let (sex, sey) = ((sx + 3).min(mex), (sy + 3).min(mey));
+                            mid.filter(&view.tile_frustum(sx, sy, sex, sey), &mut small);
+                            if small.is_empty() {
+                                continue;
+                            }
+                            for y in sy..=sey {
+                                for x in sx..=sex {
+                                    let (o, d) = view.pixel_ray(x, y);
+                                    band.put(x, y, bvh.closest_hit_in(&small, o, d, near, far));
                                 }
                             }
                         }
                     }
                 }
             }
-            (n, l)
-        })
-        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-    (
-        VisibleSet::from_parts(ids, depth).expect("same size"),
-        hits,
-        leaves,
-    )
+        }
+        leaves
+    })
 }
 
-/// Casts the pixel rays of dense views (more triangles than pixels) in 8 x 8 bundles of four
-/// 4 x 4 groups, traversed near to far with occlusion ([`Bvh::closest_hits_ordered`]).
+/// Casts the pixel rays of dense views (see [`RayCast::render_with`]) in 8 x 8 bundles of
+/// four 4 x 4 groups, traversed near to far with occlusion ([`Bvh::closest_hits_ordered`]).
 fn cast_ordered(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, u64) {
     const B: u32 = 8;
     const G: u32 = 4;
-    let (w, h) = (view.width(), view.height());
+    let w = view.width();
     let (near, far) = (view.camera().near(), view.camera().far());
-    let mut ids = Buffer::new(w, h, BACKGROUND);
-    let mut depth = Buffer::new(w, h, f32::INFINITY);
-    let band = (B * w) as usize;
-    let (hits, leaves): (u64, u64) = ids
-        .as_mut_slice()
-        .par_chunks_mut(band)
-        .zip(depth.as_mut_slice().par_chunks_mut(band))
-        .enumerate()
-        .map(|(b, (id_band, depth_band))| {
-            let y0 = b as u32 * B;
-            let y1 = (y0 + B).min(h) - 1;
-            let (mut n, mut l) = (0u64, 0u64);
-            let mut rays = Vec::with_capacity((B * B) as usize);
-            let mut pixels = Vec::with_capacity((B * B) as usize);
-            let mut groups = Vec::with_capacity(4);
-            let mut out = vec![None; (B * B) as usize];
-            for x0 in (0..w).step_by(B as usize) {
-                let x1 = (x0 + B).min(w) - 1;
-                rays.clear();
-                pixels.clear();
-                groups.clear();
-                for gy in (y0..=y1).step_by(G as usize) {
-                    for gx in (x0..=x1).step_by(G as usize) {
-                        let (ex, ey) = ((gx + G - 1).min(x1), (gy + G - 1).min(y1));
-                        let start = rays.len();
-                        for y in gy..=ey {
-                            for x in gx..=ex {
-                                rays.push(view.pixel_ray(x, y));
-                                pixels.push((x, y));
-                            }
+    cast_bands(view, B, |band, y0, y1| {
+        let mut leaves = 0u64;
+        let mut rays = Vec::with_capacity((B * B) as usize);
+        let mut pixels = Vec::with_capacity((B * B) as usize);
+        let mut groups = Vec::with_capacity(4);
+        let mut out = vec![None; (B * B) as usize];
+        for x0 in (0..w).step_by(B as usize) {
+            let x1 = (x0 + B).min(w) - 1;
+            rays.clear();
+            pixels.clear();
+            groups.clear();
+            for gy in (y0..=y1).step_by(G as usize) {
+                for gx in (x0..=x1).step_by(G as usize) {
+                    let (ex, ey) = ((gx + G - 1).min(x1), (gy + G - 1).min(y1));
+                    let start = rays.len();
+                    for y in gy..=ey {
+                        for x in gx..=ex {
+                            rays.push(view.pixel_ray(x, y));
+                            pixels.push((x, y));
                         }
-                        groups.push((view.tile_frustum(gx, gy, ex, ey), start..rays.len()));
                     }
-                }
-                l += bvh.closest_hits_ordered(&groups, &rays, near, far, &mut out[..rays.len()])
-                    as u64;
-                for (&(x, y), hit) in pixels.iter().zip(&out) {
-                    if let Some(hh) = hit {
-                        let p = ((y - y0) * w + x) as usize;
-                        id_band[p] = hh.face;
-                        depth_band[p] = hh.t as f32;
-                        n += 1;
-                    }
+                    groups.push((view.tile_frustum(gx, gy, ex, ey), start..rays.len()));
                 }
             }
-            (n, l)
-        })
-        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-    (
-        VisibleSet::from_parts(ids, depth).expect("same size"),
-        hits,
-        leaves,
-    )
+            leaves +=
+                bvh.closest_hits_ordered(&groups, &rays, near, far, &mut out[..rays.len()]) as u64;
+            for (&(x, y), &hit) in pixels.iter().zip(&out) {
+                band.put(x, y, hit);
+            }
+        }
+        leaves
+    })
 }
 
 fn report(view: &View<'_>, hits: u64) -> Report {
@@ -206,7 +207,9 @@ impl HiddenSurface for RayCast {
 
 impl RayCast {
     /// Casts the view's rays through a given BVH of the view (for example one built with
-    /// another [`raster_core::BuildPreset`]): the result is the same for every BVH.
+    /// another [`raster_core::BuildPreset`]): the result is the same for every BVH. Views
+    /// with more than 0.1 triangle per pixel are cast in near-to-far bundles with occlusion,
+    /// others with per-block leaf lists; the counter `tile_leaves` sums the leaves reached.
     #[must_use]
     pub fn render_with(view: &View<'_>, bvh: &Bvh) -> Rendered {
         // Bundles traversed near to far with occlusion win where triangles are dense on the
