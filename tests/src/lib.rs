@@ -1,37 +1,7 @@
 //! Cross-crate tests of the realism workspace live in `tests/`; this library holds the
 //! helpers they share.
 
-use raster_core::{Framebuffer, HiddenSurface, Shot, View};
-
-/// Runs `method` on `shot` inside a rayon pool of `threads` threads.
-///
-/// # Panics
-/// If the pool cannot be built or the view is invalid (test helpers only).
-#[must_use]
-pub fn render_with_threads(
-    method: &dyn HiddenSurface,
-    shot: &Shot,
-    threads: usize,
-) -> raster_core::VisibleSet {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .expect("pool");
-    pool.install(|| {
-        let view = shot.view().expect("view");
-        method.render(&view).visible
-    })
-}
-
-/// Every hidden-surface method of the workspace (the same list as xtask's registry).
-#[must_use]
-pub fn all_methods() -> Vec<Box<dyn HiddenSurface>> {
-    vec![
-        Box::new(visibility_image::ZBuffer::default()),
-        Box::new(visibility_image::RayCast),
-        Box::new(visibility_image::RayCastBrute),
-    ]
-}
+use raster_core::{Framebuffer, View};
 
 /// Per pixel, how many front-facing and back-facing raster triangles of `view` cover its
 /// centre (front: the triangle's winding as given faces the eye).

@@ -1,12 +1,11 @@
 //! Invariants across crates: face ids survive clipping and triangulation; translating a
-//! scene by 1e6 or scaling it by 1e-4 leaves its visible set unchanged but for ties; results
-//! are bitwise identical for 1, 2 and 8 threads.
+//! scene by 1e6 or scaling it by 1e-4 leaves its visible set unchanged but for ties (thread
+//! counts: `xtask/src/methods.rs`, over the registry itself).
 
 use std::collections::BTreeSet;
 
 use glam::{DVec3, Vec3};
 use raster_core::{BACKGROUND, Camera, HiddenSurface, Projection, Shot};
-use realism_tests::{all_methods, render_with_threads};
 use visibility_image::{RayCast, ZBuffer};
 
 fn ids_seen(v: &raster_core::VisibleSet) -> BTreeSet<u32> {
@@ -130,27 +129,5 @@ fn scaling_by_1e_4_keeps_the_visible_set() {
             ..base.clone()
         };
         check_same(&base, &scaled);
-    }
-}
-
-#[test]
-fn results_do_not_depend_on_thread_count() {
-    for case in [
-        testkit::scenes::cornell_box(80, 60),
-        testkit::scenes::random_triangles(9, 150, 80, 60),
-        testkit::scenes::edges_through_centres(64, 64),
-        testkit::scenes::near_far_crossing(80, 60),
-    ] {
-        for m in all_methods() {
-            let one = render_with_threads(m.as_ref(), &case, 1);
-            for t in [2, 8] {
-                assert_eq!(
-                    render_with_threads(m.as_ref(), &case, t),
-                    one,
-                    "{} with {t} threads",
-                    m.name()
-                );
-            }
-        }
     }
 }

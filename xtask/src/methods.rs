@@ -77,6 +77,8 @@ mod tests {
             testkit::scenes::cornell_box(70, 50),
             testkit::scenes::random_triangles(4, 120, 64, 48),
             testkit::scenes::edges_through_centres(48, 48),
+            testkit::scenes::near_far_crossing(80, 60),
+            testkit::scenes::embedded("spot", 64, 64).expect("embedded"),
         ];
         for m in Method::ALL {
             for shot in &shots {

@@ -67,17 +67,19 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
     let mut pending: Vec<Pending> = Vec::new();
     let mut notes = Vec::new();
     if a.scenes.is_empty() {
-        for c in testkit::scenes::suite(a.size, a.size) {
-            let mut shot = c.shot;
-            if testkit::embedded::MODELS
-                .iter()
-                .any(|m| m.0.replace('_', "-") == c.name)
-            {
-                // Embedded models at their own scene size.
-                let l = testkit::embedded::load(&c.name.replace('-', "_")).expect("embedded");
-                shot = l.shot;
-            }
-            pending.push(Pending::Ready(Box::new(NamedShot { name: c.name, shot })));
+        // The embedded models at their own scene size, the generated cases at --size.
+        for (name, ..) in testkit::embedded::MODELS {
+            let shot = testkit::embedded::load(name).expect("embedded").shot;
+            pending.push(Pending::Ready(Box::new(NamedShot {
+                name: name.replace('_', "-"),
+                shot,
+            })));
+        }
+        for c in testkit::scenes::generated(a.size, a.size) {
+            pending.push(Pending::Ready(Box::new(NamedShot {
+                name: c.name,
+                shot: c.shot,
+            })));
         }
         match shared_models() {
             Some(dir) => {
