@@ -5,9 +5,7 @@
 use std::collections::HashMap;
 
 use glam::{DVec3, Quat, Vec3};
-use raster_core::{
-    Camera, Framebuffer, HiddenSurface, Projection, SceneBuilder, Shot, brute_closest_hit,
-};
+use raster_core::{Camera, Framebuffer, HiddenSurface, Projection, SceneBuilder, Shot};
 use realism_tests::coverage_counts;
 use testkit::meshes::{add_grid_cube, add_icosphere};
 
@@ -167,10 +165,10 @@ fn rays_at_shared_vertices_and_edges_never_pass_through() {
                     "{name}: ray from {origin} at {target} passed through"
                 );
                 if rays % 7 == 0 {
-                    let brute = brute_closest_hit(&view, origin, d, 1e-9, f64::INFINITY);
+                    let brute = view.closest_hit_brute(origin, d, 1e-9, f64::INFINITY);
                     assert_eq!(bvh, brute, "{name}: BVH and brute force disagree");
                 }
-                assert!(view.bvh().any_hit(origin, d, 1e-9, f64::INFINITY));
+                assert!(view.bvh().occluded(origin, d, 1e-9, f64::INFINITY, None));
                 rays += 1;
             }
         }

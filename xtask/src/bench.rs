@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use plotters::prelude::*;
-use raster_core::{BuildPreset, Bvh, HiddenSurface, Shot};
+use raster_core::{BuildPreset, HiddenSurface, Shot};
 use visibility_image::{DepthStorage, RayCast, RayCastBrute, ZBuffer};
 
 use crate::methods::Method;
@@ -164,7 +164,7 @@ pub fn bvh_preset_curve(ctx: &Ctx) -> Result<Curve> {
         let view = shot.view()?;
         let reference = RayCast.render(&view).visible;
         for p in BuildPreset::ALL {
-            let (build_ms, bvh) = time_median(ctx.repeats.min(3), || Bvh::build(&view, p));
+            let (build_ms, bvh) = time_median(ctx.repeats.min(3), || view.build_bvh(p));
             let (trace_ms, r) = time_median(ctx.repeats, || RayCast::render_with(&view, &bvh));
             let err = r.visible.compare(&reference, &view).mismatches as f64;
             points.push(Point {

@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use glam::{DVec3, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use raster_core::{BuildPreset, Bvh, Camera, Projection, SceneBuilder, View};
+use raster_core::{BuildPreset, Camera, Projection, SceneBuilder, View};
 
 fn soup(n: usize) -> raster_core::Scene {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
@@ -48,14 +48,14 @@ fn bench(c: &mut Criterion) {
         let view = View::new(&scene, &camera, 256, 256).unwrap();
         for p in BuildPreset::ALL {
             g.bench_function(format!("soup{n}/{}", p.name()), |b| {
-                b.iter(|| black_box(Bvh::build(&view, p)))
+                b.iter(|| black_box(view.build_bvh(p)))
             });
         }
     }
     g.finish();
     let scene = soup(100_000);
     let view = View::new(&scene, &camera, 128, 128).unwrap();
-    let bvh = Bvh::build(&view, BuildPreset::Medium);
+    let bvh = view.build_bvh(BuildPreset::Medium);
     c.bench_function("bvh_closest_hit/soup100000/128x128", |b| {
         b.iter(|| {
             let mut hits = 0u32;

@@ -1,30 +1,34 @@
-//! Ray queries over a view's triangles: an obvhs BVH2 (built by PLOC, Meister and Bittner
-//! 2018) traversed with our own watertight triangle test.
+//! Ray queries over any set of triangles: an obvhs BVH2 (built by PLOC, Meister and Bittner
+//! 2018) traversed by our own code in f64 with our own watertight triangle test.
 //!
 //! obvhs's bundled triangle test and its slab test on zero-thickness boxes lose rays through
-//! shared edges (../shared/DEPENDENCIES.md section 4.4), so the BVH is built from AABBs padded
-//! by 16 ulps of their largest coordinate, and every triangle test is the f64 watertight test
-//! of [`crate::ray`] on the f64 view-space triangle. Single rays ([`Bvh::closest_hit`],
-//! [`Bvh::any_hit`]) use obvhs's traversal; coherent pixel rays are cast in bundles (after
-//! the frustum traversal of Reshetov, Soupikov and Hurley 2005): [`Bvh::leaves_in`]
-//! traverses once per image block with the block's [`Frustum`] and collects the leaves it
-//! can reach, sorted near to far; [`LeafList::filter`] narrows that list for sub-blocks; and
-//! [`Bvh::closest_hit_in`] tests one ray against a list, stopping at the first leaf beyond
-//! its nearest hit. Build O(n log n), query O(log n) expected.
-//! Ties: among hits at exactly the same `t` the smallest face id wins (then the smallest
-//! triangle index), so every query path and the brute-force loop ([`brute_closest_hit`])
-//! return the same hit, bit for bit, whatever the traversal order.
+//! shared edges (../shared/DEPENDENCIES.md section 4.4), and its f32 rays lose rays from
+//! far-away origins, so obvhs only builds the tree: every box is rounded outward to f32 (it
+//! contains its f64 triangle exactly), scaled by a power of two when the coordinates would
+//! not fit in f32, and tested in f64 with pbrt-v4's conservative slab test (the far distance
+//! enlarged by `1 + 2 gamma(3)`, which covers the rounding of the distances and of the
+//! reciprocal direction), so a box is never missed by a ray that touches it, from any origin;
+//! every triangle test is the f64 watertight test of [`crate::ray`]. Single rays
+//! ([`Bvh::closest_hit`], [`Bvh::occluded`]) traverse nearer child first; coherent pixel
+//! rays are cast in bundles (after the frustum traversal of Reshetov, Soupikov and Hurley
+//! 2005): [`Bvh::leaves_in`] traverses once per image block with the block's [`Frustum`]
+//! and collects the leaves it can reach, sorted near to far; [`LeafList::filter`] narrows
+//! that list for sub-blocks; [`Bvh::closest_hit_in`] tests one ray against a list;
+//! [`Bvh::closest_hits_ordered`] traverses near to far for groups of rays with occlusion.
+//! Build O(n log n), query O(log n) expected. Ties: among hits at exactly the same `t` the
+//! smallest face id wins (then the smallest triangle index), so every query path and the
+//! brute-force loop ([`TriangleSet::closest_hit_brute`]) return the same hit, bit for bit,
+//! whatever the traversal order.
 
 use std::time::Duration;
 
 use glam::{DVec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
-use obvhs::ray::{Ray, RayHit};
 use obvhs::{Boundable, BvhBuildParams};
 
-use crate::ray::WatertightRay;
-use crate::view::View;
+use crate::polygon::gamma;
+use crate::ray::{SurfacePoint, TriangleHit, WatertightRay};
 
 /// A closest hit: which triangle and face, where along the ray, and its barycentrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,6 +46,16 @@ pub struct Hit {
 }
 
 impl Hit {
+    /// The hit as a triangle hit (for [`TriangleHit::surface`]).
+    #[must_use]
+    pub fn triangle_hit(&self) -> TriangleHit {
+        TriangleHit {
+            t: self.t,
+            u: self.u,
+            v: self.v,
+        }
+    }
+
     #[inline]
     fn better_than(&self, other: &Option<Hit>) -> bool {
         match other {
@@ -97,32 +111,195 @@ impl BuildPreset {
     }
 }
 
-#[derive(Clone, Copy)]
-struct PaddedBox(Aabb);
+/// Triangles in f64 with their face ids, in one space (view space for a [`crate::View`],
+/// world space for a scene): what a [`Bvh`] is built over. Triangle `i` is the `i`-th
+/// pushed.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TriangleSet {
+    /// Vertices of each triangle.
+    pub vertices: Vec<[DVec3; 3]>,
+    /// Face id of each triangle.
+    pub faces: Vec<u32>,
+}
 
-impl Boundable for PaddedBox {
+impl TriangleSet {
+    /// The triangles of a scene's shared triangulation, in world space (f32 positions
+    /// widened to f64, exactly), in scene triangle order.
+    #[must_use]
+    pub fn of_scene(scene: &crate::Scene) -> Self {
+        let pos = scene.positions();
+        Self {
+            vertices: scene
+                .triangles()
+                .iter()
+                .map(|t| t.map(|i| pos[i as usize].as_dvec3()))
+                .collect(),
+            faces: scene.triangle_faces().to_vec(),
+        }
+    }
+
+    /// Number of triangles.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.vertices.len()
+    }
+
+    /// True when there are none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.vertices.is_empty()
+    }
+
+    /// The closest hit by testing every triangle: the reference for [`Bvh`] (the same hit,
+    /// by the same tie rule).
+    #[must_use]
+    pub fn closest_hit_brute(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+    ) -> Option<Hit> {
+        brute(
+            self.vertices
+                .iter()
+                .zip(&self.faces)
+                .enumerate()
+                .map(|(i, (v, &f))| (*v, f, i as u32)),
+            origin,
+            dir,
+            tmin,
+            tmax,
+        )
+    }
+}
+
+/// The closest of `tris` (vertices, face id, triangle index) by the tie rule of the module.
+pub(crate) fn brute(
+    tris: impl Iterator<Item = ([DVec3; 3], u32, u32)>,
+    origin: DVec3,
+    dir: DVec3,
+    tmin: f64,
+    tmax: f64,
+) -> Option<Hit> {
+    let wr = WatertightRay::new(origin, dir);
+    let mut best: Option<Hit> = None;
+    let mut limit = tmax;
+    for (v, face, triangle) in tris {
+        if let Some(h) = wr.intersect(v[0], v[1], v[2], tmin, limit) {
+            let cand = Hit {
+                triangle,
+                face,
+                t: h.t,
+                u: h.u,
+                v: h.v,
+            };
+            if cand.better_than(&best) {
+                best = Some(cand);
+                limit = h.t;
+            }
+        }
+    }
+    best
+}
+
+#[derive(Clone, Copy)]
+struct BoxPrim(Aabb);
+
+impl Boundable for BoxPrim {
     fn aabb(&self) -> Aabb {
         self.0
     }
 }
 
-fn padded_aabb(v: &[DVec3; 3]) -> Aabb {
-    let lo = v[0].min(v[1]).min(v[2]);
-    let hi = v[0].max(v[1]).max(v[2]);
-    let m = lo.abs().max(hi.abs()).max_element().max(1e-30) as f32;
-    let eps = Vec3A::splat(m * 16.0 * f32::EPSILON);
-    // Rounding to f32 moves a coordinate by at most half an ulp of m: far inside eps.
+/// The largest f32 not above `x` (x finite and within the f32 range).
+#[inline]
+fn f32_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x { f.next_down() } else { f }
+}
+
+/// The smallest f32 not below `x`.
+#[inline]
+fn f32_up(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
+
+/// The box of `v` scaled by `scale`, rounded outward to f32: it contains the scaled
+/// triangle exactly.
+fn outward_box(v: &[DVec3; 3], scale: f64) -> Aabb {
+    let lo = v[0].min(v[1]).min(v[2]) * scale;
+    let hi = v[0].max(v[1]).max(v[2]) * scale;
     Aabb::new(
-        Vec3A::from(lo.as_vec3()) - eps,
-        Vec3A::from(hi.as_vec3()) + eps,
+        Vec3A::new(f32_down(lo.x), f32_down(lo.y), f32_down(lo.z)),
+        Vec3A::new(f32_up(hi.x), f32_up(hi.y), f32_up(hi.z)),
     )
 }
 
-/// A BVH over a view's triangles, in view space.
+/// The power of two that brings every coordinate of `tris` below a sixteenth of f32::MAX
+/// (1 for ordinary scenes).
+fn box_scale(tris: &[[DVec3; 3]]) -> f64 {
+    let m = tris
+        .iter()
+        .flat_map(|t| t.iter())
+        .map(|p| p.abs().max_element())
+        .fold(0.0f64, f64::max);
+    let limit = f64::from(f32::MAX) / 16.0;
+    let mut scale = 1.0;
+    while m * scale > limit {
+        scale *= 0.5f64.powi(16);
+    }
+    scale
+}
+
+/// A fixed stack of node indices that spills to the heap when a tree is deeper than usual.
+struct NodeStack {
+    fixed: [(u32, f64); 64],
+    len: usize,
+    spill: Vec<(u32, f64)>,
+}
+
+impl NodeStack {
+    #[inline]
+    fn new() -> Self {
+        Self {
+            fixed: [(0, 0.0); 64],
+            len: 0,
+            spill: Vec::new(),
+        }
+    }
+    #[inline]
+    fn push(&mut self, n: u32, t: f64) {
+        if self.len < self.fixed.len() {
+            self.fixed[self.len] = (n, t);
+            self.len += 1;
+        } else {
+            self.spill.push((n, t));
+        }
+    }
+    #[inline]
+    fn pop(&mut self) -> Option<(u32, f64)> {
+        if let Some(x) = self.spill.pop() {
+            return Some(x);
+        }
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        Some(self.fixed[self.len])
+    }
+}
+
+/// A BVH over a [`TriangleSet`].
 pub struct Bvh {
     bvh: Bvh2,
-    // Triangles in BVH slot order: vertices, face id, scene triangle index.
+    // Triangles in BVH slot order: vertices, face id, triangle index.
     tris: Vec<([DVec3; 3], u32, u32)>,
+    // Slot of each triangle index.
+    slot_of: Vec<u32>,
+    // Node boxes hold coordinates times `scale` (a power of two); `inv_scale` undoes it.
+    inv_scale: f64,
     build_time: Duration,
 }
 
@@ -131,30 +308,39 @@ impl std::fmt::Debug for Bvh {
         f.debug_struct("Bvh")
             .field("nodes", &self.bvh.nodes.len())
             .field("triangles", &self.tris.len())
+            .field("scale", &(1.0 / self.inv_scale))
             .field("build_time", &self.build_time)
             .finish()
     }
 }
 
 impl Bvh {
-    /// Builds the BVH of `view`'s triangles with a preset.
+    /// Builds the BVH of `set` with a preset.
     #[must_use]
-    pub fn build(view: &View<'_>, preset: BuildPreset) -> Self {
+    pub fn build(set: &TriangleSet, preset: BuildPreset) -> Self {
         let start = std::time::Instant::now();
-        let n = view.scene().triangles().len();
-        let verts: Vec<[DVec3; 3]> = (0..n as u32).map(|t| view.triangle(t)).collect();
-        let boxes: Vec<PaddedBox> = verts.iter().map(|v| PaddedBox(padded_aabb(v))).collect();
+        let scale = box_scale(&set.vertices);
+        let boxes: Vec<BoxPrim> = set
+            .vertices
+            .iter()
+            .map(|v| BoxPrim(outward_box(v, scale)))
+            .collect();
         let bvh =
             obvhs::bvh2::builder::build_bvh2(&boxes, preset.params(), &mut Duration::default());
-        let faces = view.scene().triangle_faces();
-        let tris = bvh
+        let tris: Vec<_> = bvh
             .primitive_indices
             .iter()
-            .map(|&i| (verts[i as usize], faces[i as usize], i))
+            .map(|&i| (set.vertices[i as usize], set.faces[i as usize], i))
             .collect();
+        let mut slot_of = vec![0u32; set.len()];
+        for (slot, t) in tris.iter().enumerate() {
+            slot_of[t.2 as usize] = slot as u32;
+        }
         Self {
             bvh,
             tris,
+            slot_of,
+            inv_scale: 1.0 / scale,
             build_time: start.elapsed(),
         }
     }
@@ -171,36 +357,166 @@ impl Bvh {
         self.bvh.nodes.len()
     }
 
-    fn traversal_ray(origin: DVec3, dir: DVec3, tmax: f64) -> Ray {
-        let tmax = (tmax as f32).next_up();
-        Ray::new(
-            origin.as_vec3().into(),
-            dir.as_vec3().into(),
-            0.0,
-            if tmax.is_nan() { f32::INFINITY } else { tmax },
+    /// Number of triangles.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// The box of node `n` in the triangles' own coordinates.
+    #[inline]
+    fn node_box(&self, n: &obvhs::bvh2::node::Bvh2Node) -> (DVec3, DVec3) {
+        (
+            n.aabb.min.as_dvec3() * self.inv_scale,
+            n.aabb.max.as_dvec3() * self.inv_scale,
         )
     }
 
-    /// The closest hit with `t` in `[tmin, tmax]` (ties: smallest face id).
+    /// Single-ray traversal, nearer child first: calls `leaf(slots, &mut tmax)` for every
+    /// leaf whose box the ray meets within `[tmin, tmax]` (tmax as the callback last set
+    /// it); stops when the callback returns true.
+    #[inline]
+    fn traverse(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        mut tmax: f64,
+        mut leaf: impl FnMut(std::ops::Range<u32>, &mut f64) -> bool,
+    ) {
+        let nodes = &self.bvh.nodes;
+        if nodes.is_empty() {
+            return;
+        }
+        let inv = DVec3::ONE / dir;
+        let mut stack = NodeStack::new();
+        let (lo, hi) = self.node_box(&nodes[0]);
+        let Some(t0) = slab_entry(origin, dir, inv, lo, hi, tmin, tmax) else {
+            return;
+        };
+        stack.push(0, t0);
+        while let Some((n, entry)) = stack.pop() {
+            if entry > tmax * (1.0 + 2.0 * gamma(3)) {
+                continue;
+            }
+            let node = &nodes[n as usize];
+            if node.prim_count > 0 {
+                if leaf(
+                    node.first_index..node.first_index + node.prim_count,
+                    &mut tmax,
+                ) {
+                    return;
+                }
+                continue;
+            }
+            let (a, b) = (node.first_index, node.first_index + 1);
+            let (alo, ahi) = self.node_box(&nodes[a as usize]);
+            let (blo, bhi) = self.node_box(&nodes[b as usize]);
+            let ta = slab_entry(origin, dir, inv, alo, ahi, tmin, tmax);
+            let tb = slab_entry(origin, dir, inv, blo, bhi, tmin, tmax);
+            match (ta, tb) {
+                (Some(ta), Some(tb)) => {
+                    // Nearer on top.
+                    if ta <= tb {
+                        stack.push(b, tb);
+                        stack.push(a, ta);
+                    } else {
+                        stack.push(a, ta);
+                        stack.push(b, tb);
+                    }
+                }
+                (Some(ta), None) => stack.push(a, ta),
+                (None, Some(tb)) => stack.push(b, tb),
+                (None, None) => {}
+            }
+        }
+    }
+
+    /// The closest hit with `t` in `[tmin, tmax]` (ties: smallest face id, then smallest
+    /// triangle index), from any origin.
     #[must_use]
     pub fn closest_hit(&self, origin: DVec3, dir: DVec3, tmin: f64, tmax: f64) -> Option<Hit> {
+        self.closest_hit_excluding(origin, dir, tmin, tmax, None)
+    }
+
+    /// [`Bvh::closest_hit`], ignoring the triangles of face `exclude` (for example the face
+    /// a ray leaves, where offsetting its origin ([`SurfacePoint::spawn_origin`]) is not
+    /// wanted).
+    #[must_use]
+    pub fn closest_hit_excluding(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+        exclude: Option<u32>,
+    ) -> Option<Hit> {
         let wr = WatertightRay::new(origin, dir);
         let mut best: Option<Hit> = None;
-        let mut limit = tmax;
-        let mut hit = RayHit::none();
-        self.bvh.ray_traverse(
-            Self::traversal_ray(origin, dir, tmax),
-            &mut hit,
-            |_, slot| match self.test(&wr, slot, tmin, limit) {
-                Some(cand) if cand.better_than(&best) => {
-                    best = Some(cand);
-                    limit = cand.t;
-                    (cand.t as f32).next_up()
+        self.traverse(origin, dir, tmin, tmax, |slots, limit| {
+            for slot in slots {
+                let (v, face, tri) = &self.tris[slot as usize];
+                if Some(*face) == exclude {
+                    continue;
                 }
-                _ => f32::INFINITY,
-            },
-        );
+                if let Some(h) = wr.intersect(v[0], v[1], v[2], tmin, *limit) {
+                    let c = Hit {
+                        triangle: *tri,
+                        face: *face,
+                        t: h.t,
+                        u: h.u,
+                        v: h.v,
+                    };
+                    if c.better_than(&best) {
+                        *limit = c.t;
+                        best = Some(c);
+                    }
+                }
+            }
+            false
+        });
         best
+    }
+
+    /// True when anything (other than face `exclude`) is hit with `t` in `[tmin, tmax]`:
+    /// shadow rays; stops at the first hit found.
+    #[must_use]
+    pub fn occluded(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+        exclude: Option<u32>,
+    ) -> bool {
+        let wr = WatertightRay::new(origin, dir);
+        let mut hit = false;
+        self.traverse(origin, dir, tmin, tmax, |slots, _| {
+            for slot in slots {
+                let (v, face, _) = &self.tris[slot as usize];
+                if Some(*face) != exclude && wr.intersect(v[0], v[1], v[2], tmin, tmax).is_some() {
+                    hit = true;
+                    return true;
+                }
+            }
+            false
+        });
+        hit
+    }
+
+    /// The surface point of a hit found in this BVH: the point from its barycentrics, its
+    /// error bound and the geometric normal, for spawning rays ([`SurfacePoint`]).
+    #[must_use]
+    pub fn surface(&self, hit: &Hit) -> SurfacePoint {
+        // The triangle's vertices: find its slot (triangle indices are stored per slot).
+        let v = self.vertices_of(hit.triangle);
+        hit.triangle_hit().surface(v)
+    }
+
+    /// Vertices of triangle `t` of the set this BVH was built from.
+    #[must_use]
+    pub fn vertices_of(&self, t: u32) -> [DVec3; 3] {
+        self.tris[self.slot_of[t as usize] as usize].0
     }
 
     #[inline]
@@ -275,7 +591,7 @@ impl Bvh {
         }
         while let Some((n, parent_mask)) = stack.pop() {
             let node = &nodes[n as usize];
-            let (lo, hi) = (node.aabb.min.as_dvec3(), node.aabb.max.as_dvec3());
+            let (lo, hi) = self.node_box(node);
             if -lo.z < tmin {
                 continue;
             }
@@ -348,7 +664,7 @@ impl Bvh {
         }
         while let Some(n) = stack.pop() {
             let node = &nodes[n as usize];
-            let (lo, hi) = (node.aabb.min.as_dvec3(), node.aabb.max.as_dvec3());
+            let (lo, hi) = self.node_box(node);
             if -hi.z > tmax || -lo.z < tmin || !frustum.may_contain(lo, hi) {
                 continue;
             }
@@ -403,34 +719,28 @@ impl Bvh {
         }
         best
     }
-
-    /// True when anything is hit with `t` in `[tmin, tmax]` (shadow rays).
-    #[must_use]
-    pub fn any_hit(&self, origin: DVec3, dir: DVec3, tmin: f64, tmax: f64) -> bool {
-        let wr = WatertightRay::new(origin, dir);
-        !self
-            .bvh
-            .ray_traverse_miss(Self::traversal_ray(origin, dir, tmax), |_, slot| {
-                let (v, _, _) = &self.tris[slot];
-                if wr.intersect(v[0], v[1], v[2], tmin, tmax).is_some() {
-                    0.0
-                } else {
-                    f32::INFINITY
-                }
-            })
-    }
 }
 
-/// Does the ray hit box `[lo, hi]` for some `t` in `[tmin, tmax]`? Exact in the limit of
-/// f64 rounding, which the boxes' 16-ulp f32 padding dwarfs; a zero direction component
-/// tests the origin against that slab.
+/// Where the ray enters box `[lo, hi]` within `[tmin, tmax]`, or None when it misses it.
+/// Conservative for any origin (pbrt-v4, `Bounds3::IntersectP`): the exit distance is
+/// enlarged by `1 + 2 gamma(3)`, which covers the rounding of `lo - o`, of the reciprocal
+/// direction and of their product, so a ray that touches the box is never rejected; a zero
+/// direction component tests the origin against that slab exactly.
 #[inline]
-fn slab(o: DVec3, d: DVec3, inv: DVec3, lo: DVec3, hi: DVec3, tmin: f64, tmax: f64) -> bool {
+fn slab_entry(
+    o: DVec3,
+    d: DVec3,
+    inv: DVec3,
+    lo: DVec3,
+    hi: DVec3,
+    tmin: f64,
+    tmax: f64,
+) -> Option<f64> {
     let (mut t0, mut t1) = (tmin, tmax);
     for a in 0..3 {
         if d[a] == 0.0 {
             if o[a] < lo[a] || o[a] > hi[a] {
-                return false;
+                return None;
             }
         } else {
             let (mut n, mut f) = ((lo[a] - o[a]) * inv[a], (hi[a] - o[a]) * inv[a]);
@@ -438,10 +748,16 @@ fn slab(o: DVec3, d: DVec3, inv: DVec3, lo: DVec3, hi: DVec3, tmin: f64, tmax: f
                 std::mem::swap(&mut n, &mut f);
             }
             t0 = t0.max(n);
-            t1 = t1.min(f);
+            t1 = t1.min(f * (1.0 + 2.0 * gamma(3)));
         }
     }
-    t0 <= t1
+    (t0 <= t1 * (1.0 + 2.0 * gamma(3))).then_some(t0)
+}
+
+/// Does the ray meet box `[lo, hi]` for some `t` in `[tmin, tmax]`? ([`slab_entry`].)
+#[inline]
+fn slab(o: DVec3, d: DVec3, inv: DVec3, lo: DVec3, hi: DVec3, tmin: f64, tmax: f64) -> bool {
+    slab_entry(o, d, inv, lo, hi, tmin, tmax).is_some()
 }
 
 /// A BVH leaf reached by a tile: its nearest depth, box and primitive slots.
@@ -528,36 +844,4 @@ impl Frustum {
             n.dot(p) + c >= 0.0
         })
     }
-}
-
-/// The closest hit by testing every triangle of the view: the reference for [`Bvh`].
-#[must_use]
-pub fn brute_closest_hit(
-    view: &View<'_>,
-    origin: DVec3,
-    dir: DVec3,
-    tmin: f64,
-    tmax: f64,
-) -> Option<Hit> {
-    let wr = WatertightRay::new(origin, dir);
-    let faces = view.scene().triangle_faces();
-    let mut best: Option<Hit> = None;
-    let mut limit = tmax;
-    for t in 0..view.scene().triangles().len() as u32 {
-        let v = view.triangle(t);
-        if let Some(h) = wr.intersect(v[0], v[1], v[2], tmin, limit) {
-            let cand = Hit {
-                triangle: t,
-                face: faces[t as usize],
-                t: h.t,
-                u: h.u,
-                v: h.v,
-            };
-            if cand.better_than(&best) {
-                best = Some(cand);
-                limit = h.t;
-            }
-        }
-    }
-    best
 }

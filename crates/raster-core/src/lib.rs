@@ -34,8 +34,11 @@
 pub mod bvh;
 pub mod camera;
 pub mod clip;
+pub mod clip2d;
 pub mod framebuffer;
 pub mod method;
+pub mod polygon;
+pub mod predicates;
 pub mod raster;
 pub mod ray;
 pub mod scene;
@@ -44,11 +47,14 @@ pub mod triangulate;
 pub mod view;
 pub mod visible;
 
-pub use bvh::{BuildPreset, Bvh, Frustum, Hit, LeafList, brute_closest_hit};
+pub use bvh::{BuildPreset, Bvh, Frustum, Hit, LeafList, TriangleSet};
 pub use camera::{Camera, CameraError, Projection};
+pub use clip2d::Region;
 pub use framebuffer::{Buffer, Framebuffer, MaskBuffer};
 pub use method::{Domain, DomainError, HiddenSurface, Rendered, Report, Requirement};
-pub use raster::{RasterTriangle, SUBPIXEL_BITS, ScreenPlane};
+pub use polygon::{ClipScratch, Plane, Polygon, ScreenPolygon, Split};
+pub use predicates::Side;
+pub use raster::{FillRule, RasterPolygon, RasterTriangle, SUBPIXEL_BITS, ScreenPlane};
 pub use scene::{BACKGROUND, Face, Light, Material, Object, Scene, SceneBuilder, SceneError};
 pub use traits::{Intersections, SceneTraits};
 pub use view::{Fragment, MAX_DIMENSION, MAX_PIXELS, PrepareReport, View, ViewError};

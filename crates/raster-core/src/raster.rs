@@ -8,8 +8,18 @@
 //! edge is a top edge (horizontal, interior below) or a left edge, so triangles sharing an
 //! edge cover each centre on it once. Degenerate input: triangles with zero snapped area, or
 //! no pixel centre inside their bounding box, give no setup ([`setup_triangle`] returns None).
+//!
+//! [`RasterPolygon`] fills any polygon — convex, concave, several contours with holes, by the
+//! non-zero or the even-odd rule — with the same rules, exactly: a centre `(X, Y)` on no edge
+//! is inside when the polygon winds around it; one on an edge is decided as the point
+//! `(X + e, Y + e^2)` for an infinitesimal `e` would be, which is what the top-left rule
+//! does. So a polygon covers exactly the centres its triangles cover, pieces of a split
+//! cover each centre once, and coverage never depends on how a region was cut up. Each row
+//! crosses each edge at a rational x, compared with the centres in exact i64 arithmetic
+//! and stepped from row to row by a constant increment (edge coherence). Cost O(e log e) per
+//! row for e active edges. Coordinates are limited to [`MAX_FIXED`] (65536 pixels).
 
-use glam::DVec2;
+use glam::{DVec2, I64Vec2};
 
 /// Sub-pixel precision of snapped vertices, in bits.
 pub const SUBPIXEL_BITS: u32 = 14;
@@ -54,8 +64,26 @@ pub struct RasterTriangle {
     dy: [i64; 3],
 }
 
-fn snap(v: f64) -> i64 {
+/// A pixel coordinate snapped to the fixed-point grid of [`SUBPIXEL_BITS`] bits (round to
+/// nearest): the vertex positions every rasterizer and the 2D clipper share.
+#[must_use]
+#[inline]
+pub fn snap(v: f64) -> i64 {
     (v * ONE as f64).round() as i64
+}
+
+/// The fixed-point point of pixel coordinates `p` ([`snap`] on both axes).
+#[must_use]
+#[inline]
+pub fn snap_point(p: DVec2) -> I64Vec2 {
+    I64Vec2::new(snap(p.x), snap(p.y))
+}
+
+/// Pixel coordinates of a fixed-point point.
+#[must_use]
+#[inline]
+pub fn unsnap(p: I64Vec2) -> DVec2 {
+    DVec2::new(p.x as f64, p.y as f64) / ONE as f64
 }
 
 /// Builds the setup of a screen-space triangle (pixel coordinates, y down). Either winding.
@@ -145,6 +173,196 @@ impl RasterTriangle {
     }
 }
 
+/// Largest fixed-point coordinate magnitude [`RasterPolygon`] accepts (2^30: 65536 pixels,
+/// four times the largest image side), so that its exact i64 arithmetic cannot overflow.
+pub const MAX_FIXED: i64 = 1 << 30;
+
+/// How several contours (or a self-overlapping one) make a region.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum FillRule {
+    /// Inside where the winding number is not zero.
+    #[default]
+    NonZero,
+    /// Inside where the winding number is odd (holes need no orientation).
+    EvenOdd,
+}
+
+/// One non-horizontal polygon edge, set up for rows `y0..=y1`: at row `y` the first pixel
+/// whose centre has the edge's crossing on its left (or on it) is `ceil(m / den)` with
+/// `m = m0 + (y - y0) step`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct FillEdge {
+    y0: u32,
+    y1: u32,
+    m0: i64,
+    step: i64,
+    den: i64,
+    wind: i8,
+}
+
+/// A polygon of any shape ready for scan conversion: the same pixel-centre, top-left and
+/// snapping rules as [`RasterTriangle`] (see the module doc).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RasterPolygon {
+    /// Face id.
+    pub face: u32,
+    /// Nearness plane (larger is nearer).
+    pub nearness: ScreenPlane,
+    /// Inclusive pixel bounds `x0, y0, x1, y1` of centres that can be inside.
+    pub bbox: [u32; 4],
+    rule: FillRule,
+    /// Sorted by first row.
+    edges: Vec<FillEdge>,
+}
+
+impl RasterPolygon {
+    /// Sets up the region bounded by `contours` (closed, fixed-point vertices as [`snap`]
+    /// makes them, any orientation) for a `width` x `height` image. None when no centre of
+    /// the image can be inside, or when a coordinate exceeds [`MAX_FIXED`].
+    #[must_use]
+    pub fn new<'c>(
+        contours: impl IntoIterator<Item = &'c [I64Vec2]>,
+        rule: FillRule,
+        face: u32,
+        nearness: ScreenPlane,
+        width: u32,
+        height: u32,
+    ) -> Option<Self> {
+        let mut edges = Vec::new();
+        let (mut minx, mut maxx) = (i64::MAX, i64::MIN);
+        for c in contours {
+            for (i, &a) in c.iter().enumerate() {
+                let b = c[(i + 1) % c.len()];
+                if a.abs().max_element() > MAX_FIXED || b.abs().max_element() > MAX_FIXED {
+                    return None;
+                }
+                minx = minx.min(a.x);
+                maxx = maxx.max(a.x);
+                if a.y == b.y {
+                    continue;
+                }
+                let (top, bot, wind) = if a.y < b.y { (a, b, 1) } else { (b, a, -1) };
+                // Rows whose centre Y = y ONE + HALF has top.y <= Y < bot.y.
+                let first = (top.y - HALF + ONE - 1).div_euclid(ONE).max(0);
+                let last =
+                    ((bot.y - HALF + ONE - 1).div_euclid(ONE) - 1).min(i64::from(height) - 1);
+                if first > last {
+                    continue;
+                }
+                let (dx, dy) = (bot.x - top.x, bot.y - top.y);
+                let y_centre = first * ONE + HALF;
+                edges.push(FillEdge {
+                    y0: first as u32,
+                    y1: last as u32,
+                    m0: top.x * dy + (y_centre - top.y) * dx - HALF * dy,
+                    step: ONE * dx,
+                    den: ONE * dy,
+                    wind,
+                });
+            }
+        }
+        if edges.is_empty() {
+            return None;
+        }
+        edges.sort_by_key(|e| (e.y0, e.y1));
+        let y0 = edges.iter().map(|e| e.y0).min()?;
+        let y1 = edges.iter().map(|e| e.y1).max()?;
+        let x0 = (minx - HALF + ONE - 1).div_euclid(ONE).max(0);
+        let x1 = (maxx - HALF).div_euclid(ONE).min(i64::from(width) - 1);
+        if x0 > x1 {
+            return None;
+        }
+        Some(Self {
+            face,
+            nearness,
+            bbox: [x0 as u32, y0, x1 as u32, y1],
+            rule,
+            edges,
+        })
+    }
+
+    /// The clipped screen polygon `poly` (one contour, its vertices snapped).
+    #[must_use]
+    pub fn from_screen(
+        poly: &crate::polygon::ScreenPolygon,
+        width: u32,
+        height: u32,
+    ) -> Option<Self> {
+        let c: Vec<I64Vec2> = poly.screen.iter().map(|&p| snap_point(p)).collect();
+        Self::new(
+            [&c[..]],
+            FillRule::NonZero,
+            poly.face,
+            poly.nearness,
+            width,
+            height,
+        )
+    }
+
+    /// Calls `f(y, x0, x1)` for every maximal run `x0..=x1` of inside pixels of each row in
+    /// `y_lo..y_hi`, rows in order, runs left to right.
+    pub fn for_each_span(&self, y_lo: u32, y_hi: u32, mut f: impl FnMut(u32, u32, u32)) {
+        let [bx0, by0, bx1, by1] = self.bbox;
+        let ys = by0.max(y_lo);
+        let ye = by1.min(y_hi.saturating_sub(1));
+        if ys > ye {
+            return;
+        }
+        let mut crossings: Vec<(i64, i8)> = Vec::with_capacity(8);
+        for y in ys..=ye {
+            crossings.clear();
+            for e in &self.edges {
+                if e.y0 > y {
+                    break;
+                }
+                if e.y1 < y {
+                    continue;
+                }
+                let m = e.m0 + i64::from(y - e.y0) * e.step;
+                crossings.push((ceil_div(m, e.den), e.wind));
+            }
+            crossings.sort_unstable();
+            let mut wind = 0i32;
+            let mut i = 0;
+            while i < crossings.len() {
+                let k = crossings[i].0;
+                // Every crossing at the same pixel takes effect together.
+                while i < crossings.len() && crossings[i].0 == k {
+                    wind += i32::from(crossings[i].1);
+                    i += 1;
+                }
+                let inside = match self.rule {
+                    FillRule::NonZero => wind != 0,
+                    FillRule::EvenOdd => wind % 2 != 0,
+                };
+                if inside {
+                    let end = crossings.get(i).map_or(i64::MAX, |c| c.0);
+                    let (a, b) = (k.max(i64::from(bx0)), (end - 1).min(i64::from(bx1)));
+                    if a <= b {
+                        f(y, a as u32, b as u32);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Calls `f(x, y)` for every pixel whose centre is inside, for rows `y_lo..y_hi` only,
+    /// in row order then x order.
+    pub fn for_each_pixel(&self, y_lo: u32, y_hi: u32, mut f: impl FnMut(u32, u32)) {
+        self.for_each_span(y_lo, y_hi, |y, a, b| {
+            for x in a..=b {
+                f(x, y);
+            }
+        });
+    }
+}
+
+/// `ceil(a / b)` for `b > 0`.
+#[inline]
+fn ceil_div(a: i64, b: i64) -> i64 {
+    -((-a).div_euclid(b))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -223,5 +441,103 @@ mod tests {
                 assert_eq!(got.contains(&(x, y)), inside, "pixel {x},{y}");
             }
         }
+    }
+
+    fn fill(contours: &[Vec<I64Vec2>], rule: FillRule, w: u32, h: u32) -> Vec<(u32, u32)> {
+        let mut out = Vec::new();
+        if let Some(p) = RasterPolygon::new(contours.iter().map(|c| &c[..]), rule, 0, FLAT, w, h) {
+            p.for_each_pixel(0, h, |x, y| out.push((x, y)));
+        }
+        out
+    }
+
+    #[test]
+    fn polygon_fill_equals_triangle_coverage() {
+        // Random triangles, some with vertices on pixel centres and edges through them.
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as f64 / f64::from(1u32 << 31)
+        };
+        for case in 0..400 {
+            let v: [DVec2; 3] = std::array::from_fn(|_| {
+                let (x, y) = (next() * 20.0 - 2.0, next() * 20.0 - 2.0);
+                if case % 3 == 0 {
+                    DVec2::new(x.round() + 0.5, y.round() + 0.5)
+                } else {
+                    DVec2::new(x, y)
+                }
+            });
+            let mut a = covered(v, 16, 16);
+            let c = vec![v.map(snap_point).to_vec()];
+            let mut b = fill(&c, FillRule::NonZero, 16, 16);
+            a.sort_unstable();
+            b.sort_unstable();
+            assert_eq!(a, b, "case {case}: {v:?}");
+        }
+    }
+
+    #[test]
+    fn polygon_pieces_cover_each_centre_once() {
+        // A square split into a fan of 4 triangles and into 2 quads along a line through
+        // centres: each centre of the square once, by either partition.
+        let q = |x: f64, y: f64| snap_point(DVec2::new(x, y));
+        let square = vec![q(0.5, 0.5), q(8.5, 0.5), q(8.5, 8.5), q(0.5, 8.5)];
+        let whole = fill(&[square], FillRule::NonZero, 10, 10);
+        let c = q(4.5, 3.5);
+        let corners = [q(0.5, 0.5), q(8.5, 0.5), q(8.5, 8.5), q(0.5, 8.5)];
+        let mut pieces = Vec::new();
+        for i in 0..4 {
+            pieces.extend(fill(
+                &[vec![corners[i], corners[(i + 1) % 4], c]],
+                FillRule::NonZero,
+                10,
+                10,
+            ));
+        }
+        pieces.sort_unstable();
+        let mut w = whole.clone();
+        w.sort_unstable();
+        assert_eq!(pieces, w);
+        assert_eq!(whole.len(), 64);
+    }
+
+    #[test]
+    fn holes_by_either_rule() {
+        let q = |x: i64, y: i64| I64Vec2::new(x * ONE, y * ONE);
+        let outer = vec![q(0, 0), q(10, 0), q(10, 10), q(0, 10)];
+        let hole_same = vec![q(3, 3), q(7, 3), q(7, 7), q(3, 7)];
+        let hole_rev: Vec<I64Vec2> = hole_same.iter().rev().copied().collect();
+        let ring = 100 - 16;
+        assert_eq!(
+            fill(
+                &[outer.clone(), hole_rev.clone()],
+                FillRule::NonZero,
+                12,
+                12
+            )
+            .len(),
+            ring
+        );
+        assert_eq!(
+            fill(
+                &[outer.clone(), hole_same.clone()],
+                FillRule::EvenOdd,
+                12,
+                12
+            )
+            .len(),
+            ring
+        );
+        // Same orientation, non-zero: the hole is filled.
+        assert_eq!(
+            fill(&[outer, hole_same], FillRule::NonZero, 12, 12).len(),
+            100
+        );
+        // Too large coordinates are refused.
+        let huge = [q(0, 0), I64Vec2::new(MAX_FIXED + 1, 0), q(0, 10)];
+        assert!(RasterPolygon::new([&huge[..]], FillRule::NonZero, 0, FLAT, 12, 12).is_none());
     }
 }

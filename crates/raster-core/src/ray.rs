@@ -113,6 +113,59 @@ impl WatertightRay {
     }
 }
 
+impl TriangleHit {
+    /// The hit point recomputed from the barycentrics on triangle `v`, with its error bound
+    /// and the triangle's geometric normal (unit, by the winding `v0 v1 v2`).
+    #[must_use]
+    pub fn surface(&self, v: [DVec3; 3]) -> SurfacePoint {
+        let b = [1.0 - self.u - self.v, self.u, self.v];
+        let terms = [v[0] * b[0], v[1] * b[1], v[2] * b[2]];
+        let point = terms[0] + terms[1] + terms[2];
+        let abs_sum = terms[0].abs() + terms[1].abs() + terms[2].abs();
+        SurfacePoint {
+            point,
+            error: abs_sum * crate::polygon::gamma(7),
+            normal: (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero(),
+        }
+    }
+}
+
+/// A point on a surface found by a ray, ready to spawn further rays from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfacePoint {
+    /// The point (from the barycentrics).
+    pub point: DVec3,
+    /// Per axis, a bound on how far the computed point is from the exact one.
+    pub error: DVec3,
+    /// Unit geometric normal of the triangle (its winding's side).
+    pub normal: DVec3,
+}
+
+impl SurfacePoint {
+    /// An origin for a ray leaving the surface in direction `dir`: the point moved along
+    /// the normal, to the side `dir` goes, by the extent of its error box in that direction,
+    /// then rounded one ulp further away (pbrt-v4's `OffsetRayOrigin`). A ray from it
+    /// cannot hit the surface it leaves.
+    #[must_use]
+    pub fn spawn_origin(&self, dir: DVec3) -> DVec3 {
+        let n = self.normal;
+        let d = n.abs().dot(self.error);
+        let mut offset = n * d;
+        if dir.dot(n) < 0.0 {
+            offset = -offset;
+        }
+        let mut p = self.point + offset;
+        for a in 0..3 {
+            if offset[a] > 0.0 {
+                p[a] = p[a].next_up();
+            } else if offset[a] < 0.0 {
+                p[a] = p[a].next_down();
+            }
+        }
+        p
+    }
+}
+
 /// `px * qy - py * qx` with its exact sign: Shewchuk's adaptive `orient2d` of (0, 0), p, q.
 fn orient0(px: f64, py: f64, qx: f64, qy: f64) -> f64 {
     robust::orient2d(
@@ -169,5 +222,47 @@ mod tests {
                 "ray {i} passed through the edge: {r:?}"
             );
         }
+    }
+
+    #[test]
+    fn spawned_rays_do_not_hit_their_own_surface() {
+        // Triangles at every scale; rays leaving them at grazing and steep angles, both
+        // sides, never hit them again.
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut tested = 0;
+        for scale in [1e-4, 1.0, 1e5, 1e30] {
+            for _ in 0..200 {
+                let c = DVec3::new(rnd(), rnd(), rnd()) * 10.0 * scale;
+                let v = [0, 1, 2].map(|_| c + (DVec3::new(rnd(), rnd(), rnd()) - 0.5) * scale);
+                let target = v[0] * 0.2 + v[1] * 0.3 + v[2] * 0.5;
+                let o = c + DVec3::new(0.3, -0.7, 2.0) * scale;
+                let r = WatertightRay::new(o, target - o);
+                let Some(h) = r.intersect(v[0], v[1], v[2], 0.0, f64::INFINITY) else {
+                    continue;
+                };
+                let s = h.surface(v);
+                assert!((s.point - target).length() <= s.error.length() * 4.0 + 1e-12 * scale);
+                for k in 0..8 {
+                    let a = f64::from(k) * 0.7;
+                    let t = s.normal.any_orthonormal_vector();
+                    let dir = t * a.cos()
+                        + s.normal * (a.sin() * 1e-3 * if k % 2 == 0 { 1.0 } else { -1.0 });
+                    let back = WatertightRay::new(s.spawn_origin(dir), dir);
+                    assert!(
+                        back.intersect(v[0], v[1], v[2], 0.0, f64::INFINITY)
+                            .is_none(),
+                        "scale {scale}: self-hit"
+                    );
+                    tested += 1;
+                }
+            }
+        }
+        assert!(tested > 4000);
     }
 }

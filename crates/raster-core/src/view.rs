@@ -12,9 +12,10 @@ use std::sync::OnceLock;
 use glam::{DVec2, DVec3, DVec4};
 use rayon::prelude::*;
 
-use crate::bvh::{Bvh, Frustum};
+use crate::bvh::{Bvh, Frustum, Hit, TriangleSet};
 use crate::camera::Camera;
 use crate::clip::ClipVolume;
+use crate::polygon::ClipScratch;
 use crate::raster::{RasterTriangle, ScreenPlane, setup_triangle};
 use crate::scene::Scene;
 
@@ -381,8 +382,7 @@ impl<'s> View<'s> {
             .map(|ci| {
                 let mut out = Vec::with_capacity(CHUNK);
                 let mut rep = PrepareReport::default();
-                let mut poly = Vec::with_capacity(9);
-                let mut scratch = Vec::with_capacity(9);
+                let mut scratch = ClipScratch::default();
                 for t in ci * CHUNK..((ci + 1) * CHUNK).min(n) {
                     rep.triangles += 1;
                     let v = self.triangle(t as u32);
@@ -420,9 +420,7 @@ impl<'s> View<'s> {
                         emit(c.map(|q| self.clip_to_screen(q)), &mut rep);
                     } else {
                         rep.clipped += 1;
-                        poly.clear();
-                        poly.extend_from_slice(&c);
-                        if vol.clip_polygon(&mut poly, &mut scratch) {
+                        if let Some(poly) = self.clip_polygon(v, true, &mut scratch) {
                             let s0 = self.clip_to_screen(poly[0]);
                             for i in 1..poly.len() - 1 {
                                 let s = [
@@ -460,7 +458,44 @@ impl<'s> View<'s> {
     /// as fast or faster on the bunny, the dragon and Spot.
     pub fn bvh(&self) -> &Bvh {
         self.bvh
-            .get_or_init(|| Bvh::build(self, crate::bvh::BuildPreset::Fast))
+            .get_or_init(|| self.build_bvh(crate::bvh::BuildPreset::Fast))
+    }
+
+    /// A new BVH over the view-space triangles with a preset (for comparing presets; the
+    /// result of every query is the same).
+    #[must_use]
+    pub fn build_bvh(&self, preset: crate::bvh::BuildPreset) -> Bvh {
+        Bvh::build(&self.triangle_set(), preset)
+    }
+
+    /// The scene's triangles in view space, in scene triangle order.
+    #[must_use]
+    pub fn triangle_set(&self) -> TriangleSet {
+        let n = self.scene.triangles().len() as u32;
+        TriangleSet {
+            vertices: (0..n).into_par_iter().map(|t| self.triangle(t)).collect(),
+            faces: self.scene.triangle_faces().to_vec(),
+        }
+    }
+
+    /// The closest hit by testing every triangle of the view: the reference for [`Bvh`]
+    /// (the same hit, by the same tie rule).
+    #[must_use]
+    pub fn closest_hit_brute(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+    ) -> Option<Hit> {
+        let faces = self.scene.triangle_faces();
+        crate::bvh::brute(
+            (0..faces.len() as u32).map(|t| (self.triangle(t), faces[t as usize], t)),
+            origin,
+            dir,
+            tmin,
+            tmax,
+        )
     }
 }
 

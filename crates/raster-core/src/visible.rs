@@ -12,8 +12,8 @@
 
 use glam::DVec2;
 
-use crate::clip::ClipVolume;
 use crate::framebuffer::{Buffer, Framebuffer};
+use crate::polygon::ClipScratch;
 use crate::ray::WatertightRay;
 use crate::scene::BACKGROUND;
 use crate::view::View;
@@ -189,22 +189,16 @@ impl VisibleSet {
 /// `[near, far]` (clip edges included); infinity when nothing of the face is in range.
 #[must_use]
 pub fn edge_distance(view: &View<'_>, face: u32, p: DVec2) -> f64 {
-    let vol = ClipVolume {
-        near: view.camera().near(),
-        far: view.camera().far(),
-        sides: false,
-    };
     let vp = view.view_positions();
-    let mut poly: Vec<_> = view
+    let mut scratch = ClipScratch::default();
+    let points = view
         .scene()
         .face_vertices(face)
         .iter()
-        .map(|&i| view.to_clip(vp[i as usize]))
-        .collect();
-    let mut scratch = Vec::new();
-    if !vol.clip_polygon(&mut poly, &mut scratch) {
+        .map(|&i| vp[i as usize]);
+    let Some(poly) = view.clip_polygon(points, false, &mut scratch) else {
         return f64::INFINITY;
-    }
+    };
     let s: Vec<DVec2> = poly.iter().map(|&c| view.clip_to_screen(c)).collect();
     (0..s.len())
         .map(|i| segment_distance(p, s[i], s[(i + 1) % s.len()]))

@@ -1,6 +1,6 @@
 //! Visible-surface ray casting (Appel 1968): one ray per pixel centre, closest hit.
 //!
-//! [`RayCast`] traverses the view's CWBVH with the watertight f64 triangle test
+//! [`RayCast`] traverses the view's BVH2 (in bundles of pixel rays) with the watertight f64 triangle test
 //! ([`raster_core::bvh`]); [`RayCastBrute`] tests every triangle for every ray, the
 //! reference. Cost: O(pixels log n) expected with the BVH (plus its O(n log n) build, done
 //! once per view), O(pixels n) brute force. Rays are limited to depths in `[near, far]`
@@ -14,7 +14,6 @@ use rayon::prelude::*;
 
 use raster_core::{
     BACKGROUND, Buffer, Bvh, HiddenSurface, Hit, LeafList, Rendered, Report, View, VisibleSet,
-    brute_closest_hit,
 };
 
 /// Ray casting through the BVH.
@@ -235,7 +234,7 @@ impl HiddenSurface for RayCastBrute {
 
     fn render(&self, view: &View<'_>) -> Rendered {
         let (visible, hits) = cast_per_pixel(view, |o, d, tmin, tmax| {
-            brute_closest_hit(view, o, d, tmin, tmax)
+            view.closest_hit_brute(o, d, tmin, tmax)
         });
         let mut report = report(view, hits);
         report.add(

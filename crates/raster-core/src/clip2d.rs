@@ -1,0 +1,243 @@
+//! Exact 2D polygon clipping on the rasterizer's fixed-point grid: intersection, difference
+//! and union of regions bounded by any polygons — concave, several contours, holes — for
+//! Weiler–Atherton hidden-surface removal and whoever else needs inside and outside parts.
+//!
+//! Regions live on the grid of [`crate::raster::snap`] (1/16384 pixel), the grid every
+//! rasterizer snaps to, so a clipped piece is filled by [`crate::RasterPolygon`] with no
+//! further rounding. The boolean operations are iOverlay's (Sharipov, the engine `geo` uses;
+//! a sweep in the manner of Vatti 1992) in integer arithmetic: every predicate is exact, and
+//! the only rounding is of crossing points to the nearest grid point (at most half a grid
+//! step, 3e-5 pixel, far inside the 1e-3 pixel edge tie band of CONVENTIONS.md). Shared
+//! edges, shared vertices, collinear overlaps and self-intersections are handled by the
+//! engine's exact splitting, not by tolerances. Cost O((n + k) log n) for n edges and k
+//! crossings. Inputs are read by the even-odd rule; outputs are normalised (no
+//! self-intersections, outer contours one way round and holes the other, collinear vertices
+//! removed). Coordinates are limited to [`crate::raster::MAX_FIXED`] - 1.
+
+use glam::I64Vec2;
+use i_overlay::core::fill_rule::FillRule;
+use i_overlay::core::overlay::Overlay;
+use i_overlay::core::overlay_rule::OverlayRule;
+use i_overlay::i_float::int::point::IntPoint;
+
+use crate::raster::MAX_FIXED;
+
+/// A region of the image plane: closed contours of fixed-point vertices, inside by the
+/// even-odd rule.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
+pub struct Region {
+    /// The contours (closed implicitly, last vertex to first).
+    pub contours: Vec<Vec<I64Vec2>>,
+}
+
+/// A coordinate outside the range the clipper works in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("2D clipping: coordinate {value} is outside +-{limit} (fixed point)")]
+pub struct RangeError {
+    /// The offending coordinate.
+    pub value: i64,
+    /// The limit.
+    pub limit: i64,
+}
+
+impl Region {
+    /// The region inside one contour.
+    #[must_use]
+    pub fn from_contour(contour: Vec<I64Vec2>) -> Self {
+        Self {
+            contours: vec![contour],
+        }
+    }
+
+    /// True when the region has no contour.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.contours.iter().all(|c| c.len() < 3)
+    }
+
+    /// Twice the area, in squared grid units, of a normalised region (the result of an
+    /// operation here: outer contours and holes wound opposite ways).
+    #[must_use]
+    pub fn area2(&self) -> i128 {
+        self.contours
+            .iter()
+            .map(|c| {
+                (0..c.len())
+                    .map(|i| {
+                        let (a, b) = (c[i], c[(i + 1) % c.len()]);
+                        i128::from(a.x) * i128::from(b.y) - i128::from(b.x) * i128::from(a.y)
+                    })
+                    .sum::<i128>()
+            })
+            .sum::<i128>()
+            .abs()
+    }
+
+    /// The area in square pixels of a normalised region.
+    #[must_use]
+    pub fn area_px(&self) -> f64 {
+        let one = (1i64 << crate::raster::SUBPIXEL_BITS) as f64;
+        self.area2() as f64 / 2.0 / (one * one)
+    }
+
+    /// This region normalised (self-intersections resolved by the even-odd rule).
+    pub fn normalized(&self) -> Result<Region, RangeError> {
+        overlay(self, &Region::default(), OverlayRule::Subject)
+    }
+
+    /// The part of `self` inside `other`.
+    pub fn intersection(&self, other: &Region) -> Result<Region, RangeError> {
+        overlay(self, other, OverlayRule::Intersect)
+    }
+
+    /// The part of `self` outside `other`.
+    pub fn difference(&self, other: &Region) -> Result<Region, RangeError> {
+        overlay(self, other, OverlayRule::Difference)
+    }
+
+    /// Everything in `self` or `other`.
+    pub fn union(&self, other: &Region) -> Result<Region, RangeError> {
+        overlay(self, other, OverlayRule::Union)
+    }
+
+    /// The inside and outside parts of `self` against `other` (Weiler and Atherton's two
+    /// lists), in one call.
+    pub fn split_by(&self, other: &Region) -> Result<(Region, Region), RangeError> {
+        Ok((self.intersection(other)?, self.difference(other)?))
+    }
+}
+
+fn to_int(r: &Region) -> Result<Vec<Vec<IntPoint<i32>>>, RangeError> {
+    let limit = MAX_FIXED - 1;
+    r.contours
+        .iter()
+        .filter(|c| c.len() >= 3)
+        .map(|c| {
+            c.iter()
+                .map(|p| {
+                    for v in [p.x, p.y] {
+                        if v.abs() > limit {
+                            return Err(RangeError { value: v, limit });
+                        }
+                    }
+                    Ok(IntPoint::new(p.x as i32, p.y as i32))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+fn overlay(a: &Region, b: &Region, rule: OverlayRule) -> Result<Region, RangeError> {
+    let (sa, sb) = (to_int(a)?, to_int(b)?);
+    if sa.is_empty() && !matches!(rule, OverlayRule::Union) {
+        return Ok(Region::default());
+    }
+    let shapes = Overlay::from_subj_and_clip(&sa, &sb).overlay(rule, FillRule::EvenOdd);
+    Ok(Region {
+        contours: shapes
+            .into_iter()
+            .flatten()
+            .map(|c| {
+                c.into_iter()
+                    .map(|p| I64Vec2::new(i64::from(p.x), i64::from(p.y)))
+                    .collect()
+            })
+            .collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::raster::{FillRule as Fill, RasterPolygon, ScreenPlane};
+
+    const ONE: i64 = 1 << crate::raster::SUBPIXEL_BITS;
+
+    fn rect(x0: i64, y0: i64, x1: i64, y1: i64) -> Region {
+        let q = |x: i64, y: i64| I64Vec2::new(x * ONE, y * ONE);
+        Region::from_contour(vec![q(x0, y0), q(x1, y0), q(x1, y1), q(x0, y1)])
+    }
+
+    fn pixels(r: &Region, w: u32, h: u32) -> Vec<(u32, u32)> {
+        let flat = ScreenPlane {
+            a: 0.0,
+            b: 0.0,
+            c: 1.0,
+        };
+        let mut v = Vec::new();
+        if let Some(p) = RasterPolygon::new(
+            r.contours.iter().map(|c| &c[..]),
+            Fill::EvenOdd,
+            0,
+            flat,
+            w,
+            h,
+        ) {
+            p.for_each_pixel(0, h, |x, y| v.push((x, y)));
+        }
+        v.sort_unstable();
+        v
+    }
+
+    #[test]
+    fn inside_and_outside_partition_a_concave_polygon_with_a_hole() {
+        // An L shape (concave) against a frame with a hole.
+        let q = |x: i64, y: i64| I64Vec2::new(x * ONE, y * ONE);
+        let l = Region::from_contour(vec![
+            q(1, 1),
+            q(15, 1),
+            q(15, 6),
+            q(6, 6),
+            q(6, 15),
+            q(1, 15),
+        ]);
+        let mut frame = rect(3, 3, 12, 12);
+        frame.contours.extend(rect(5, 5, 9, 9).contours);
+        let (inside, outside) = l.split_by(&frame).unwrap();
+        // Areas add up exactly (no crossing here leaves the grid).
+        let total = l.normalized().unwrap().area2();
+        assert_eq!(inside.area2() + outside.area2(), total);
+        assert_eq!(total, 2 * ONE as i128 * ONE as i128 * (14 * 5 + 5 * 9));
+        // Pixel by pixel: the pieces cover every centre of the L once.
+        let mut both = pixels(&inside, 16, 16);
+        both.extend(pixels(&outside, 16, 16));
+        both.sort_unstable();
+        assert_eq!(both, pixels(&l, 16, 16));
+        // The hole of the frame lies in the outside part.
+        assert!(pixels(&outside, 16, 16).contains(&(5, 5)));
+        assert!(!pixels(&inside, 16, 16).contains(&(5, 5)));
+    }
+
+    #[test]
+    fn shared_edges_and_identical_polygons() {
+        let a = rect(0, 0, 4, 4);
+        let b = rect(4, 0, 8, 4);
+        assert!(a.intersection(&b).unwrap().is_empty());
+        assert_eq!(a.union(&b).unwrap().area2(), 2 * 32 * (ONE as i128).pow(2));
+        assert!(a.difference(&a).unwrap().is_empty());
+        assert_eq!(
+            a.intersection(&a).unwrap().area2(),
+            a.normalized().unwrap().area2()
+        );
+        let far = Region::from_contour(vec![
+            I64Vec2::ZERO,
+            I64Vec2::new(MAX_FIXED, 0),
+            I64Vec2::new(0, 5),
+        ]);
+        assert!(far.intersection(&a).is_err());
+    }
+
+    #[test]
+    fn crossings_round_to_the_grid() {
+        // Two triangles crossing at points off the grid: the pieces' areas add up to within
+        // the rounding of the crossing points (half a grid step each).
+        let p = |x: f64, y: f64| I64Vec2::new((x * ONE as f64) as i64, (y * ONE as f64) as i64);
+        let a = Region::from_contour(vec![p(0.1, 0.2), p(9.7, 1.3), p(3.3, 8.9)]);
+        let b = Region::from_contour(vec![p(2.0, 0.05), p(8.0, 7.77), p(0.3, 6.1)]);
+        let (i, o) = a.split_by(&b).unwrap();
+        let total = a.normalized().unwrap().area2();
+        let err = (i.area2() + o.area2() - total).abs();
+        // Perimeter (grid units) times one grid step bounds the difference.
+        assert!(err < 200 * ONE as i128, "{err}");
+    }
+}
