@@ -18,6 +18,7 @@ macro_rules! out_raw {
 }
 
 mod bench;
+mod curves;
 mod methods;
 mod render;
 mod scenes;

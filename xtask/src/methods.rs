@@ -1,21 +1,29 @@
 //! The registry of hidden-surface methods: one enum, one match. A new method is added here
-//! (name, constructor, cost) and is then run by `render`, `verify`, `bench` and `stress`.
+//! (constructor, knob variants, curves, cost) and is then run by `render`, `verify`, `bench`
+//! and `stress`. A method's name lives in one place, its [`HiddenSurface::name`]: the
+//! command line, the tables and the file names all read it from there.
 
 use raster_core::{HiddenSurface, Shot};
-use visibility_image::{RayCast, RayCastBrute, ZBuffer};
+use visibility_image::{DepthStorage, RayCast, RayCastBrute, ZBuffer};
 
 /// Every registered hidden-surface method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Method {
     /// The z-buffer (visibility-image).
-    #[value(name = "zbuffer")]
     ZBuffer,
     /// Visible-surface ray casting through the BVH (visibility-image).
-    #[value(name = "raycast")]
     RayCast,
     /// Ray casting against every triangle (visibility-image), the reference loop.
-    #[value(name = "raycast-brute")]
     RayCastBrute,
+}
+
+impl clap::ValueEnum for Method {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Method::ALL
+    }
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()))
+    }
 }
 
 impl Method {
@@ -31,22 +39,37 @@ impl Method {
         }
     }
 
-    /// Stable name.
+    /// Stable name: the method's own ([`HiddenSurface::name`]).
     pub fn name(self) -> &'static str {
+        self.instance().name()
+    }
+
+    /// The method's other settings of its quality knob, beside its default (for the
+    /// coplanar-gap report of `stress`), with their names.
+    pub fn variants(self) -> Vec<(String, Box<dyn HiddenSurface>)> {
         match self {
-            Method::ZBuffer => "zbuffer",
-            Method::RayCast => "raycast",
-            Method::RayCastBrute => "raycast-brute",
+            Method::ZBuffer => DepthStorage::ALL
+                .iter()
+                .filter(|&&s| s != DepthStorage::default())
+                .map(|&s| {
+                    let m: Box<dyn HiddenSurface> = Box::new(ZBuffer {
+                        depth: s,
+                        ..ZBuffer::default()
+                    });
+                    (format!("{} ({})", self.name(), s.name()), m)
+                })
+                .collect(),
+            Method::RayCast | Method::RayCastBrute => Vec::new(),
         }
     }
 
     /// The run-time-against-error curves of this method's quality knobs (`cargo xtask
     /// bench`): register a new method's curves here.
-    pub fn curves(self, ctx: &crate::bench::Ctx) -> anyhow::Result<Vec<crate::bench::Curve>> {
+    pub fn curves(self, ctx: &crate::curves::Ctx) -> anyhow::Result<Vec<crate::curves::Curve>> {
         Ok(match self {
-            Method::ZBuffer => vec![crate::bench::depth_storage_curve(ctx)?],
-            Method::RayCast => vec![crate::bench::bvh_preset_curve(ctx)?],
-            Method::RayCastBrute => vec![crate::bench::brute_curve(ctx)?],
+            Method::ZBuffer => vec![crate::curves::depth_storage_curve(ctx)?],
+            Method::RayCast => vec![crate::curves::bvh_preset_curve(ctx)?],
+            Method::RayCastBrute => vec![crate::curves::brute_curve(ctx)?],
         })
     }
 
@@ -63,11 +86,36 @@ impl Method {
             _ => None,
         }
     }
+
+    /// What verify compares this method's visible set with: ray casting, except for ray
+    /// casting itself, which is compared with brute force where that is affordable and with
+    /// the z-buffer elsewhere (never with itself).
+    pub fn verify_reference(self, shot: &Shot) -> Method {
+        match self {
+            Method::RayCast if Method::RayCastBrute.too_costly(shot).is_none() => {
+                Method::RayCastBrute
+            }
+            Method::RayCast => Method::ZBuffer,
+            _ => Method::RayCast,
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::Method;
+
+    #[test]
+    fn names_are_unique_and_parse_back() {
+        use clap::ValueEnum as _;
+        let mut names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        for m in Method::ALL {
+            assert_eq!(Method::from_str(m.name(), false), Ok(m));
+        }
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), Method::ALL.len());
+    }
 
     /// Every registered method gives the same visible set, bit for bit, with 1, 2 and 8
     /// threads (the registry itself, so a new method is covered when it is added).

@@ -11,7 +11,7 @@ use anyhow::{Context, Result};
 use glam::{DVec3, Vec3};
 use indicatif::{ProgressBar, ProgressStyle};
 use raster_core::{BACKGROUND, Camera, HiddenSurface, Shot, View, VisibleSet};
-use visibility_image::{DepthStorage, RayCast, ZBuffer};
+use visibility_image::RayCast;
 
 use crate::methods::Method;
 
@@ -305,16 +305,8 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
         .iter()
         .map(|m| (m.name().to_owned(), m.instance()))
         .collect();
-    if methods.contains(&Method::ZBuffer) {
-        for s in &DepthStorage::ALL[1..] {
-            gap_methods.push((
-                format!("zbuffer ({})", s.name()),
-                Box::new(ZBuffer {
-                    depth: *s,
-                    ..ZBuffer::default()
-                }),
-            ));
-        }
+    for m in &methods {
+        gap_methods.extend(m.variants());
     }
     for (name, m) in &gap_methods {
         bar.set_message(format!("coplanar gaps {name}"));

@@ -1,6 +1,7 @@
 //! `cargo xtask verify`: every registered method on every scene of the suite, within its
-//! domain, compared with ray casting; a table, diff images for mismatches, and a non-zero
-//! exit on any mismatch.
+//! domain, compared with its reference ([`Method::verify_reference`]: ray casting, and ray
+//! casting itself with brute force or the z-buffer); a table, diff images for mismatches,
+//! and a non-zero exit on any mismatch.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -9,7 +10,6 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use raster_core::HiddenSurface;
 
 use crate::methods::Method;
 use crate::scenes::{NamedShot, resolve, shared_models, shared_scene_files};
@@ -50,6 +50,7 @@ enum Pending {
 struct Row {
     scene: String,
     method: &'static str,
+    reference: &'static str,
     status: String,
     equal: u64,
     ties: u64,
@@ -129,14 +130,16 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
         // Scene traits are computed once per scene; keep that out of the methods' times.
         let _ = s.shot.scene.traits();
-        bar.set_message(format!("{} raycast (reference)", s.name));
-        let reference = visibility_image::RayCast.render(&view);
+        // References, each rendered once per scene when some method needs it.
+        let mut references: Vec<(Method, raster_core::VisibleSet)> = Vec::new();
         for &m in &methods {
             bar.set_message(format!("{} {}", s.name, m.name()));
             let method = m.instance();
+            let reference_method = m.verify_reference(&s.shot);
             let mut row = Row {
                 scene: s.name.clone(),
                 method: m.name(),
+                reference: reference_method.name(),
                 status: String::new(),
                 equal: 0,
                 ties: 0,
@@ -151,7 +154,17 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                 let t = Instant::now();
                 let r = method.render(&view);
                 row.ms = t.elapsed().as_secs_f64() * 1e3;
-                let cmp = r.visible.compare(&reference.visible, &view);
+                if !references.iter().any(|(m, _)| *m == reference_method) {
+                    bar.set_message(format!("{} {} (reference)", s.name, reference_method.name()));
+                    let v = reference_method.instance().render(&view).visible;
+                    references.push((reference_method, v));
+                }
+                let reference = &references
+                    .iter()
+                    .find(|(m, _)| *m == reference_method)
+                    .expect("rendered above")
+                    .1;
+                let cmp = r.visible.compare(reference, &view);
                 row.equal = cmp.equal;
                 row.ties = cmp.ties();
                 row.mismatches = cmp.mismatches;
@@ -174,13 +187,13 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
     }
     bar.finish_and_clear();
     let mut table = String::from(
-        "| scene | method | equal | ties | mismatches | ms | status |\n|---|---|---:|---:|---:|---:|---|\n",
+        "| scene | method | reference | equal | ties | mismatches | ms | status |\n|---|---|---|---:|---:|---:|---:|---|\n",
     );
     for r in &rows {
         let _ = writeln!(
             table,
-            "| {} | {} | {} | {} | {} | {:.1} | {} |",
-            r.scene, r.method, r.equal, r.ties, r.mismatches, r.ms, r.status
+            "| {} | {} | {} | {} | {} | {} | {:.1} | {} |",
+            r.scene, r.method, r.reference, r.equal, r.ties, r.mismatches, r.ms, r.status
         );
     }
     out_raw!("{table}");
@@ -197,7 +210,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         .filter(|r| r.status == "ok" || r.status == "MISMATCH")
         .count();
     out!(
-        "{ran} runs, {} skipped, {bad} mismatched pixels (reference: raycast)",
+        "{ran} runs, {} skipped, {bad} mismatched pixels (reference: raycast; raycast against raycast-brute, or zbuffer where brute force is too slow)",
         rows.len() - ran
     );
     for w in &written {

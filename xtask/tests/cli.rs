@@ -129,7 +129,12 @@ fn verify_passes_on_an_embedded_scene() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert!(
-        stdout.contains("| cornell_box | zbuffer | 6144 | 0 | 0 |"),
+        stdout.contains("| cornell_box | zbuffer | raycast | 6144 | 0 | 0 |"),
+        "{stdout}"
+    );
+    // Ray casting is compared with brute force, not with itself.
+    assert!(
+        stdout.contains("| cornell_box | raycast | raycast-brute | 6144 | 0 | 0 |"),
         "{stdout}"
     );
     assert!(dir.path().join("report.md").exists());

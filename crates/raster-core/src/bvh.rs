@@ -845,3 +845,124 @@ impl Frustum {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn soup(rng: &mut ChaCha8Rng, n: usize, scale: f64, centre: DVec3) -> TriangleSet {
+        let mut set = TriangleSet::default();
+        for i in 0..n {
+            let c = centre + DVec3::new(rng.random(), rng.random(), rng.random()) * scale;
+            let e = scale * 0.2;
+            set.vertices.push(std::array::from_fn(|_| {
+                c + DVec3::new(
+                    rng.random_range(-e..e),
+                    rng.random_range(-e..e),
+                    rng.random_range(-e..e),
+                )
+            }));
+            set.faces.push(i as u32 / 2);
+        }
+        set
+    }
+
+    /// Rays from far-away origins (up to 1e8 times the scene size), aimed at points on the
+    /// triangles and at random points: the BVH finds exactly the hit brute force finds.
+    #[test]
+    fn bvh_equals_brute_force_from_far_origins() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for (scale, centre) in [
+            (1.0, DVec3::ZERO),
+            (1e-3, DVec3::splat(1e4)),
+            (1e5, DVec3::new(-3e6, 2e5, 0.0)),
+        ] {
+            let set = soup(&mut rng, 300, scale, centre);
+            for preset in [BuildPreset::Fastest, BuildPreset::Fast] {
+                let bvh = Bvh::build(&set, preset);
+                for k in 0..600 {
+                    let far = 10f64.powf(rng.random_range(0.0..8.0)) * scale;
+                    let dir0 = DVec3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    )
+                    .normalize();
+                    let target = if k % 2 == 0 {
+                        let t = set.vertices[rng.random_range(0..set.len())];
+                        let (a, b) = (rng.random::<f64>(), rng.random::<f64>());
+                        let (a, b) = if a + b > 1.0 { (1.0 - a, 1.0 - b) } else { (a, b) };
+                        t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b
+                    } else {
+                        centre + DVec3::new(rng.random(), rng.random(), rng.random()) * scale
+                    };
+                    let origin = target - dir0 * far;
+                    let dir = target - origin;
+                    let want = set.closest_hit_brute(origin, dir, 0.0, f64::INFINITY);
+                    let got = bvh.closest_hit(origin, dir, 0.0, f64::INFINITY);
+                    assert_eq!(got, want, "scale {scale} far {far:e} ray {k}");
+                    assert_eq!(
+                        bvh.occluded(origin, dir, 0.0, f64::INFINITY, None),
+                        want.is_some()
+                    );
+                    if let Some(h) = want {
+                        // Excluding the face hit finds the next face, as brute force does.
+                        let next = bvh.closest_hit_excluding(origin, dir, 0.0, f64::INFINITY, Some(h.face));
+                        let brute_next = brute(
+                            set.vertices
+                                .iter()
+                                .zip(&set.faces)
+                                .enumerate()
+                                .filter(|(_, (_, f))| **f != h.face)
+                                .map(|(i, (v, &f))| (*v, f, i as u32)),
+                            origin,
+                            dir,
+                            0.0,
+                            f64::INFINITY,
+                        );
+                        assert_eq!(next, brute_next);
+                        let s = bvh.surface(&h);
+                        let err = (s.point - (origin + dir * h.t)).length();
+                        assert!(err <= 1e-9 * (far + scale + centre.length()), "{err} {:?} {h:?}", s);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Coordinates near the f32 limit: the boxes are scaled into range, and the BVH still
+    /// finds what brute force finds.
+    #[test]
+    fn coordinates_near_the_f32_limit() {
+        let big = 3e38;
+        let set = TriangleSet {
+            vertices: vec![
+                [DVec3::ZERO, DVec3::new(big, 0.0, 0.0), DVec3::new(0.0, big, 0.0)],
+                [
+                    DVec3::new(-1.0, -1.0, -5.0),
+                    DVec3::new(1.0, -1.0, -5.0),
+                    DVec3::new(0.0, 1.0, -5.0),
+                ],
+                [
+                    DVec3::new(0.0, 0.0, -1.0),
+                    DVec3::new(1e-38, 0.0, -1.0),
+                    DVec3::new(0.0, 1e-38, -1.0),
+                ],
+            ],
+            faces: vec![0, 1, 2],
+        };
+        let bvh = Bvh::build(&set, BuildPreset::Fast);
+        for (o, d) in [
+            (DVec3::new(0.0, 0.0, 10.0), DVec3::NEG_Z),
+            (DVec3::new(1e37, 1e37, 10.0), DVec3::NEG_Z),
+            (DVec3::new(0.25, 0.1, 10.0), DVec3::new(0.0, 0.0, -1.0)),
+            (DVec3::new(1e-39, 1e-39, 10.0), DVec3::NEG_Z),
+        ] {
+            let want = set.closest_hit_brute(o, d, 0.0, f64::INFINITY);
+            assert!(want.is_some());
+            assert_eq!(bvh.closest_hit(o, d, 0.0, f64::INFINITY), want);
+        }
+    }
+}

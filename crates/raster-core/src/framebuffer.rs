@@ -126,6 +126,8 @@ pub struct MaskBuffer {
     width: u32,
     height: u32,
     words: Vec<u64>,
+    // Number of set bits, kept as bits change.
+    set: u64,
 }
 
 impl MaskBuffer {
@@ -137,6 +139,7 @@ impl MaskBuffer {
             width,
             height,
             words: vec![0; n],
+            set: 0,
         }
     }
     fn index(&self, x: u32, y: u32) -> usize {
@@ -152,17 +155,18 @@ impl MaskBuffer {
         let (w, b) = (i / 64, 1u64 << (i % 64));
         let was_clear = self.words[w] & b == 0;
         self.words[w] |= b;
+        self.set += u64::from(was_clear);
         was_clear
     }
-    /// Number of set bits.
+    /// Number of set bits (kept as bits change: O(1)).
     #[must_use]
     pub fn count(&self) -> u64 {
-        self.words.iter().map(|w| u64::from(w.count_ones())).sum()
+        self.set
     }
-    /// True when every pixel is set.
+    /// True when every pixel is set (O(1)).
     #[must_use]
     pub fn is_full(&self) -> bool {
-        self.count() == u64::from(self.width) * u64::from(self.height)
+        self.set == u64::from(self.width) * u64::from(self.height)
     }
 }
 
@@ -180,11 +184,14 @@ impl Framebuffer for MaskBuffer {
     }
     fn set(&mut self, x: u32, y: u32, p: bool) {
         let i = self.index(x, y);
+        let bit = 1u64 << (i % 64);
+        let was = self.words[i / 64] & bit != 0;
         if p {
-            self.words[i / 64] |= 1 << (i % 64);
+            self.words[i / 64] |= bit;
         } else {
-            self.words[i / 64] &= !(1 << (i % 64));
+            self.words[i / 64] &= !bit;
         }
+        self.set = self.set + u64::from(p) - u64::from(was);
     }
 }
 
@@ -206,5 +213,15 @@ mod tests {
         assert!(m.get(9, 9) && !m.get(0, 0));
         m.set(9, 9, false);
         assert_eq!(m.count(), 0);
+        // The running count agrees with the bits, and fullness is O(1).
+        let mut small = MaskBuffer::new(3, 3);
+        for i in 0..9 {
+            assert!(!small.is_full());
+            small.set(i % 3, i / 3, true);
+            small.set(i % 3, i / 3, true);
+        }
+        assert!(small.is_full());
+        let bits: u64 = (0..9).map(|i| u64::from(small.get(i % 3, i / 3))).sum();
+        assert_eq!(small.count(), bits);
     }
 }

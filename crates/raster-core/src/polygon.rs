@@ -348,6 +348,32 @@ impl View<'_> {
         out
     }
 
+    /// Per face, which way it faces the eye, exactly: `Front` when the eye is on the side
+    /// its normal points to (the face is counter-clockwise as seen), `Back` when not, `On`
+    /// when the eye lies in its plane (edge-on) or the face is degenerate. Decided on the
+    /// face's anchor ([`Plane::anchor`]) with exact predicates: the eye (the origin of view
+    /// space) against its plane in a perspective view, the sign of its projected area in an
+    /// orthographic one.
+    #[must_use]
+    pub fn facing(&self) -> Vec<Side> {
+        use rayon::prelude::*;
+        let persp = self.camera().is_perspective();
+        (0..self.scene().face_count() as u32)
+            .into_par_iter()
+            .map(|f| {
+                let Some(pl) = self.face_polygon(f).plane() else {
+                    return Side::On;
+                };
+                let [a, b, c] = pl.anchor;
+                if persp {
+                    crate::predicates::side_of_plane(a, b, c, DVec3::ZERO)
+                } else {
+                    Side::of(crate::predicates::orient2d(a.truncate(), b.truncate(), c.truncate()))
+                }
+            })
+            .collect()
+    }
+
     /// Clips view-space polygon `points` to the view volume (near and far planes, and the
     /// four sides when `sides`), in homogeneous clip space (Sutherland and Hodgman 1974):
     /// the one clip loop that triangles, faces and split pieces all go through. Returns the

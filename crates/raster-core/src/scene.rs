@@ -10,6 +10,7 @@ use std::sync::OnceLock;
 
 use glam::Vec3;
 
+use crate::topology::EdgeList;
 use crate::traits::{Intersections, SceneTraits};
 use crate::triangulate::{TriangulationKind, triangulate_polygon};
 
@@ -156,6 +157,16 @@ pub enum SceneError {
         /// Its vertex count.
         len: usize,
     },
+    /// A face's corner normals do not match its vertices, or one is not finite.
+    #[error("face {face} has {normals} corner normals for {vertices} vertices, or a non-finite one")]
+    BadNormals {
+        /// Face id.
+        face: usize,
+        /// Number of normals given.
+        normals: usize,
+        /// Number of vertices.
+        vertices: usize,
+    },
     /// A face refers to a material that does not exist.
     #[error("face {face} refers to material {material}, but there are only {count}")]
     BadMaterial {
@@ -176,6 +187,8 @@ pub enum SceneError {
 pub struct SceneBuilder {
     positions: Vec<Vec3>,
     faces: Vec<(Vec<u32>, u32, u32)>,
+    // Per face: its OBJ `vn` normals, one per corner, where the file gave them.
+    normals: Vec<Option<Vec<Vec3>>>,
     materials: Vec<Material>,
     objects: Vec<Object>,
     lights: Vec<Light>,
@@ -214,7 +227,15 @@ impl SceneBuilder {
         let obj = self.objects.len() as u32 - 1;
         self.objects.last_mut().expect("object exists").face_count += 1;
         self.faces.push((vertices.to_vec(), material, obj));
+        self.normals.push(None);
         (self.faces.len() - 1) as u32
+    }
+    /// Adds a face with a normal per corner (OBJ `vn`, as given: they are normalised when
+    /// the scene is built; zero ones stay zero and mean "none").
+    pub fn face_with_normals(&mut self, vertices: &[u32], normals: &[Vec3], material: u32) -> u32 {
+        let id = self.face(vertices, material);
+        self.normals[id as usize] = Some(normals.to_vec());
+        id
     }
     /// Adds a light.
     pub fn light(&mut self, l: Light) {
@@ -264,6 +285,8 @@ impl SceneBuilder {
         // Validate faces.
         let mut faces = Vec::with_capacity(self.faces.len());
         let mut face_indices = Vec::new();
+        let any_normals = self.normals.iter().any(Option::is_some);
+        let mut corner_normals = Vec::new();
         for (f, (verts, mat, obj)) in self.faces.iter().enumerate() {
             if verts.len() < 3 {
                 return Err(SceneError::TooFewVertices {
@@ -287,6 +310,21 @@ impl SceneBuilder {
                 })?;
                 face_indices.push(w);
             }
+            if any_normals {
+                match &self.normals[f] {
+                    Some(n) if n.len() == verts.len() && n.iter().all(|v| v.is_finite()) => {
+                        corner_normals.extend(n.iter().map(|v| v.normalize_or_zero()));
+                    }
+                    Some(n) => {
+                        return Err(SceneError::BadNormals {
+                            face: f,
+                            normals: n.len(),
+                            vertices: verts.len(),
+                        });
+                    }
+                    None => corner_normals.extend(std::iter::repeat_n(Vec3::ZERO, verts.len())),
+                }
+            }
             faces.push(Face {
                 start,
                 len: verts.len() as u32,
@@ -302,11 +340,13 @@ impl SceneBuilder {
             objects: self.objects,
             lights: self.lights,
             ambient: self.ambient,
+            corner_normals,
             triangles: Vec::new(),
             triangle_face: Vec::new(),
             concave_faces: 0,
             traits: OnceLock::new(),
             intersections: OnceLock::new(),
+            edges: OnceLock::new(),
         };
         scene.triangulate();
         Ok(scene)
@@ -323,11 +363,15 @@ pub struct Scene {
     objects: Vec<Object>,
     lights: Vec<Light>,
     ambient: Vec3,
+    // OBJ normals per face corner (parallel to face_indices), zero where none; empty when
+    // the scene has none at all.
+    corner_normals: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
     triangle_face: Vec<u32>,
     concave_faces: usize,
     traits: OnceLock<SceneTraits>,
     intersections: OnceLock<Intersections>,
+    edges: OnceLock<EdgeList>,
 }
 
 impl Clone for Scene {
@@ -340,11 +384,13 @@ impl Clone for Scene {
             objects: self.objects.clone(),
             lights: self.lights.clone(),
             ambient: self.ambient,
+            corner_normals: self.corner_normals.clone(),
             triangles: self.triangles.clone(),
             triangle_face: self.triangle_face.clone(),
             concave_faces: self.concave_faces,
             traits: OnceLock::new(),
             intersections: OnceLock::new(),
+            edges: OnceLock::new(),
         }
     }
 }
@@ -437,6 +483,26 @@ impl Scene {
     pub fn traits(&self) -> &SceneTraits {
         self.traits.get_or_init(|| SceneTraits::compute(self))
     }
+    /// The edge list of the welded mesh, computed on first use and then kept.
+    pub fn edges(&self) -> &EdgeList {
+        self.edges.get_or_init(|| EdgeList::compute(self))
+    }
+    /// The OBJ normals (`vn`) of face `id`'s corners, unit length (zero where a given normal
+    /// was zero), or None when the file gave none for it.
+    #[must_use]
+    pub fn obj_normals(&self, id: u32) -> Option<&[Vec3]> {
+        if self.corner_normals.is_empty() {
+            return None;
+        }
+        let f = &self.faces[id as usize];
+        let n = &self.corner_normals[f.start as usize..(f.start + f.len) as usize];
+        (!n.iter().all(|v| *v == Vec3::ZERO)).then_some(n)
+    }
+    /// True when some face has OBJ normals.
+    #[must_use]
+    pub fn has_obj_normals(&self) -> bool {
+        self.corner_normals.iter().any(|v| *v != Vec3::ZERO)
+    }
     /// Which faces intersect, computed on first use and then kept.
     pub fn intersections(&self) -> &Intersections {
         self.intersections
@@ -468,7 +534,10 @@ impl Scene {
             if b.objects.len() <= face.object as usize {
                 b.object(self.objects[face.object as usize].name.clone());
             }
-            b.face(self.face_vertices(id as u32), face.material);
+            match self.obj_normals(id as u32) {
+                Some(n) => b.face_with_normals(self.face_vertices(id as u32), n, face.material),
+                None => b.face(self.face_vertices(id as u32), face.material),
+            };
         }
         b.build()
     }

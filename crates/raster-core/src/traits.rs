@@ -2,9 +2,9 @@
 //! consistently oriented), degenerate, non-planar and concave faces, material classes, and
 //! (on demand, see [`Intersections`]) whether faces intersect.
 //!
-//! Topology counts each undirected polygon edge between welded vertices: closed means every
-//! edge has exactly two faces, oriented means each such edge is walked once each way. O(E)
-//! with a hash map. The intersection test is an exact one (Shewchuk's `orient3d` via the
+//! Topology comes from the scene's edge list on welded vertices ([`crate::EdgeList`]):
+//! closed means every edge has exactly two faces, oriented means each such edge is walked
+//! once each way. O(E log E). The intersection test is an exact one (Shewchuk's `orient3d` via the
 //! robust crate): two triangles of different faces intersect when an edge of one strictly
 //! crosses the plane of the other within (or on the boundary of) it, or when coplanar
 //! triangles' interiors overlap; candidate pairs come from a uniform grid, O(n) expected.
@@ -57,61 +57,69 @@ impl SceneTraits {
     /// Computes the traits (prefer [`Scene::traits`], which keeps them).
     #[must_use]
     pub fn compute(scene: &Scene) -> Self {
-        // Topology over all faces, and per object.
-        let mut edges: HashMap<(u32, u32), (u32, i32)> = HashMap::new();
-        let mut closed_objects = Vec::with_capacity(scene.objects().len());
-        let mut outward_objects = Vec::with_capacity(scene.objects().len());
-        let mut degenerate = 0;
-        let mut non_planar = 0;
-        for (oi, obj) in scene.objects().iter().enumerate() {
-            let mut own: HashMap<(u32, u32), (u32, i32)> = HashMap::new();
-            for f in obj.first_face..obj.first_face + obj.face_count {
-                let v = scene.face_vertices(f);
-                for i in 0..v.len() {
-                    let (a, b) = (v[i], v[(i + 1) % v.len()]);
-                    if a == b {
-                        continue;
+        let edges = scene.edges();
+        let objects = scene.objects().len();
+        let object_of = |f: u32| scene.faces()[f as usize].object as usize;
+        // An object is closed when each of its edges has exactly two of its faces, walking
+        // it opposite ways.
+        let mut closed_objects = vec![true; objects];
+        let mut per_object: Vec<(usize, u32, i32)> = Vec::new();
+        for e in 0..edges.len() as u32 {
+            per_object.clear();
+            for u in edges.faces(e) {
+                let o = object_of(u.face);
+                let dir = if u.forward { 1 } else { -1 };
+                match per_object.iter_mut().find(|x| x.0 == o) {
+                    Some(x) => {
+                        x.1 += 1;
+                        x.2 += dir;
                     }
-                    let key = (a.min(b), a.max(b));
-                    let dir = if a < b { 1 } else { -1 };
-                    for map in [&mut edges, &mut own] {
-                        let e = map.entry(key).or_insert((0, 0));
-                        e.0 += 1;
-                        e.1 += dir;
-                    }
-                }
-                let p: Vec<DVec3> = v
-                    .iter()
-                    .map(|&i| scene.positions()[i as usize].as_dvec3())
-                    .collect();
-                let n = newell_normal(&p);
-                let repeated = (0..v.len()).any(|i| v[i] == v[(i + 1) % v.len()]);
-                if repeated || n == DVec3::ZERO {
-                    degenerate += 1;
-                } else if p.len() > 3 {
-                    let n = n.normalize();
-                    let c = p.iter().copied().sum::<DVec3>() / p.len() as f64;
-                    let (lo, hi) = p
-                        .iter()
-                        .fold((p[0], p[0]), |(l, h), &q| (l.min(q), h.max(q)));
-                    let size = (hi - lo).length();
-                    let off = p.iter().map(|&q| (q - c).dot(n).abs()).fold(0.0, f64::max);
-                    if off > 1e-6 * size {
-                        non_planar += 1;
-                    }
+                    None => per_object.push((o, 1, dir)),
                 }
             }
-            let _ = oi;
-            let closed = own.values().all(|&(n, d)| n == 2 && d == 0);
-            closed_objects.push(closed);
-            outward_objects.push(closed && shells_outward(scene, obj.first_face, obj.face_count));
+            for &(o, n, d) in &per_object {
+                if n != 2 || d != 0 {
+                    closed_objects[o] = false;
+                }
+            }
         }
-        let boundary_edges = edges.values().filter(|e| e.0 == 1).count() as u64;
-        let non_manifold_edges = edges.values().filter(|e| e.0 > 2).count() as u64;
+        let mut degenerate = 0;
+        let mut non_planar = 0;
+        for f in 0..scene.face_count() as u32 {
+            let v = scene.face_vertices(f);
+            let p: Vec<DVec3> = v
+                .iter()
+                .map(|&i| scene.positions()[i as usize].as_dvec3())
+                .collect();
+            let n = newell_normal(&p);
+            let repeated = (0..v.len()).any(|i| v[i] == v[(i + 1) % v.len()]);
+            if repeated || n == DVec3::ZERO {
+                degenerate += 1;
+            } else if p.len() > 3 {
+                let n = n.normalize();
+                let c = p.iter().copied().sum::<DVec3>() / p.len() as f64;
+                let (lo, hi) = p
+                    .iter()
+                    .fold((p[0], p[0]), |(l, h), &q| (l.min(q), h.max(q)));
+                let size = (hi - lo).length();
+                let off = p.iter().map(|&q| (q - c).dot(n).abs()).fold(0.0, f64::max);
+                if off > 1e-6 * size {
+                    non_planar += 1;
+                }
+            }
+        }
+        let outward_objects = scene
+            .objects()
+            .iter()
+            .zip(&closed_objects)
+            .map(|(obj, &closed)| closed && shells_outward(scene, obj.first_face, obj.face_count))
+            .collect();
+        let boundary_edges = edges.boundary_count();
+        let non_manifold_edges = edges.non_manifold_count();
         let m = scene.materials();
         Self {
             closed: boundary_edges == 0 && non_manifold_edges == 0,
-            oriented: edges.values().all(|&(n, d)| n != 2 || d == 0),
+            oriented: edges.oriented(),
             boundary_edges,
             non_manifold_edges,
             closed_objects,

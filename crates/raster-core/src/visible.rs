@@ -23,12 +23,18 @@ pub const EDGE_TOLERANCE_PX: f64 = 1e-3;
 /// Depths closer than this fraction of `far - near` are ties.
 pub const DEPTH_TOLERANCE: f64 = 1e-5;
 
-/// Face id and view depth per pixel centre.
+/// Face id and view depth per pixel centre; optionally, for shading, the scene triangle
+/// seen there and its perspective-correct barycentrics.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VisibleSet {
     ids: Buffer<u32>,
     depth: Buffer<f32>,
+    triangles: Option<Buffer<u32>>,
+    barycentrics: Option<Buffer<[f32; 2]>>,
 }
+
+/// Triangle index of "no triangle" in [`VisibleSet::triangles`].
+pub const NO_TRIANGLE: u32 = u32::MAX;
 
 /// Why two visible sets may differ at a pixel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -93,13 +99,82 @@ impl VisibleSet {
         Self {
             ids: Buffer::new(width, height, BACKGROUND),
             depth: Buffer::new(width, height, f32::INFINITY),
+            triangles: None,
+            barycentrics: None,
         }
     }
     /// From an id buffer and a depth buffer of the same size.
     #[must_use]
     pub fn from_parts(ids: Buffer<u32>, depth: Buffer<f32>) -> Option<Self> {
-        (ids.width() == depth.width() && ids.height() == depth.height())
-            .then_some(Self { ids, depth })
+        (ids.width() == depth.width() && ids.height() == depth.height()).then_some(Self {
+            ids,
+            depth,
+            triangles: None,
+            barycentrics: None,
+        })
+    }
+    /// The same set, carrying the scene triangle seen at each pixel ([`NO_TRIANGLE`] where
+    /// BACKGROUND), as a method that knows it provides it; None when the size differs.
+    #[must_use]
+    pub fn with_triangles(mut self, triangles: Buffer<u32>) -> Option<Self> {
+        if (triangles.width(), triangles.height()) != (self.width(), self.height()) {
+            return None;
+        }
+        self.triangles = Some(triangles);
+        self.barycentrics = None;
+        Some(self)
+    }
+    /// The scene triangle seen at each pixel, when the method provided it or
+    /// [`VisibleSet::attach_surface`] computed it.
+    #[must_use]
+    pub fn triangles(&self) -> Option<&Buffer<u32>> {
+        self.triangles.as_ref()
+    }
+    /// Perspective-correct barycentric weights `(b1, b2)` of vertices 1 and 2 of the
+    /// triangle at each pixel centre (`b0 = 1 - b1 - b2`), after
+    /// [`VisibleSet::attach_surface`].
+    #[must_use]
+    pub fn barycentrics(&self) -> Option<&Buffer<[f32; 2]>> {
+        self.barycentrics.as_ref()
+    }
+    /// The triangle and barycentrics `[b0, b1, b2]` at pixel `(x, y)`, when attached and
+    /// not BACKGROUND.
+    #[must_use]
+    pub fn surface_at(&self, x: u32, y: u32) -> Option<(u32, [f32; 3])> {
+        let t = self.triangles.as_ref()?.get(x, y);
+        let [b1, b2] = self.barycentrics.as_ref()?.get(x, y);
+        (t != NO_TRIANGLE).then_some((t, [1.0 - b1 - b2, b1, b2]))
+    }
+
+    /// Attaches what shading needs at every pixel: the scene triangle of the pixel's face
+    /// that the centre ray meets (kept where the method provided it; otherwise found among
+    /// the face's triangles by the watertight ray test, nearest first, the closest by
+    /// barycentric distance where the ray passes between them at an edge tie) and its
+    /// perspective-correct barycentrics at the pixel centre ([`View::fragment`]). O(pixels x
+    /// triangles per face), in parallel.
+    pub fn attach_surface(&mut self, view: &View<'_>) {
+        let (w, h) = (self.width(), self.height());
+        if self.triangles.is_none() {
+            let ids = &self.ids;
+            self.triangles = Some(Buffer::par_from_fn(w, h, |x, y| {
+                let f = ids.get(x, y);
+                if f == BACKGROUND {
+                    NO_TRIANGLE
+                } else {
+                    triangle_under(view, f, x, y)
+                }
+            }));
+        }
+        let tris = self.triangles.as_ref().expect("set above");
+        self.barycentrics = Some(Buffer::par_from_fn(w, h, |x, y| {
+            let t = tris.get(x, y);
+            if t == NO_TRIANGLE {
+                return [0.0; 2];
+            }
+            let p = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+            view.fragment(t, p.0, p.1)
+                .map_or([0.0; 2], |f| [f.bary[1] as f32, f.bary[2] as f32])
+        }));
     }
     /// Width.
     #[must_use]
@@ -237,6 +312,36 @@ pub fn face_depth(view: &View<'_>, face: u32, p: DVec2) -> f64 {
         }
     }
     best
+}
+
+/// The triangle of face `face` under the centre of pixel `(x, y)` (see
+/// [`VisibleSet::attach_surface`]).
+fn triangle_under(view: &View<'_>, face: u32, x: u32, y: u32) -> u32 {
+    let (o, d) = view.pixel_ray(x, y);
+    let r = WatertightRay::new(o, d);
+    let tf = view.scene().triangle_faces();
+    let first = tf.partition_point(|&f| f < face);
+    let mut best: Option<(f64, u32)> = None;
+    let mut closest: Option<(f64, u32)> = None;
+    for t in first..tf.len() {
+        if tf[t] != face {
+            break;
+        }
+        let v = view.triangle(t as u32);
+        if let Some(h) = r.intersect(v[0], v[1], v[2], f64::MIN_POSITIVE, f64::INFINITY)
+            && best.is_none_or(|b| h.t < b.0)
+        {
+            best = Some((h.t, t as u32));
+        }
+        let p = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+        if let Some(f) = view.fragment(t as u32, p.0, p.1) {
+            let inside = f.bary.iter().copied().fold(f64::INFINITY, f64::min);
+            if closest.is_none_or(|c| inside > c.0) {
+                closest = Some((inside, t as u32));
+            }
+        }
+    }
+    best.or(closest).map_or(first as u32, |b| b.1)
 }
 
 /// Classifies a pixel where one visible set has face `a` and another face `b` (either may

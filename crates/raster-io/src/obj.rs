@@ -7,6 +7,12 @@
 //! exist. Then tobj loads it with `triangulate: false` (its fan is wrong for concave faces),
 //! and its output is checked against the scan, face by face, so face ids are exactly the
 //! file order of `f` records (CONVENTIONS.md).
+//!
+//! Each MTL file is read and parsed once (scanned, then tobj's MTL parser); a face takes the
+//! material of the last `usemtl` before it. When a material name is defined more than once
+//! (in one MTL file or across the `mtllib`s of an OBJ), the first definition wins. An absent
+//! `Ka` is the material's `Kd`. OBJ normals (`vn`) are kept per face corner when every
+//! corner of a face names one; a face where only some corners do has none.
 
 use std::collections::HashMap;
 use std::io::BufReader;
@@ -21,8 +27,10 @@ use crate::source::{Source, read_text};
 /// What the pre-scan found.
 struct Scan {
     positions: Vec<Vec3>,
-    /// For each face: line and resolved 0-based position indices.
-    faces: Vec<(usize, Vec<usize>)>,
+    normals: Vec<Vec3>,
+    /// For each face: line, resolved 0-based position indices, and normal indices when
+    /// every corner has one.
+    faces: Vec<(usize, Vec<usize>, Option<Vec<usize>>)>,
     mtllibs: Vec<(usize, String)>,
     usemtl: Vec<(usize, String)>,
 }
@@ -43,6 +51,7 @@ fn parse_f32(s: &str) -> Option<f32> {
 
 fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
     let mut positions = Vec::new();
+    let mut normals = Vec::new();
     let (mut nt, mut nn) = (0usize, 0usize);
     let mut faces = Vec::new();
     let mut mtllibs = Vec::new();
@@ -122,9 +131,11 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
                 nt += 1;
             }
             "vn" => {
-                if rest.len() < 3 || rest.iter().take(3).any(|w| parse_f32(w).is_none()) {
-                    return Err(IoError::at(path, ln, "bad normal"));
+                let c: Vec<f32> = rest.iter().take(3).filter_map(|w| parse_f32(w)).collect();
+                if c.len() < 3 || c.iter().any(|x| !x.is_finite()) {
+                    return Err(IoError::at(path, ln, "bad normal: needs 3 finite numbers"));
                 }
+                normals.push(Vec3::new(c[0], c[1], c[2]));
                 nn += 1;
             }
             "f" => {
@@ -212,19 +223,22 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
             Ok(r as usize)
         };
         let mut idx = Vec::with_capacity(refs.len());
+        let mut nidx = Vec::with_capacity(refs.len());
         for (v, t, n) in refs {
             idx.push(resolve(v, np_now, np, "position")?);
             if let Some(t) = t {
                 resolve(t, nt_now, nt_all, "texture")?;
             }
             if let Some(n) = n {
-                resolve(n, nn_now, nn_all, "normal")?;
+                nidx.push(resolve(n, nn_now, nn_all, "normal")?);
             }
         }
-        faces.push((ln, idx));
+        let n = (nidx.len() == idx.len()).then_some(nidx);
+        faces.push((ln, idx, n));
     }
     Ok(Scan {
         positions,
+        normals,
         faces,
         mtllibs,
         usemtl,
@@ -278,6 +292,9 @@ fn scan_mtl(path: &Path, text: &str) -> Result<(), IoError> {
     Ok(())
 }
 
+/// Our material from tobj's: absent fields take [`Material::default`]'s values, and an
+/// absent `Ka` is the material's `Kd` (as every model of ../shared/models writes it, and as
+/// `Material::default` has it).
 fn convert_material(m: &tobj::Material) -> Material {
     let d = Material::default();
     let v = |a: Option<[f32; 3]>, dflt: Vec3| a.map_or(dflt, Vec3::from);
@@ -285,10 +302,11 @@ fn convert_material(m: &tobj::Material) -> Material {
         .unknown_param
         .get("Tr")
         .and_then(|s| s.trim().parse::<f32>().ok());
+    let kd = v(m.diffuse, d.kd);
     Material {
         name: m.name.clone(),
-        ka: v(m.ambient, Vec3::ZERO),
-        kd: v(m.diffuse, d.kd),
+        ka: v(m.ambient, kd),
+        kd,
         ks: v(m.specular, Vec3::ZERO),
         ns: m.shininess.unwrap_or(d.ns),
         ke: v(m.emissive, Vec3::ZERO),
@@ -347,24 +365,25 @@ pub fn load_obj(
             ));
         }
     }
-    // Geometry through tobj, materials resolved by us.
+    // Geometry through tobj; materials are ours (each MTL file parsed once, above), so
+    // tobj gets none and every face takes the material of the last `usemtl` before it.
     let opts = tobj::LoadOptions {
         triangulate: false,
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, _) = tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, |p| {
-        let mtext = read_text(source, &dir.join(p)).map_err(|_| tobj::LoadError::OpenFileFailed)?;
-        tobj::load_mtl_buf(&mut BufReader::new(mtext.as_bytes()))
+    let (models, _) = tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, |_| {
+        Ok((Vec::new(), Default::default()))
     })
     .map_err(|e| IoError::file(path, format!("OBJ error: {e}")))?;
-    let mat_base = materials.len();
     let local: Vec<u32> = materials
         .iter()
         .map(|m| builder.material(convert_material(m)))
         .collect();
     let mut default_mat: Option<u32> = None;
+    let mut next_usemtl = 0usize;
+    let mut current: Option<u32> = None;
     let mut face = 0usize;
     for model in &models {
         let mesh = &model.mesh;
@@ -379,16 +398,12 @@ pub fn load_obj(
         } else {
             mesh.face_arities.clone()
         };
-        let mat = match mesh.material_id {
-            Some(m) if m < mat_base => local[m],
-            _ => *default_mat.get_or_insert_with(|| builder.material(Material::default())),
-        };
         let mut start = 0usize;
         for &n in &arities {
             let idx = &mesh.indices[start..start + n as usize];
             start += n as usize;
             // Cross-check against the scan: same face, same positions.
-            let Some((ln, want)) = scan.faces.get(face) else {
+            let Some((ln, want, normal_idx)) = scan.faces.get(face) else {
                 return Err(IoError::file(
                     path,
                     "tobj returned more faces than the file has `f` records",
@@ -407,8 +422,22 @@ pub fn load_obj(
                     "face does not match what tobj loaded (unsupported OBJ construct)",
                 ));
             }
+            while next_usemtl < scan.usemtl.len() && scan.usemtl[next_usemtl].0 < *ln {
+                current = Some(local[by_name[&scan.usemtl[next_usemtl].1]]);
+                next_usemtl += 1;
+            }
+            let mat = match current {
+                Some(m) => m,
+                None => *default_mat.get_or_insert_with(|| builder.material(Material::default())),
+            };
             let verts: Vec<u32> = idx.iter().map(|&i| base[i as usize]).collect();
-            builder.face(&verts, mat);
+            match normal_idx {
+                Some(ni) => {
+                    let normals: Vec<Vec3> = ni.iter().map(|&i| scan.normals[i]).collect();
+                    builder.face_with_normals(&verts, &normals, mat)
+                }
+                None => builder.face(&verts, mat),
+            };
             face += 1;
         }
     }
@@ -453,5 +482,25 @@ mod tests {
         assert_eq!(s.face_vertices(2).len(), 4);
         // Welded: 4 distinct positions although tobj copies them per object.
         assert_eq!(s.positions().len(), 4);
+    }
+
+    #[test]
+    fn normals_materials_and_their_defaults() {
+        let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nvn 0 1 0\nusemtl twice\nf 1//1 2//1 3//2\nusemtl plain\nf 1 2 3\nf 1//1 2 3//1\n";
+        let mtl = "newmtl twice\nKd 0.1 0.2 0.3\nnewmtl plain\nKd 0.5 0.5 0.5\nnewmtl twice\nKd 1 1 1\n";
+        let s = load(obj, mtl).unwrap();
+        // vn kept per corner, normalised.
+        assert_eq!(
+            s.obj_normals(0).unwrap(),
+            &[Vec3::Z, Vec3::Z, Vec3::Y]
+        );
+        // No vn, or only some corners: none.
+        assert!(s.obj_normals(1).is_none() && s.obj_normals(2).is_none());
+        // The first definition of a repeated name wins; absent Ka is Kd.
+        let m = s.face_material(0);
+        assert_eq!(m.kd, Vec3::new(0.1, 0.2, 0.3));
+        assert_eq!(m.ka, m.kd);
+        assert_eq!(s.face_material(1).kd, Vec3::splat(0.5));
+        assert_eq!(raster_core::Material::default().ka, raster_core::Material::default().kd);
     }
 }

@@ -16,25 +16,8 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use glam::{DVec2, DVec3, Vec3};
-use raster_core::{
-    BACKGROUND, Buffer, Framebuffer, Light, View, VisibleSet, triangulate::newell_normal,
-};
-
-/// Unit world-space normal of every face (Newell's normal; zero for degenerate faces).
-#[must_use]
-pub fn face_normals(scene: &raster_core::Scene) -> Vec<DVec3> {
-    (0..scene.face_count() as u32)
-        .map(|f| {
-            let p: Vec<DVec3> = scene
-                .face_vertices(f)
-                .iter()
-                .map(|&i| scene.positions()[i as usize].as_dvec3())
-                .collect();
-            newell_normal(&p).normalize_or_zero()
-        })
-        .collect()
-}
+use glam::{DVec2, Vec3};
+use raster_core::{BACKGROUND, Buffer, Framebuffer, Light, View, VisibleSet, face_normals};
 
 /// Flat-shades `visible` (which must be a visible set of `view`): linear RGB per pixel,
 /// black where BACKGROUND.

@@ -12,6 +12,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
+use raster_core::visible::NO_TRIANGLE;
 use raster_core::{
     BACKGROUND, Buffer, Bvh, HiddenSurface, Hit, LeafList, Rendered, Report, View, VisibleSet,
 };
@@ -33,6 +34,7 @@ struct Band<'a> {
     width: u32,
     ids: &'a mut [u32],
     depth: &'a mut [f32],
+    triangles: &'a mut [u32],
     hits: u64,
 }
 
@@ -43,6 +45,7 @@ impl Band<'_> {
             let p = ((y - self.y0) * self.width + x) as usize;
             self.ids[p] = h.face;
             self.depth[p] = h.t as f32;
+            self.triangles[p] = h.triangle;
             self.hits += 1;
         }
     }
@@ -59,13 +62,15 @@ fn cast_bands(
     let (w, h) = (view.width(), view.height());
     let mut ids = Buffer::new(w, h, BACKGROUND);
     let mut depth = Buffer::new(w, h, f32::INFINITY);
+    let mut triangles = Buffer::new(w, h, NO_TRIANGLE);
     let band = (rows * w) as usize;
     let (hits, extra) = ids
         .as_mut_slice()
         .par_chunks_mut(band)
         .zip(depth.as_mut_slice().par_chunks_mut(band))
+        .zip(triangles.as_mut_slice().par_chunks_mut(band))
         .enumerate()
-        .map(|(b, (ids, depth))| {
+        .map(|(b, ((ids, depth), triangles))| {
             let y0 = b as u32 * rows;
             let y1 = (y0 + rows).min(h) - 1;
             let mut band = Band {
@@ -73,6 +78,7 @@ fn cast_bands(
                 width: w,
                 ids,
                 depth,
+                triangles,
                 hits: 0,
             };
             let extra = cast(&mut band, y0, y1);
@@ -80,7 +86,9 @@ fn cast_bands(
         })
         .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
     (
-        VisibleSet::from_parts(ids, depth).expect("same size"),
+        VisibleSet::from_parts(ids, depth)
+            .and_then(|v| v.with_triangles(triangles))
+            .expect("same size"),
         hits,
         extra,
     )

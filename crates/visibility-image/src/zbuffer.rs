@@ -7,8 +7,8 @@
 //! pixels); memory O(pixels). Depth is compared as nearness (1/depth, or -depth for
 //! orthographic views) evaluated exactly in f64 from the plane of the unclipped triangle,
 //! then rounded to the chosen [`DepthStorage`], so the other storages show the classic
-//! precision loss. Ties: equal stored depth keeps the smaller face id, so the result does not
-//! depend on drawing order or thread count; fragments outside `[near, far]` are rejected per
+//! precision loss. Ties: equal stored depth keeps the smaller triangle index (so the smaller
+//! face id), so the result does not depend on drawing order or thread count; fragments outside `[near, far]` are rejected per
 //! pixel (exactly as ray casting limits t). Degenerate triangles (zero area on screen,
 //! edge-on to the eye) are skipped and counted. Back faces are culled only where that is
 //! exact (closed, outward-oriented objects wholly beyond the near plane), decided once per
@@ -16,6 +16,7 @@
 
 use rayon::prelude::*;
 
+use raster_core::visible::NO_TRIANGLE;
 use raster_core::{BACKGROUND, Buffer, HiddenSurface, Rendered, Report, View, VisibleSet};
 
 /// How depth is stored in the buffer (the z-buffer's quality knob).
@@ -148,15 +149,18 @@ fn render_with(
         }
     }
     let (kmin, kmax) = view.nearness_range();
+    let tri_faces = view.scene().triangle_faces();
     let mut ids = Buffer::new(w, h, BACKGROUND);
     let mut depth = Buffer::new(w, h, f32::INFINITY);
+    let mut triangles = Buffer::new(w, h, NO_TRIANGLE);
     let band_px = (BAND * w) as usize;
     let fragments: u64 = ids
         .as_mut_slice()
         .par_chunks_mut(band_px)
         .zip(depth.as_mut_slice().par_chunks_mut(band_px))
+        .zip(triangles.as_mut_slice().par_chunks_mut(band_px))
         .enumerate()
-        .map(|(b, (id_band, depth_band))| {
+        .map(|(b, ((id_band, depth_band), tri_band))| {
             let y_lo = b as u32 * BAND;
             let y_hi = (y_lo + BAND).min(h);
             let mut near = vec![f64::NEG_INFINITY; id_band.len()];
@@ -173,15 +177,18 @@ fn render_with(
                     }
                     let s = quantize(k);
                     let p = ((y - y_lo) * w + x) as usize;
-                    if s > near[p] || (s == near[p] && t.face < id_band[p]) {
+                    // Ties: the smaller triangle index, so the smaller face id (triangles
+                    // are in face order).
+                    if s > near[p] || (s == near[p] && t.triangle < tri_band[p]) {
                         near[p] = s;
                         exact[p] = k;
-                        id_band[p] = t.face;
+                        tri_band[p] = t.triangle;
                     }
                 });
             }
             for p in 0..id_band.len() {
-                if id_band[p] != BACKGROUND {
+                if tri_band[p] != NO_TRIANGLE {
+                    id_band[p] = tri_faces[tri_band[p] as usize];
                     depth_band[p] = view.nearness_to_depth(exact[p]) as f32;
                 }
             }
@@ -198,7 +205,9 @@ fn render_with(
     report.add("raster_triangles", prep.raster_triangles);
     report.add("fragments", fragments);
     Rendered {
-        visible: VisibleSet::from_parts(ids, depth).expect("same size"),
+        visible: VisibleSet::from_parts(ids, depth)
+            .and_then(|v| v.with_triangles(triangles))
+            .expect("same size"),
         report,
     }
 }

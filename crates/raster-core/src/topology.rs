@@ -1,0 +1,390 @@
+//! Mesh topology on exactly welded positions: the edge list with the faces on each side,
+//! boundary and non-manifold edges, coplanar neighbours, creases and, per view, silhouettes.
+//!
+//! An edge is an unordered pair of welded vertices used by at least one polygon edge
+//! (DESIGN.md: topology is computed on positions welded exactly, not on tobj's indices).
+//! [`EdgeList::compute`] sorts every polygon edge by its vertex pair, O(E log E); edges are
+//! in order of their vertex pairs, and the faces of each edge in face order. Each face use
+//! records whether the face walks the edge from its smaller vertex to its larger one, so
+//! orientation (an edge of two faces walked once each way) is read off directly. Coplanar
+//! neighbours are decided exactly (Shewchuk's `orient3d` on the f32 positions: every vertex
+//! of both faces on one plane, normals pointing the same way); creases compare the angle
+//! between the faces' Newell normals with a threshold; silhouettes compare the faces' facing
+//! for a view, decided exactly ([`crate::View::facing`]). Degenerate input: edges of a
+//! repeated vertex (`a == a`) are not edges; faces with no normal are never coplanar with
+//! anything and make no crease.
+
+use glam::DVec3;
+
+use crate::predicates::{Side, orient3d};
+use crate::scene::Scene;
+use crate::triangulate::newell_normal;
+
+/// One use of an edge by a face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct EdgeFace {
+    /// The face.
+    pub face: u32,
+    /// True when the face walks the edge from `vertices[0]` to `vertices[1]`.
+    pub forward: bool,
+}
+
+/// An edge between two welded vertices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Edge {
+    /// Its welded vertices, smaller index first.
+    pub vertices: [u32; 2],
+    first: u32,
+    count: u32,
+    /// Its two faces are coplanar neighbours: both faces planar on one plane (exactly),
+    /// facing the same way, so the edge is invisible in a drawing of the surface.
+    pub coplanar: bool,
+}
+
+impl Edge {
+    /// Number of face uses.
+    #[must_use]
+    pub fn face_count(&self) -> usize {
+        self.count as usize
+    }
+    /// Used by one face only.
+    #[must_use]
+    pub fn is_boundary(&self) -> bool {
+        self.count == 1
+    }
+    /// Used by three or more faces.
+    #[must_use]
+    pub fn is_non_manifold(&self) -> bool {
+        self.count > 2
+    }
+}
+
+/// How an edge looks in a view ([`EdgeList::classify`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct EdgeClass {
+    /// Used by one face only.
+    pub boundary: bool,
+    /// Used by three or more faces.
+    pub non_manifold: bool,
+    /// Between two faces of which one faces the eye and the other faces away (a contour
+    /// edge of the view).
+    pub silhouette: bool,
+    /// Between two faces whose normals differ by more than the crease angle.
+    pub crease: bool,
+    /// Between coplanar neighbours ([`Edge::coplanar`]).
+    pub coplanar: bool,
+}
+
+impl EdgeClass {
+    /// A feature line of a drawing: boundary, silhouette or crease (non-manifold edges too).
+    #[must_use]
+    pub fn is_feature(&self) -> bool {
+        self.boundary || self.non_manifold || self.silhouette || self.crease
+    }
+}
+
+/// Every edge of a scene's welded mesh with the faces on each side.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdgeList {
+    edges: Vec<Edge>,
+    uses: Vec<EdgeFace>,
+    /// For each face, its edges in the order of its vertices (edge `i` joins vertex `i` and
+    /// vertex `i + 1`); `u32::MAX` where the two vertices are the same.
+    face_edges: Vec<u32>,
+    face_edge_start: Vec<u32>,
+}
+
+impl EdgeList {
+    /// Computes the edge list (prefer [`Scene::edges`], which keeps it).
+    #[must_use]
+    pub fn compute(scene: &Scene) -> Self {
+        // Every polygon edge as (smaller vertex, larger vertex, face, forward, corner slot).
+        let mut all: Vec<(u32, u32, u32, bool, u32)> = Vec::new();
+        let mut face_edge_start = Vec::with_capacity(scene.face_count() + 1);
+        let mut slot = 0u32;
+        for f in 0..scene.face_count() as u32 {
+            face_edge_start.push(slot);
+            let v = scene.face_vertices(f);
+            for i in 0..v.len() {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                if a != b {
+                    all.push((a.min(b), a.max(b), f, a < b, slot));
+                }
+                slot += 1;
+            }
+        }
+        face_edge_start.push(slot);
+        all.sort_unstable();
+        let mut edges = Vec::new();
+        let mut uses = Vec::with_capacity(all.len());
+        let mut face_edges = vec![u32::MAX; slot as usize];
+        let mut i = 0;
+        while i < all.len() {
+            let (a, b) = (all[i].0, all[i].1);
+            let first = uses.len() as u32;
+            let id = edges.len() as u32;
+            while i < all.len() && all[i].0 == a && all[i].1 == b {
+                uses.push(EdgeFace {
+                    face: all[i].2,
+                    forward: all[i].3,
+                });
+                face_edges[all[i].4 as usize] = id;
+                i += 1;
+            }
+            edges.push(Edge {
+                vertices: [a, b],
+                first,
+                count: uses.len() as u32 - first,
+                coplanar: false,
+            });
+        }
+        let mut list = Self {
+            edges,
+            uses,
+            face_edges,
+            face_edge_start,
+        };
+        let planar: Vec<bool> = (0..scene.face_count() as u32)
+            .map(|f| exactly_planar(scene, f))
+            .collect();
+        for e in 0..list.edges.len() {
+            let faces = list.faces(e as u32);
+            if faces.len() == 2 {
+                let (f, g) = (faces[0].face, faces[1].face);
+                list.edges[e].coplanar =
+                    planar[f as usize] && planar[g as usize] && coplanar_pair(scene, f, g);
+            }
+        }
+        list
+    }
+
+    /// Number of edges.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.edges.len()
+    }
+    /// True when there are none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.edges.is_empty()
+    }
+    /// All edges, in order of their vertex pairs.
+    #[must_use]
+    pub fn edges(&self) -> &[Edge] {
+        &self.edges
+    }
+    /// Edge `e`.
+    #[must_use]
+    pub fn get(&self, e: u32) -> &Edge {
+        &self.edges[e as usize]
+    }
+    /// The faces using edge `e`, in face order.
+    #[must_use]
+    pub fn faces(&self, e: u32) -> &[EdgeFace] {
+        let edge = &self.edges[e as usize];
+        &self.uses[edge.first as usize..(edge.first + edge.count) as usize]
+    }
+    /// The edges of face `f`, one per polygon edge in vertex order (`u32::MAX` for an edge
+    /// from a vertex to itself).
+    #[must_use]
+    pub fn face_edges(&self, f: u32) -> &[u32] {
+        let (a, b) = (
+            self.face_edge_start[f as usize],
+            self.face_edge_start[f as usize + 1],
+        );
+        &self.face_edges[a as usize..b as usize]
+    }
+    /// Number of boundary edges.
+    #[must_use]
+    pub fn boundary_count(&self) -> u64 {
+        self.edges.iter().filter(|e| e.is_boundary()).count() as u64
+    }
+    /// Number of non-manifold edges.
+    #[must_use]
+    pub fn non_manifold_count(&self) -> u64 {
+        self.edges.iter().filter(|e| e.is_non_manifold()).count() as u64
+    }
+    /// True when every edge with two faces is walked once each way by them.
+    #[must_use]
+    pub fn oriented(&self) -> bool {
+        (0..self.edges.len() as u32).all(|e| {
+            let f = self.faces(e);
+            f.len() != 2 || f[0].forward != f[1].forward
+        })
+    }
+
+    /// Angle in radians between the normals of the two faces of edge `e` (0 for a flat
+    /// continuation, up to pi for a fold back), or None when it does not have exactly two
+    /// faces or one has no normal. `normals` are unit face normals ([`crate::face_normals`]).
+    #[must_use]
+    pub fn dihedral_angle(&self, e: u32, normals: &[DVec3]) -> Option<f64> {
+        let f = self.faces(e);
+        if f.len() != 2 {
+            return None;
+        }
+        let (a, b) = (normals[f[0].face as usize], normals[f[1].face as usize]);
+        if a == DVec3::ZERO || b == DVec3::ZERO {
+            return None;
+        }
+        // The faces of an oriented edge wind it opposite ways; if they wind it the same way
+        // one of them is flipped, and its normal is turned for the comparison.
+        let b = if f[0].forward == f[1].forward { -b } else { b };
+        Some(a.angle_between(b))
+    }
+
+    /// How every edge looks in `view`: boundary, non-manifold, silhouette (one face facing
+    /// the eye, the other away, decided exactly by [`crate::View::facing`]), crease (dihedral
+    /// angle above `crease_deg`), coplanar.
+    #[must_use]
+    pub fn classify(&self, view: &crate::View<'_>, crease_deg: f64) -> Vec<EdgeClass> {
+        let facing = view.facing();
+        let normals = crate::normals::face_normals(view.scene());
+        let threshold = crease_deg.to_radians();
+        (0..self.edges.len() as u32)
+            .map(|e| {
+                let edge = &self.edges[e as usize];
+                let faces = self.faces(e);
+                let silhouette = faces.len() == 2 && {
+                    let (a, b) = (facing[faces[0].face as usize], facing[faces[1].face as usize]);
+                    // Faces wound the same way along the edge: one is flipped.
+                    let b = if faces[0].forward == faces[1].forward {
+                        b.flip()
+                    } else {
+                        b
+                    };
+                    (a == Side::Front && b == Side::Back) || (a == Side::Back && b == Side::Front)
+                };
+                EdgeClass {
+                    boundary: edge.is_boundary(),
+                    non_manifold: edge.is_non_manifold(),
+                    silhouette,
+                    crease: self
+                        .dihedral_angle(e, &normals)
+                        .is_some_and(|a| a > threshold),
+                    coplanar: edge.coplanar,
+                }
+            })
+            .collect()
+    }
+}
+
+fn position(scene: &Scene, i: u32) -> DVec3 {
+    scene.positions()[i as usize].as_dvec3()
+}
+
+/// Three vertices of face `f` spanning its plane (the largest fan triangle along the
+/// Newell normal), or None for a degenerate face.
+fn anchor(scene: &Scene, f: u32) -> Option<[DVec3; 3]> {
+    let p: Vec<DVec3> = scene
+        .face_vertices(f)
+        .iter()
+        .map(|&i| position(scene, i))
+        .collect();
+    crate::polygon::Plane::from_points(&p).map(|pl| pl.anchor)
+}
+
+/// Every vertex of face `f` on the plane of its anchor, exactly.
+fn exactly_planar(scene: &Scene, f: u32) -> bool {
+    let Some(a) = anchor(scene, f) else {
+        return false;
+    };
+    scene
+        .face_vertices(f)
+        .iter()
+        .all(|&i| orient3d(a[0], a[1], a[2], position(scene, i)) == 0.0)
+}
+
+/// Faces `f` and `g` (each exactly planar) lie on one plane and face the same way.
+fn coplanar_pair(scene: &Scene, f: u32, g: u32) -> bool {
+    let Some(a) = anchor(scene, f) else {
+        return false;
+    };
+    let on = scene
+        .face_vertices(g)
+        .iter()
+        .all(|&i| orient3d(a[0], a[1], a[2], position(scene, i)) == 0.0);
+    let pf: Vec<DVec3> = scene.face_vertices(f).iter().map(|&i| position(scene, i)).collect();
+    let pg: Vec<DVec3> = scene.face_vertices(g).iter().map(|&i| position(scene, i)).collect();
+    on && newell_normal(&pf).dot(newell_normal(&pg)) > 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::SceneBuilder;
+    use glam::Vec3;
+
+    fn cube(split_top: bool) -> Scene {
+        let mut b = SceneBuilder::new();
+        let p: Vec<u32> = (0..8)
+            .map(|i| {
+                b.position(Vec3::new(
+                    (i & 1) as f32,
+                    ((i >> 1) & 1) as f32,
+                    ((i >> 2) & 1) as f32,
+                ))
+            })
+            .collect();
+        // Outward, counter-clockwise seen from outside.
+        let quads = [
+            [0, 2, 3, 1], // z = 0
+            [4, 5, 7, 6], // z = 1
+            [0, 1, 5, 4], // y = 0
+            [2, 6, 7, 3], // y = 1 (top)
+            [0, 4, 6, 2], // x = 0
+            [1, 3, 7, 5], // x = 1
+        ];
+        for (k, q) in quads.iter().enumerate() {
+            if split_top && k == 3 {
+                b.face(&[p[q[0]], p[q[1]], p[q[2]]], 0);
+                b.face(&[p[q[0]], p[q[2]], p[q[3]]], 0);
+            } else {
+                b.face(&q.map(|i| p[i]), 0);
+            }
+        }
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn closed_cube_has_every_edge_twice_and_is_oriented() {
+        for split in [false, true] {
+            let s = cube(split);
+            let e = EdgeList::compute(&s);
+            assert_eq!(e.len(), if split { 13 } else { 12 });
+            assert!(e.edges().iter().all(|x| x.face_count() == 2));
+            assert!(e.oriented());
+            assert_eq!((e.boundary_count(), e.non_manifold_count()), (0, 0));
+            let coplanar: Vec<_> = e.edges().iter().filter(|x| x.coplanar).collect();
+            assert_eq!(coplanar.len(), usize::from(split), "the top's diagonal");
+            let normals = crate::normals::face_normals(&s);
+            for i in 0..e.len() as u32 {
+                let a = e.dihedral_angle(i, &normals).unwrap();
+                let want = if e.get(i).coplanar { 0.0 } else { std::f64::consts::FRAC_PI_2 };
+                assert!((a - want).abs() < 1e-12, "edge {i}: {a}");
+            }
+            // Every face lists its edges, and each of them lists the face.
+            for f in 0..s.face_count() as u32 {
+                for &ed in e.face_edges(f) {
+                    assert!(e.faces(ed).iter().any(|u| u.face == f));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn boundary_and_non_manifold_edges() {
+        // Three triangles on one edge (a "book" of three pages), plus nothing else.
+        let mut b = SceneBuilder::new();
+        let a = b.position(Vec3::ZERO);
+        let c = b.position(Vec3::Y);
+        for x in [Vec3::X, Vec3::Z, -Vec3::X] {
+            let p = b.position(x);
+            b.face(&[a, c, p], 0);
+        }
+        let s = b.build().unwrap();
+        let e = EdgeList::compute(&s);
+        assert_eq!(e.len(), 7);
+        assert_eq!(e.non_manifold_count(), 1);
+        assert_eq!(e.boundary_count(), 6);
+    }
+}
