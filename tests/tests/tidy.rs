@@ -49,8 +49,72 @@ fn no_mul_add_or_fast_math() {
         let s = std::fs::read_to_string(&p).unwrap();
         assert!(!s.contains(".mul_add("), "{} uses mul_add", p.display());
     }
-    let cargo = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
-    assert!(!cargo.contains("fast-math"));
+    for manifest in manifests() {
+        let text = std::fs::read_to_string(&manifest).unwrap();
+        assert!(
+            !text.contains("fast-math"),
+            "{} enables fast-math",
+            manifest.display()
+        );
+    }
+}
+
+/// Every Cargo.toml of the workspace: the root's and each member's.
+fn manifests() -> Vec<PathBuf> {
+    let mut v = vec![
+        root().join("Cargo.toml"),
+        root().join("xtask/Cargo.toml"),
+        root().join("tests/Cargo.toml"),
+    ];
+    for e in std::fs::read_dir(root().join("crates")).unwrap() {
+        let p = e.unwrap().path().join("Cargo.toml");
+        if p.exists() {
+            v.push(p);
+        }
+    }
+    assert!(v.len() >= 11, "{v:?}");
+    v
+}
+
+#[test]
+fn only_raster_io_knows_file_formats() {
+    // No other crate depends on a format library, nor names one in its code.
+    let formats = ["image", "tobj", "toml", "serde", "exr", "png"];
+    for manifest in manifests() {
+        if manifest.ends_with("raster-io/Cargo.toml") || manifest == root().join("Cargo.toml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&manifest).unwrap();
+        for line in text.lines() {
+            let name = line.split(['.', ' ', '=']).next().unwrap_or("");
+            assert!(
+                !formats.contains(&name),
+                "{} depends on {name}: only raster-io knows file formats",
+                manifest.display()
+            );
+        }
+    }
+    for p in all_rust_files() {
+        let s = p.to_string_lossy();
+        if s.contains("/raster-io/") || p.ends_with("tidy.rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).unwrap();
+        for bad in ["tobj::", "image::", "toml::", "serde::"] {
+            assert!(!names_path(&text, bad), "{} uses {bad}", p.display());
+        }
+    }
+}
+
+/// True when `text` has `path` not as the tail of a longer name (`visibility_image::` is
+/// not `image::`).
+fn names_path(text: &str, path: &str) -> bool {
+    text.match_indices(path).any(|(i, _)| {
+        text[..i]
+            .chars()
+            .next_back()
+            .is_none_or(|c| !(c.is_alphanumeric() || c == '_'))
+    })
 }
 
 #[test]
@@ -141,7 +205,15 @@ fn no_crate_but_xtask_prints() {
             continue;
         }
         let text = std::fs::read_to_string(&p).unwrap();
-        for bad in ["println!", "eprintln!", "print!(", "std::fs::"] {
+        for bad in [
+            "println!",
+            "eprintln!",
+            "print!(",
+            "std::fs::",
+            "stdout()",
+            "stderr()",
+            "io::Write",
+        ] {
             let allowed = bad == "std::fs::" && (s.contains("raster-io") || s.contains("testkit"));
             assert!(
                 allowed || !text.contains(bad),

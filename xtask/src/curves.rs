@@ -198,4 +198,3 @@ pub fn brute_curve(ctx: &Ctx) -> Result<Curve> {
         points,
     })
 }
-

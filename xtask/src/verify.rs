@@ -155,7 +155,11 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                 let r = method.render(&view);
                 row.ms = t.elapsed().as_secs_f64() * 1e3;
                 if !references.iter().any(|(m, _)| *m == reference_method) {
-                    bar.set_message(format!("{} {} (reference)", s.name, reference_method.name()));
+                    bar.set_message(format!(
+                        "{} {} (reference)",
+                        s.name,
+                        reference_method.name()
+                    ));
                     let v = reference_method.instance().render(&view).visible;
                     references.push((reference_method, v));
                 }

@@ -893,7 +893,11 @@ mod tests {
                     let target = if k % 2 == 0 {
                         let t = set.vertices[rng.random_range(0..set.len())];
                         let (a, b) = (rng.random::<f64>(), rng.random::<f64>());
-                        let (a, b) = if a + b > 1.0 { (1.0 - a, 1.0 - b) } else { (a, b) };
+                        let (a, b) = if a + b > 1.0 {
+                            (1.0 - a, 1.0 - b)
+                        } else {
+                            (a, b)
+                        };
                         t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b
                     } else {
                         centre + DVec3::new(rng.random(), rng.random(), rng.random()) * scale
@@ -909,7 +913,13 @@ mod tests {
                     );
                     if let Some(h) = want {
                         // Excluding the face hit finds the next face, as brute force does.
-                        let next = bvh.closest_hit_excluding(origin, dir, 0.0, f64::INFINITY, Some(h.face));
+                        let next = bvh.closest_hit_excluding(
+                            origin,
+                            dir,
+                            0.0,
+                            f64::INFINITY,
+                            Some(h.face),
+                        );
                         let brute_next = brute(
                             set.vertices
                                 .iter()
@@ -925,7 +935,11 @@ mod tests {
                         assert_eq!(next, brute_next);
                         let s = bvh.surface(&h);
                         let err = (s.point - (origin + dir * h.t)).length();
-                        assert!(err <= 1e-9 * (far + scale + centre.length()), "{err} {:?} {h:?}", s);
+                        assert!(
+                            err <= 1e-9 * (far + scale + centre.length()),
+                            "{err} {:?} {h:?}",
+                            s
+                        );
                     }
                 }
             }
@@ -939,7 +953,11 @@ mod tests {
         let big = 3e38;
         let set = TriangleSet {
             vertices: vec![
-                [DVec3::ZERO, DVec3::new(big, 0.0, 0.0), DVec3::new(0.0, big, 0.0)],
+                [
+                    DVec3::ZERO,
+                    DVec3::new(big, 0.0, 0.0),
+                    DVec3::new(0.0, big, 0.0),
+                ],
                 [
                     DVec3::new(-1.0, -1.0, -5.0),
                     DVec3::new(1.0, -1.0, -5.0),

@@ -51,7 +51,6 @@ pub mod view;
 pub mod visible;
 
 pub use bvh::{BuildPreset, Bvh, Frustum, Hit, LeafList, TriangleSet};
-pub use ray::{SurfacePoint, TriangleHit, WatertightRay};
 pub use camera::{Camera, CameraError, Projection};
 pub use clip2d::Region;
 pub use framebuffer::{Buffer, Framebuffer, MaskBuffer};
@@ -61,6 +60,7 @@ pub use normals::{CornerNormals, NormalSource, NormalWeighting, face_normals};
 pub use polygon::{ClipScratch, Plane, Polygon, ScreenPolygon, Split};
 pub use predicates::Side;
 pub use raster::{FillRule, RasterPolygon, RasterTriangle, SUBPIXEL_BITS, ScreenPlane};
+pub use ray::{SurfacePoint, TriangleHit, WatertightRay};
 pub use scene::{BACKGROUND, Face, Light, Material, Object, Scene, SceneBuilder, SceneError};
 pub use topology::{Edge, EdgeClass, EdgeFace, EdgeList};
 pub use traits::{Intersections, SceneTraits};

@@ -200,9 +200,15 @@ mod tests {
         };
         let vis = lines.polylines(true);
         assert_eq!(vis.len(), 2);
-        let long = vis.iter().find(|l| l.len() == 4).expect("chain of 3 pieces");
+        let long = vis
+            .iter()
+            .find(|l| l.len() == 4)
+            .expect("chain of 3 pieces");
         let xs: Vec<f64> = long.iter().map(|p| p.x).collect();
-        assert!(xs == [0.0, 1.0, 2.0, 3.0] || xs == [3.0, 2.0, 1.0, 0.0], "{xs:?}");
+        assert!(
+            xs == [0.0, 1.0, 2.0, 3.0] || xs == [3.0, 2.0, 1.0, 0.0],
+            "{xs:?}"
+        );
         assert_eq!(lines.polylines(false).len(), 1);
         assert!((lines.length(true) - (3.0 + 2f64.sqrt())).abs() < 1e-12);
     }

@@ -86,8 +86,11 @@ impl CornerNormals {
                     let obj = scene.obj_normals(f as u32);
                     for i in 0..face.len as usize {
                         let n = obj.map_or(Vec3::ZERO, |n| n[i]);
-                        normals[face.start as usize + i] =
-                            if n == Vec3::ZERO { faces[f].as_vec3() } else { n };
+                        normals[face.start as usize + i] = if n == Vec3::ZERO {
+                            faces[f].as_vec3()
+                        } else {
+                            n
+                        };
                     }
                 }
             }
@@ -206,7 +209,14 @@ mod tests {
     /// sphere (a "geodesic" sphere built here, so the test has no dependency).
     fn sphere(k: u32) -> Scene {
         let mut tris: Vec<[DVec3; 3]> = Vec::new();
-        let a = [DVec3::X, DVec3::Y, DVec3::Z, -DVec3::X, -DVec3::Y, -DVec3::Z];
+        let a = [
+            DVec3::X,
+            DVec3::Y,
+            DVec3::Z,
+            -DVec3::X,
+            -DVec3::Y,
+            -DVec3::Z,
+        ];
         for (i, j, l) in [
             (0, 1, 2),
             (1, 3, 2),
@@ -251,11 +261,18 @@ mod tests {
 
     #[test]
     fn vertex_normals_of_a_sphere_converge_to_the_analytic_ones() {
-        for w in [NormalWeighting::Average, NormalWeighting::Area, NormalWeighting::Angle] {
+        for w in [
+            NormalWeighting::Average,
+            NormalWeighting::Area,
+            NormalWeighting::Angle,
+        ] {
             let errs: Vec<f64> = (2..=5)
                 .map(|k| {
                     let s = sphere(k);
-                    max_error(&s, &CornerNormals::compute(&s, NormalSource::Vertex(w), None))
+                    max_error(
+                        &s,
+                        &CornerNormals::compute(&s, NormalSource::Vertex(w), None),
+                    )
                 })
                 .collect();
             for pair in errs.windows(2) {
@@ -273,17 +290,35 @@ mod tests {
     fn crease_keeps_a_cube_hard_and_obj_normals_are_kept() {
         let mut b = SceneBuilder::new();
         let p: Vec<u32> = (0..8)
-            .map(|i| b.position(Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32)))
+            .map(|i| {
+                b.position(Vec3::new(
+                    (i & 1) as f32,
+                    ((i >> 1) & 1) as f32,
+                    ((i >> 2) & 1) as f32,
+                ))
+            })
             .collect();
-        for q in [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]] {
+        for q in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ] {
             b.face(&q.map(|i| p[i]), 0);
         }
         let up = [Vec3::Y; 3];
-        let tri = [b.position(Vec3::new(5.0, 0.0, 0.0)), b.position(Vec3::new(6.0, 0.0, 0.0)), b.position(Vec3::new(5.0, 0.0, 1.0))];
+        let tri = [
+            b.position(Vec3::new(5.0, 0.0, 0.0)),
+            b.position(Vec3::new(6.0, 0.0, 0.0)),
+            b.position(Vec3::new(5.0, 0.0, 1.0)),
+        ];
         b.face_with_normals(&tri, &up.map(|v| v * 2.0), 0);
         let s = b.build().unwrap();
         let faces = face_normals(&s);
-        let creased = CornerNormals::compute(&s, NormalSource::Vertex(NormalWeighting::Angle), Some(30.0));
+        let creased =
+            CornerNormals::compute(&s, NormalSource::Vertex(NormalWeighting::Angle), Some(30.0));
         for f in 0..6 {
             for n in creased.face(&s, f) {
                 assert!((n.as_dvec3() - faces[f as usize]).length() < 1e-6);

@@ -368,9 +368,27 @@ impl View<'_> {
                 if persp {
                     crate::predicates::side_of_plane(a, b, c, DVec3::ZERO)
                 } else {
-                    Side::of(crate::predicates::orient2d(a.truncate(), b.truncate(), c.truncate()))
+                    Side::of(crate::predicates::orient2d(
+                        a.truncate(),
+                        b.truncate(),
+                        c.truncate(),
+                    ))
                 }
             })
+            .collect()
+    }
+
+    /// The clipped screen polygons of [`View::polygons`], in their order (parallel,
+    /// deterministic): what polygon methods rasterize.
+    #[must_use]
+    pub fn screen_polygons(&self) -> Vec<ScreenPolygon> {
+        use rayon::prelude::*;
+        self.polygons()
+            .par_iter()
+            .map_init(ClipScratch::default, |scratch, p| {
+                self.screen_polygon(p, scratch)
+            })
+            .flatten()
             .collect()
     }
 

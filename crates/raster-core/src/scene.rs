@@ -158,7 +158,9 @@ pub enum SceneError {
         len: usize,
     },
     /// A face's corner normals do not match its vertices, or one is not finite.
-    #[error("face {face} has {normals} corner normals for {vertices} vertices, or a non-finite one")]
+    #[error(
+        "face {face} has {normals} corner normals for {vertices} vertices, or a non-finite one"
+    )]
     BadNormals {
         /// Face id.
         face: usize,

@@ -245,7 +245,10 @@ impl EdgeList {
                 let edge = &self.edges[e as usize];
                 let faces = self.faces(e);
                 let silhouette = faces.len() == 2 && {
-                    let (a, b) = (facing[faces[0].face as usize], facing[faces[1].face as usize]);
+                    let (a, b) = (
+                        facing[faces[0].face as usize],
+                        facing[faces[1].face as usize],
+                    );
                     // Faces wound the same way along the edge: one is flipped.
                     let b = if faces[0].forward == faces[1].forward {
                         b.flip()
@@ -303,8 +306,16 @@ fn coplanar_pair(scene: &Scene, f: u32, g: u32) -> bool {
         .face_vertices(g)
         .iter()
         .all(|&i| orient3d(a[0], a[1], a[2], position(scene, i)) == 0.0);
-    let pf: Vec<DVec3> = scene.face_vertices(f).iter().map(|&i| position(scene, i)).collect();
-    let pg: Vec<DVec3> = scene.face_vertices(g).iter().map(|&i| position(scene, i)).collect();
+    let pf: Vec<DVec3> = scene
+        .face_vertices(f)
+        .iter()
+        .map(|&i| position(scene, i))
+        .collect();
+    let pg: Vec<DVec3> = scene
+        .face_vertices(g)
+        .iter()
+        .map(|&i| position(scene, i))
+        .collect();
     on && newell_normal(&pf).dot(newell_normal(&pg)) > 0.0
 }
 
@@ -359,7 +370,11 @@ mod tests {
             let normals = crate::normals::face_normals(&s);
             for i in 0..e.len() as u32 {
                 let a = e.dihedral_angle(i, &normals).unwrap();
-                let want = if e.get(i).coplanar { 0.0 } else { std::f64::consts::FRAC_PI_2 };
+                let want = if e.get(i).coplanar {
+                    0.0
+                } else {
+                    std::f64::consts::FRAC_PI_2
+                };
                 assert!((a - want).abs() < 1e-12, "edge {i}: {a}");
             }
             // Every face lists its edges, and each of them lists the face.

@@ -487,13 +487,11 @@ mod tests {
     #[test]
     fn normals_materials_and_their_defaults() {
         let obj = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nvn 0 1 0\nusemtl twice\nf 1//1 2//1 3//2\nusemtl plain\nf 1 2 3\nf 1//1 2 3//1\n";
-        let mtl = "newmtl twice\nKd 0.1 0.2 0.3\nnewmtl plain\nKd 0.5 0.5 0.5\nnewmtl twice\nKd 1 1 1\n";
+        let mtl =
+            "newmtl twice\nKd 0.1 0.2 0.3\nnewmtl plain\nKd 0.5 0.5 0.5\nnewmtl twice\nKd 1 1 1\n";
         let s = load(obj, mtl).unwrap();
         // vn kept per corner, normalised.
-        assert_eq!(
-            s.obj_normals(0).unwrap(),
-            &[Vec3::Z, Vec3::Z, Vec3::Y]
-        );
+        assert_eq!(s.obj_normals(0).unwrap(), &[Vec3::Z, Vec3::Z, Vec3::Y]);
         // No vn, or only some corners: none.
         assert!(s.obj_normals(1).is_none() && s.obj_normals(2).is_none());
         // The first definition of a repeated name wins; absent Ka is Kd.
@@ -501,6 +499,9 @@ mod tests {
         assert_eq!(m.kd, Vec3::new(0.1, 0.2, 0.3));
         assert_eq!(m.ka, m.kd);
         assert_eq!(s.face_material(1).kd, Vec3::splat(0.5));
-        assert_eq!(raster_core::Material::default().ka, raster_core::Material::default().kd);
+        assert_eq!(
+            raster_core::Material::default().ka,
+            raster_core::Material::default().kd
+        );
     }
 }
