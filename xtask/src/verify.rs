@@ -130,8 +130,19 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
         // Scene traits are computed once per scene; keep that out of the methods' times.
         let _ = s.shot.scene.traits();
-        // References, each rendered once per scene when some method needs it.
-        let mut references: Vec<(Method, raster_core::VisibleSet)> = Vec::new();
+        // Every render of this scene, kept: a method that is another's reference is
+        // rendered once, timed where it is first needed.
+        let mut rendered: Vec<(Method, raster_core::VisibleSet, f64)> = Vec::new();
+        let render = |m: Method, rendered: &mut Vec<(Method, raster_core::VisibleSet, f64)>| {
+            if let Some(i) = rendered.iter().position(|r| r.0 == m) {
+                return i;
+            }
+            bar.set_message(format!("{} {}", s.name, m.name()));
+            let t = Instant::now();
+            let v = m.instance().render(&view).visible;
+            rendered.push((m, v, t.elapsed().as_secs_f64() * 1e3));
+            rendered.len() - 1
+        };
         for &m in &methods {
             bar.set_message(format!("{} {}", s.name, m.name()));
             let method = m.instance();
@@ -151,24 +162,11 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             } else if let Some(why) = m.too_costly(&s.shot) {
                 row.status = format!("skipped: too slow ({why})");
             } else {
-                let t = Instant::now();
-                let r = method.render(&view);
-                row.ms = t.elapsed().as_secs_f64() * 1e3;
-                if !references.iter().any(|(m, _)| *m == reference_method) {
-                    bar.set_message(format!(
-                        "{} {} (reference)",
-                        s.name,
-                        reference_method.name()
-                    ));
-                    let v = reference_method.instance().render(&view).visible;
-                    references.push((reference_method, v));
-                }
-                let reference = &references
-                    .iter()
-                    .find(|(m, _)| *m == reference_method)
-                    .expect("rendered above")
-                    .1;
-                let cmp = r.visible.compare(reference, &view);
+                let i = render(m, &mut rendered);
+                let j = render(reference_method, &mut rendered);
+                row.ms = rendered[i].2;
+                let (r, reference) = (&rendered[i].1, &rendered[j].1);
+                let cmp = r.compare(reference, &view);
                 row.equal = cmp.equal;
                 row.ties = cmp.ties();
                 row.mismatches = cmp.mismatches;
@@ -181,7 +179,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                     std::fs::create_dir_all(&out)
                         .with_context(|| format!("creating {}", out.display()))?;
                     let p = out.join(format!("{}-{}-diff.png", s.name, m.name()));
-                    raster_io::write_png_rgb8(&p, &cmp.diff_image(&r.visible))?;
+                    raster_io::write_png_rgb8(&p, &cmp.diff_image(r))?;
                     written.push(p);
                 }
             }
