@@ -37,7 +37,7 @@ pub struct Hit {
     pub triangle: u32,
     /// Face id.
     pub face: u32,
-    /// Ray parameter (the view depth for rays from [`View::pixel_ray`]).
+    /// Ray parameter (the view depth for rays from [`crate::View::pixel_ray`]).
     pub t: f64,
     /// Barycentric weight of the triangle's vertex 1.
     pub u: f64,
@@ -72,7 +72,7 @@ pub enum BuildPreset {
     Fastest,
     /// `very_fast_build`.
     VeryFast,
-    /// `fast_build` (what [`View::bvh`] uses).
+    /// `fast_build` (what [`crate::View::bvh`] uses).
     Fast,
     /// `medium_build`.
     Medium,
