@@ -150,6 +150,31 @@ fn cases(quick: bool) -> Vec<Case> {
             "",
         ));
     }
+    // The extremes: coordinates up to the f32 limit beside tiny triangles, far planes at
+    // 1e30 and at infinity, a near plane at 1e-6, a floor crossing the near plane at a
+    // grazing angle from behind the eye.
+    for huge in [1e20f32, 1e30, 3e38] {
+        v.push(case(
+            format!("coordinates {huge:.0e}, far 1e30"),
+            testkit::stress::extreme_triangles(huge, 1e30, 128, 128),
+            None,
+            "a huge, an ordinary and a tiny (1e-38) triangle",
+        ));
+    }
+    for (near, far) in [(1e-6, 1e6), (0.5, 1e30), (0.5, f64::INFINITY)] {
+        v.push(case(
+            format!("near {near:.0e}, far {far:.0e}"),
+            testkit::stress::clip_planes(near, far, 160, 120),
+            None,
+            "",
+        ));
+        v.push(case(
+            format!("grazing near crossing, near {near:.0e}, far {far:.0e}"),
+            testkit::stress::grazing_near(near, far, 160, 120),
+            None,
+            "a floor from behind the eye, 1e-3 below it",
+        ));
+    }
     let mut sizes = vec![
         (1, 1),
         (2, 3),
@@ -183,9 +208,9 @@ fn compare(result: &VisibleSet, reference: &VisibleSet, view: &View<'_>) -> (u64
     )
 }
 
-/// Smallest relative gap (of `far - near`) at which `m` still shows the front face of a
-/// nearly coplanar pair everywhere outside edge ties; and whether every gap above the tie
-/// band was resolved.
+/// Smallest gap (relative to the depth) at which `m` still shows the front face of a nearly
+/// coplanar pair everywhere outside edge ties; and whether every gap above the tie band was
+/// resolved.
 fn smallest_gap(m: &dyn HiddenSurface) -> (Option<f64>, bool) {
     let mut smallest = None;
     let mut ok_above_band = true;
@@ -251,7 +276,7 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
                 status: String::new(),
                 pass: true,
             };
-            if let Some(req) = method.domain().violation(&c.shot.scene) {
+            if let Some(req) = method.domain().violation_in(&view) {
                 row.status = format!("outside domain ({req})");
             } else if let Some(why) = m.too_costly(&c.shot) {
                 row.status = format!("skipped: too slow ({why})");
@@ -299,8 +324,49 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
             pass,
         });
     }
+    // Beyond the supported range: refused with a clear error.
+    let cam = testkit::scenes::cornell_box(8, 8).camera;
+    let refused = Camera::new(
+        DVec3::new(1e39, 0.0, 0.0),
+        cam.target(),
+        cam.up(),
+        cam.projection(),
+        cam.near(),
+        cam.far(),
+    );
+    rows.push(Row {
+        case: "camera eye at 1e39".into(),
+        method: "(all)".into(),
+        equal: 0,
+        ties: 0,
+        mismatches: 0,
+        error: 0.0,
+        pass: refused.is_err(),
+        status: match refused {
+            Err(e) => format!("refused: {e}"),
+            Ok(_) => "FAIL: accepted".into(),
+        },
+    });
+    let obj = "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n";
+    let mut b = raster_core::SceneBuilder::new();
+    let src = raster_io::Memory::new().with("far.obj", obj);
+    let loaded = raster_io::load_obj(&src, std::path::Path::new("far.obj"), &mut b);
+    rows.push(Row {
+        case: "OBJ coordinate 1e39".into(),
+        method: "(all)".into(),
+        equal: 0,
+        ties: 0,
+        mismatches: 0,
+        error: 0.0,
+        pass: loaded.is_err(),
+        status: match loaded {
+            Err(e) => format!("refused: {e}"),
+            Ok(_) => "FAIL: accepted".into(),
+        },
+    });
     // Nearly coplanar stacks: the smallest gap each method resolves.
-    let mut gaps = String::from("| method | smallest gap resolved (of far - near) |\n|---|---:|\n");
+    let mut gaps =
+        String::from("| method | smallest gap resolved (relative to depth) |\n|---|---:|\n");
     let mut gap_methods: Vec<(String, Box<dyn HiddenSurface>)> = methods
         .iter()
         .map(|m| (m.name().to_owned(), m.instance()))

@@ -26,6 +26,16 @@ pub enum CameraError {
     /// A value is NaN or infinite.
     #[error("camera: {0} is not finite")]
     NonFinite(&'static str),
+    /// A position is outside the range the methods guarantee exact results in.
+    #[error(
+        "camera: {what} coordinate {value:e} is outside the supported range (|x| <= {MAX_COORDINATE:.3e}, the f32 range of scene positions)"
+    )]
+    OutOfRange {
+        /// Which value.
+        what: &'static str,
+        /// The coordinate.
+        value: f64,
+    },
     /// `eye == target`.
     #[error("camera: eye and target are the same point")]
     EyeIsTarget,
@@ -47,7 +57,13 @@ pub enum CameraError {
     BadProjection(String),
 }
 
-/// A look-at camera with near and far planes.
+/// The largest coordinate magnitude of a camera's eye and target: the f32 range, which
+/// every scene position lies in. Inside it all the arithmetic that follows (f64, relative to
+/// the eye) stays far from overflow: view-space coordinates stay below 1e39, their cubes below
+/// 1e117.
+pub const MAX_COORDINATE: f64 = f32::MAX as f64;
+
+/// A look-at camera with near and far planes (`far` may be infinite).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Camera {
     eye: DVec3,
@@ -74,7 +90,13 @@ impl Camera {
                 return Err(CameraError::NonFinite(name));
             }
         }
-        if !near.is_finite() || !far.is_finite() {
+        for (what, v) in [("eye", eye), ("target", target)] {
+            if let Some(&value) = v.to_array().iter().find(|c| c.abs() > MAX_COORDINATE) {
+                return Err(CameraError::OutOfRange { what, value });
+            }
+        }
+        // near finite; far finite or +inf (an infinite far plane).
+        if !near.is_finite() || far.is_nan() || far == f64::NEG_INFINITY {
             return Err(CameraError::NonFinite("near/far"));
         }
         let ortho = matches!(projection, Projection::Orthographic { .. });
@@ -142,7 +164,7 @@ impl Camera {
     pub fn near(&self) -> f64 {
         self.near
     }
-    /// Far plane (view depth).
+    /// Far plane (view depth); `f64::INFINITY` for an infinite far plane.
     #[must_use]
     pub fn far(&self) -> f64 {
         self.far
@@ -231,6 +253,33 @@ mod tests {
             Camera::new(e, DVec3::ZERO, DVec3::Y, p, 0.0, 2.0),
             Err(CameraError::BadRange { .. })
         ));
+        // An infinite far plane is a far plane; NaN and -inf are not.
+        assert!(Camera::new(e, DVec3::ZERO, DVec3::Y, p, 1e-6, f64::INFINITY).is_ok());
+        assert!(Camera::new(e, DVec3::ZERO, DVec3::Y, p, 1.0, f64::NAN).is_err());
+        assert!(Camera::new(e, DVec3::ZERO, DVec3::Y, p, f64::INFINITY, f64::INFINITY).is_err());
+        // Positions beyond the f32 range are refused.
+        assert!(matches!(
+            Camera::new(
+                DVec3::new(1e39, 0.0, 0.0),
+                DVec3::ZERO,
+                DVec3::Y,
+                p,
+                1.0,
+                2.0
+            ),
+            Err(CameraError::OutOfRange { what: "eye", .. })
+        ));
+        assert!(
+            Camera::new(
+                DVec3::new(3e38, 0.0, 0.0),
+                DVec3::ZERO,
+                DVec3::Y,
+                p,
+                1.0,
+                2.0
+            )
+            .is_ok()
+        );
         assert!(matches!(
             Camera::new(
                 e,

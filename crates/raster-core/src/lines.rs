@@ -148,7 +148,7 @@ pub trait HiddenLine: Send + Sync {
     }
     /// [`HiddenLine::render`] after checking the domain.
     fn render_checked(&self, view: &View<'_>) -> Result<RenderedLines, DomainError> {
-        match self.domain().violation(view.scene()) {
+        match self.domain().violation_in(view) {
             Some(requirement) => Err(DomainError {
                 method: self.name(),
                 requirement,

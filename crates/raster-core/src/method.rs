@@ -16,6 +16,9 @@ pub enum Requirement {
     ClosedOrientedObjects,
     /// Every face is planar (within 1e-6 of its size).
     PlanarFaces,
+    /// The view has a finite far plane, or is a perspective view (an orthographic view with
+    /// an infinite far plane has no finite depth range to quantise).
+    FiniteOrthographicRange,
 }
 
 impl fmt::Display for Requirement {
@@ -24,6 +27,7 @@ impl fmt::Display for Requirement {
             Requirement::NoIntersectingFaces => "no intersecting faces",
             Requirement::ClosedOrientedObjects => "closed, consistently oriented objects",
             Requirement::PlanarFaces => "planar faces",
+            Requirement::FiniteOrthographicRange => "a finite far plane (in an orthographic view)",
         })
     }
 }
@@ -36,20 +40,37 @@ impl Domain {
     /// Exact on every scene.
     pub const ANY: Domain = Domain(&[]);
 
-    /// The first requirement `scene` fails, if any.
+    /// The first requirement on the scene that `scene` fails, if any (requirements on the
+    /// view are not checked: see [`Domain::violation_in`]).
     #[must_use]
     pub fn violation(&self, scene: &Scene) -> Option<Requirement> {
         self.0.iter().copied().find(|r| match r {
             Requirement::NoIntersectingFaces => !scene.intersections().none(),
             Requirement::ClosedOrientedObjects => !scene.traits().closed_objects.iter().all(|&c| c),
             Requirement::PlanarFaces => scene.traits().non_planar_faces > 0,
+            Requirement::FiniteOrthographicRange => false,
         })
+    }
+
+    /// The first requirement `view` (its scene and its camera) fails, if any.
+    #[must_use]
+    pub fn violation_in(&self, view: &View<'_>) -> Option<Requirement> {
+        let cam = view.camera();
+        self.0
+            .iter()
+            .copied()
+            .find(|r| {
+                *r == Requirement::FiniteOrthographicRange
+                    && !cam.is_perspective()
+                    && !cam.far().is_finite()
+            })
+            .or_else(|| self.violation(view.scene()))
     }
 }
 
 /// A method was asked to render a scene outside its domain.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("method `{method}` is exact only for scenes with {requirement}, and this scene has not")]
+#[error("method `{method}` is exact only for views with {requirement}, and this one has not")]
 pub struct DomainError {
     /// The method's name.
     pub method: &'static str,
@@ -107,9 +128,9 @@ pub trait HiddenSurface: Send + Sync {
     fn domain(&self) -> Domain {
         Domain::ANY
     }
-    /// [`HiddenSurface::render`] after checking the domain.
+    /// [`HiddenSurface::render`] after checking the domain (scene and view).
     fn render_checked(&self, view: &View<'_>) -> Result<Rendered, DomainError> {
-        match self.domain().violation(view.scene()) {
+        match self.domain().violation_in(view) {
             Some(requirement) => Err(DomainError {
                 method: self.name(),
                 requirement,

@@ -159,11 +159,6 @@ impl<'s> View<'s> {
     pub fn triangle(&self, t: u32) -> [DVec3; 3] {
         self.scene.triangles()[t as usize].map(|i| self.positions[i as usize])
     }
-    /// `far - near`: the depth range that the depth tie band is relative to.
-    #[must_use]
-    pub fn depth_range(&self) -> f64 {
-        self.camera.far() - self.camera.near()
-    }
 
     /// The view-space ray through image point `(px, py)` (pixel centres at `+0.5`): origin
     /// and direction, with `direction.z == -1` so that the ray parameter is the view depth.

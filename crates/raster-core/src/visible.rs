@@ -4,10 +4,14 @@
 //! A differing pixel is a tie when (edge) its centre lies within [`EDGE_TOLERANCE_PX`] of a
 //! projected boundary edge of either face involved (polygon edges after clipping to
 //! `[near, far]`, the clip edges included, triangulation diagonals excluded); (depth) both
-//! faces cover the centre and their depths along the centre ray differ by less than
-//! [`DEPTH_TOLERANCE`] of `far - near`; or (clip) one side is BACKGROUND and the other face's
-//! depth there is within that tolerance of the near or far plane. Everything else is a
-//! mismatch. This is the rule of ../shared/peers/compare_ids.py, computed independently of
+//! faces cover the centre and their depths `d1, d2` along the centre ray differ by less than
+//! [`DEPTH_TOLERANCE`]` * max(d1, d2)` ([`depth_tie`]); or (clip) one side is BACKGROUND and
+//! the other face's depth `d` there is within [`DEPTH_TOLERANCE`] of the near or the far
+//! plane's depth, relatively (`|d - near| < 1e-5 near`, [`clip_tie`]). Tolerances are
+//! relative to the depths involved, never to `far - near`, so a distant or infinite far
+//! plane widens no band; a distance or depth that is not finite (overflow, NaN) never makes
+//! a tie. Everything else is a mismatch. This is the rule of CONVENTIONS.md and of
+//! ../shared/peers/compare_ids.py (its default since 2026-12-15), computed independently of
 //! any method: from the scene's faces, in f64.
 
 use glam::DVec2;
@@ -20,8 +24,34 @@ use crate::view::View;
 
 /// Pixels within this distance of a projected edge are ties.
 pub const EDGE_TOLERANCE_PX: f64 = 1e-3;
-/// Depths closer than this fraction of `far - near` are ties.
+/// Depths closer than this fraction of the larger of them are ties.
 pub const DEPTH_TOLERANCE: f64 = 1e-5;
+
+/// The edge tie: a centre `distance` pixels from a projected edge (finite only).
+#[must_use]
+#[inline]
+pub fn edge_tie(distance: f64) -> bool {
+    distance.is_finite() && distance <= EDGE_TOLERANCE_PX
+}
+
+/// The depth tie: two faces at depths `d1`, `d2` along one centre ray, both finite, closer
+/// than [`DEPTH_TOLERANCE`] times the larger magnitude.
+#[must_use]
+#[inline]
+pub fn depth_tie(d1: f64, d2: f64) -> bool {
+    d1.is_finite() && d2.is_finite() && (d1 - d2).abs() < DEPTH_TOLERANCE * d1.abs().max(d2.abs())
+}
+
+/// The clip tie: a face at depth `d` (finite) against BACKGROUND, within [`DEPTH_TOLERANCE`]
+/// of the near or far plane relative to that plane's depth (an infinite far plane makes no
+/// tie).
+#[must_use]
+#[inline]
+pub fn clip_tie(d: f64, near: f64, far: f64) -> bool {
+    d.is_finite()
+        && ((d - near).abs() < DEPTH_TOLERANCE * near
+            || (far.is_finite() && (d - far).abs() < DEPTH_TOLERANCE * far))
+}
 
 /// Face id and view depth per pixel centre; optionally, for shading, the scene triangle
 /// seen there and its perspective-correct barycentrics.
@@ -356,10 +386,9 @@ pub fn classify_difference(view: &View<'_>, x: u32, y: u32, a: u32, b: u32) -> O
     }
     let faces = [a, b];
     let real = || faces.iter().copied().filter(|&f| f != BACKGROUND);
-    if real().any(|f| edge_distance(view, f, p) <= EDGE_TOLERANCE_PX) {
+    if real().any(|f| edge_tie(edge_distance(view, f, p))) {
         return Some(TieKind::Edge);
     }
-    let dtol = DEPTH_TOLERANCE * view.depth_range();
     let depth = |f: u32| {
         if f == BACKGROUND {
             f64::INFINITY
@@ -368,13 +397,12 @@ pub fn classify_difference(view: &View<'_>, x: u32, y: u32, a: u32, b: u32) -> O
         }
     };
     let (da, db) = (depth(a), depth(b));
-    if da.is_finite() && db.is_finite() && (da - db).abs() < dtol {
+    if depth_tie(da, db) {
         return Some(TieKind::Depth);
     }
     if (a == BACKGROUND) != (b == BACKGROUND) {
-        let d = if da.is_finite() { da } else { db };
-        let (n, f) = (view.camera().near(), view.camera().far());
-        if d.is_finite() && ((d - n).abs() < dtol || (d - f).abs() < dtol) {
+        let d = if a == BACKGROUND { db } else { da };
+        if clip_tie(d, view.camera().near(), view.camera().far()) {
             return Some(TieKind::Clip);
         }
     }
@@ -414,8 +442,8 @@ mod tests {
     fn ties_follow_the_conventions() {
         let (scene, cam) = setup(0.5);
         let view = View::new(&scene, &cam, 16, 16).unwrap();
-        // Inside both squares, away from edges: 0 and 1 differ by 0.5 in depth (range 10):
-        // a mismatch.
+        // Inside both squares, away from edges: 0 and 1 differ by 0.5 in depth (at 2): a
+        // mismatch.
         assert_eq!(classify_difference(&view, 5, 5, 0, 1), None);
         // Face against background inside the square: a mismatch.
         assert_eq!(classify_difference(&view, 5, 5, 0, BACKGROUND), None);
@@ -429,10 +457,14 @@ mod tests {
         // Depth of the faces along a centre ray.
         assert!((face_depth(&view, 0, DVec2::new(5.5, 5.5)) - 2.0).abs() < 1e-12);
         assert!(face_depth(&view, 0, DVec2::new(14.5, 14.5)).is_infinite());
-        // Nearly coplanar faces (gap 1e-5 of range 10 = 1e-4 > gap 5e-5): a depth tie.
-        let (scene, cam) = setup(5e-5);
+        // Nearly coplanar faces (gap 1e-5 of depth 2 = 2e-5 > gap 1e-5): a depth tie; a
+        // gap of 4e-5 is not.
+        let (scene, cam) = setup(1e-5);
         let view = View::new(&scene, &cam, 16, 16).unwrap();
         assert_eq!(classify_difference(&view, 5, 5, 0, 1), Some(TieKind::Depth));
+        let (scene, cam) = setup(4e-5);
+        let view = View::new(&scene, &cam, 16, 16).unwrap();
+        assert_eq!(classify_difference(&view, 5, 5, 0, 1), None);
         // A square with an edge through a row of centres: x = 2.5 px.
         let mut b = SceneBuilder::new();
         let q = [[-5.5, 6.0], [2.0, 6.0], [2.0, -2.0], [-5.5, -2.0]]
@@ -445,6 +477,60 @@ mod tests {
             Some(TieKind::Edge)
         );
         assert_eq!(classify_difference(&view, 3, 5, 0, BACKGROUND), None);
+    }
+
+    #[test]
+    fn tie_predicates_are_relative_and_never_tie_on_non_finite_values() {
+        // Depth ties scale with the depths, not with any far plane.
+        assert!(depth_tie(2.0, 2.0 + 1.9e-5));
+        assert!(!depth_tie(2.0, 2.0 + 2.1e-5));
+        assert!(depth_tie(1e30, 1e30 * (1.0 + 9e-6)));
+        assert!(!depth_tie(1e30, 1e30 * (1.0 + 2e-5)));
+        assert!(depth_tie(1e-30, 1e-30 * (1.0 + 9e-6)));
+        // Clip ties: relative to the plane's depth; an infinite far plane makes none.
+        assert!(clip_tie(1.0 + 9e-6, 1.0, 10.0));
+        assert!(!clip_tie(1.0 + 2e-5, 1.0, 10.0));
+        assert!(clip_tie(1e30 * (1.0 - 9e-6), 1.0, 1e30));
+        assert!(
+            !clip_tie(1e29, 1.0, 1e30),
+            "a 1e30 far plane widens no band"
+        );
+        assert!(!clip_tie(1e300, 1.0, f64::INFINITY));
+        assert!(!clip_tie(5.0, 1.0, f64::INFINITY));
+        // Not finite: never a tie.
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            assert!(!depth_tie(bad, 2.0) && !depth_tie(2.0, bad) && !depth_tie(bad, bad));
+            assert!(!clip_tie(bad, 1.0, 10.0));
+            assert!(!edge_tie(bad));
+        }
+        assert!(edge_tie(0.0) && edge_tie(1e-3) && !edge_tie(1.1e-3));
+    }
+
+    #[test]
+    fn far_planes_widen_no_band() {
+        // Faces at depth 2 and 2.5: a mismatch whatever the far plane, even infinite.
+        for far in [11.0, 1e30, f64::INFINITY] {
+            let (scene, _) = setup(0.5);
+            let cam = Camera::new(
+                DVec3::ZERO,
+                DVec3::NEG_Z,
+                DVec3::Y,
+                Projection::Perspective { fovy_deg: 60.0 },
+                1.0,
+                far,
+            )
+            .unwrap();
+            let view = View::new(&scene, &cam, 16, 16).unwrap();
+            let c = DVec2::new(8.5, 8.5);
+            assert!((face_depth(&view, 0, c) - 2.0).abs() < 0.1);
+            assert!((face_depth(&view, 1, c) - 2.5).abs() < 0.1);
+            assert_eq!(classify_difference(&view, 8, 8, 0, 1), None, "far {far}");
+            assert_eq!(
+                classify_difference(&view, 8, 8, 0, BACKGROUND),
+                None,
+                "far {far}"
+            );
+        }
     }
 
     #[test]

@@ -77,6 +77,16 @@ fn scan_obj(path: &Path, text: &str) -> Result<Scan, IoError> {
                     c[k] = parse_f32(w).ok_or_else(|| {
                         IoError::at(path, ln, format!("bad vertex coordinate `{w}`"))
                     })?;
+                    if c[k].is_infinite() && w.parse::<f64>().is_ok_and(f64::is_finite) {
+                        return Err(IoError::at(
+                            path,
+                            ln,
+                            format!(
+                                "vertex coordinate `{w}` is outside the supported range (|x| <= {:.3e}, the f32 range)",
+                                f32::MAX
+                            ),
+                        ));
+                    }
                 }
                 match rest.len() {
                     3 => {}

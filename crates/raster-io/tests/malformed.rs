@@ -133,6 +133,24 @@ fn obj_and_mtl_errors() {
 }
 
 #[test]
+fn extremes_load_or_are_refused_clearly() {
+    // Coordinates up to the f32 limit and a far plane at 1e30, or at infinity, load.
+    check("extreme_coordinates", "loaded");
+    check("far_infinite", "loaded");
+    let far = raster_io::load_scene(&dir().join("far_infinite.toml")).unwrap();
+    assert_eq!(far.shot.camera.far(), f64::INFINITY);
+    // Beyond the f32 range: refused, naming the file and line.
+    check(
+        "obj_out_of_range",
+        "{dir}/obj_out_of_range.obj:2: vertex coordinate `1e39` is outside the supported range (|x| <= 3.403e38, the f32 range)",
+    );
+    check(
+        "camera_out_of_range",
+        "{dir}/camera_out_of_range.toml:1: camera: eye coordinate 1e39 is outside the supported range (|x| <= 3.403e38, the f32 range of scene positions)",
+    );
+}
+
+#[test]
 fn oversized_and_special_files_are_refused_clearly() {
     // A directory named like a mesh: a read error naming it, not a panic.
     let tmp = tempfile::tempdir().unwrap();

@@ -79,27 +79,36 @@ pub fn slivers(width_px: f64, w: u32, h: u32) -> Shot {
     shot(b, cam, w, h)
 }
 
-/// Two parallel quads, tilted, `gap` apart along the view axis (relative to `far - near`),
-/// the front one with id 1. Returns the shot and the front face id.
+/// Two parallel quads `gap_rel` apart relative to their depth: in the planes z = 0 and
+/// z = dz (dz = `gap_rel` times the largest depth of the back quad, rounded to f32, exactly
+/// representable near 0), seen obliquely, so that along every pixel ray the front quad (id
+/// 1) is nearer by at least `gap_rel` of the depth. Returns the shot and the front face id.
 #[must_use]
 pub fn coplanar_pair(gap_rel: f64, w: u32, h: u32) -> (Shot, u32) {
-    let (near, far) = (1.0, 10.0);
-    let gap = (gap_rel * (far - near)) as f32;
+    let cam = Camera::new(
+        DVec3::new(1.3, 0.9, 4.0),
+        DVec3::ZERO,
+        DVec3::Y,
+        Projection::Perspective { fovy_deg: 40.0 },
+        1.0,
+        10.0,
+    )
+    .expect("valid camera");
+    let corners = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
+    let max_depth = corners
+        .iter()
+        .map(|c| -cam.to_view(DVec3::new(c[0], c[1], 0.0)).z)
+        .fold(0.0, f64::max);
+    let dz = (gap_rel * max_depth) as f32;
     let mut b = SceneBuilder::new();
-    let quad = |b: &mut SceneBuilder, dz: f32| {
-        [
-            [-1.0, -1.0, 0.3],
-            [1.0, -1.0, -0.3],
-            [1.0, 1.0, -0.1],
-            [-1.0, 1.0, 0.5],
-        ]
-        .map(|v| b.position(Vec3::new(v[0], v[1], v[2] + dz)))
+    let quad = |b: &mut SceneBuilder, z: f32| {
+        corners.map(|c| b.position(Vec3::new(c[0] as f32, c[1] as f32, z)))
     };
     let back = quad(&mut b, 0.0);
-    let front = quad(&mut b, gap);
+    let front = quad(&mut b, dz);
     b.face(&back, 0);
     b.face(&front, 0);
-    (shot(b, camera(near, far), w, h), 1)
+    (shot(b, cam, w, h), 1)
 }
 
 /// The Cornell-box-like layout of boxes seen with `far / near = ratio`: far stays, near moves.
@@ -108,5 +117,79 @@ pub fn far_near_ratio(ratio: f64, w: u32, h: u32) -> Shot {
     let mut s = crate::scenes::interpenetrating_boxes(2, w, h);
     let far = 8.0;
     s.camera = s.camera.with_range(far / ratio, far).expect("valid range");
+    s
+}
+
+/// Three triangles of wildly different sizes (../shared issue 15): a huge one with legs of
+/// length `huge` in the plane z = 0 (up to the f32 limit, 3e38), an ordinary one at z = -5
+/// partly behind it, and a tiny one (legs 1e-38) at the origin, seen from z = 10 with the
+/// given far plane.
+#[must_use]
+pub fn extreme_triangles(huge: f32, far: f64, w: u32, h: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let tri = |b: &mut SceneBuilder, v: [[f32; 3]; 3]| {
+        let i = v.map(|p| b.position(Vec3::from(p)));
+        b.face(&i, 0);
+    };
+    tri(
+        &mut b,
+        [[0.0, 0.0, 0.0], [huge, 0.0, 0.0], [0.0, huge, 0.0]],
+    );
+    tri(
+        &mut b,
+        [[-3.0, -2.5, -5.0], [2.5, -3.0, -5.0], [0.3, 3.1, -5.0]],
+    );
+    tri(
+        &mut b,
+        [[0.0, 0.0, 0.0], [1e-38, 0.0, 0.0], [0.0, 1e-38, 0.0]],
+    );
+    let cam = Camera::new(
+        DVec3::new(0.61, 0.73, 10.0),
+        DVec3::new(0.61, 0.73, 0.0),
+        DVec3::Y,
+        Projection::Perspective { fovy_deg: 40.0 },
+        0.5,
+        far,
+    )
+    .expect("valid camera");
+    shot(b, cam, w, h)
+}
+
+/// Boxes, and a floor that starts behind the eye and crosses the near plane at a grazing
+/// angle (its plane passes 1e-3 below the eye), seen with the given near and far planes
+/// (`far` may be infinite).
+#[must_use]
+pub fn grazing_near(near: f64, far: f64, w: u32, h: u32) -> Shot {
+    let mut s = crate::scenes::interpenetrating_boxes(2, w, h);
+    let eye = s.camera.eye();
+    let dir = (s.camera.target() - eye).normalize();
+    // A floor through a point 1e-3 below the eye, spanning from 10 units behind it to 1e3
+    // ahead, nearly parallel to the view direction.
+    let side = dir.cross(DVec3::Y).normalize();
+    let down = side.cross(dir).normalize() * -1e-3;
+    let p = |along: f64, across: f64| (eye + down + dir * along + side * across).as_vec3();
+    let mut b = SceneBuilder::new();
+    for f in 0..s.scene.face_count() as u32 {
+        let v: Vec<u32> = s
+            .scene
+            .face_vertices(f)
+            .iter()
+            .map(|&i| b.position(s.scene.positions()[i as usize]))
+            .collect();
+        b.face(&v, 0);
+    }
+    let floor =
+        [p(-10.0, -50.0), p(1e3, -50.0), p(1e3, 50.0), p(-10.0, 50.0)].map(|q| b.position(q));
+    b.face(&floor, 0);
+    s.scene = b.build().expect("valid scene");
+    s.camera = s.camera.with_range(near, far).expect("valid range");
+    s
+}
+
+/// The boxes of [`far_near_ratio`] seen with the given near and far planes.
+#[must_use]
+pub fn clip_planes(near: f64, far: f64, w: u32, h: u32) -> Shot {
+    let mut s = crate::scenes::interpenetrating_boxes(2, w, h);
+    s.camera = s.camera.with_range(near, far).expect("valid range");
     s
 }

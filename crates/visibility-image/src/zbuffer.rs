@@ -17,7 +17,9 @@
 use rayon::prelude::*;
 
 use raster_core::visible::NO_TRIANGLE;
-use raster_core::{BACKGROUND, Buffer, HiddenSurface, Rendered, Report, View, VisibleSet};
+use raster_core::{
+    BACKGROUND, Buffer, Domain, HiddenSurface, Rendered, Report, Requirement, View, VisibleSet,
+};
 
 /// How depth is stored in the buffer (the z-buffer's quality knob).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -62,10 +64,15 @@ impl DepthStorage {
         let persp = view.camera().is_perspective();
         let storage = self;
         move |k: f64| {
-            // Window z in [0, 1], 0 at near, 1 at far.
+            // Window z in [0, 1], 0 at near, 1 at far; with an infinite far plane its limit,
+            // 1 - near / depth (perspective only: the domain refuses orthographic views).
             let window = |k: f64| {
                 if persp {
-                    f * (1.0 - n * k) / (f - n)
+                    if f.is_finite() {
+                        f * (1.0 - n * k) / (f - n)
+                    } else {
+                        1.0 - n * k
+                    }
                 } else {
                     (-k - n) / (f - n)
                 }
@@ -111,6 +118,16 @@ impl HiddenSurface for ZBuffer {
         "zbuffer"
     }
 
+    /// Exact everywhere with the default f64 storage (and with linear f32 depth); the
+    /// window-depth storages need a finite depth range, which an orthographic view with an
+    /// infinite far plane lacks (perspective views use the window depth's limit).
+    fn domain(&self) -> Domain {
+        match self.depth {
+            DepthStorage::F64 | DepthStorage::F32Linear => Domain::ANY,
+            _ => Domain(&[Requirement::FiniteOrthographicRange]),
+        }
+    }
+
     fn render(&self, view: &View<'_>) -> Rendered {
         let q = self.depth.quantizer(view);
         let cull = if self.cull_backfaces {
@@ -120,6 +137,14 @@ impl HiddenSurface for ZBuffer {
         };
         render_with(view, &cull, q)
     }
+}
+
+/// A view depth stored as f32: beyond f32's range (possible only with a far plane beyond
+/// it) it saturates at `f32::MAX` rather than reading as the background's infinity.
+#[must_use]
+#[inline]
+pub fn clamp_depth(d: f64) -> f32 {
+    (d as f32).min(f32::MAX)
 }
 
 fn render_with(
@@ -189,7 +214,7 @@ fn render_with(
             for p in 0..id_band.len() {
                 if tri_band[p] != NO_TRIANGLE {
                     id_band[p] = tri_faces[tri_band[p] as usize];
-                    depth_band[p] = view.nearness_to_depth(exact[p]) as f32;
+                    depth_band[p] = clamp_depth(view.nearness_to_depth(exact[p]));
                 }
             }
             frags
