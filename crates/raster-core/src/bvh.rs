@@ -76,7 +76,7 @@ pub enum BuildPreset {
     Fast,
     /// `medium_build`.
     Medium,
-    /// `slow_build` (pre-splitting is ignored for padded boxes).
+    /// `slow_build` (pre-splitting is ignored: we build from boxes).
     Slow,
 }
 
@@ -454,25 +454,7 @@ impl Bvh {
         let wr = WatertightRay::new(origin, dir);
         let mut best: Option<Hit> = None;
         self.traverse(origin, dir, tmin, tmax, |slots, limit| {
-            for slot in slots {
-                let (v, face, tri) = &self.tris[slot as usize];
-                if Some(*face) == exclude {
-                    continue;
-                }
-                if let Some(h) = wr.intersect(v[0], v[1], v[2], tmin, *limit) {
-                    let c = Hit {
-                        triangle: *tri,
-                        face: *face,
-                        t: h.t,
-                        u: h.u,
-                        v: h.v,
-                    };
-                    if c.better_than(&best) {
-                        *limit = c.t;
-                        best = Some(c);
-                    }
-                }
-            }
+            self.test_leaf(&wr, slots, tmin, limit, &mut best, exclude);
             false
         });
         best
@@ -531,8 +513,9 @@ impl Bvh {
         })
     }
 
-    /// Tests the triangles in BVH slots `slots` with `t` in `[tmin, limit]`, keeping the
-    /// better hit in `best` (and its `t` in `limit`) by the tie rule.
+    /// Tests the triangles in BVH slots `slots` (but those of face `exclude`) with `t` in
+    /// `[tmin, limit]`, keeping the better hit in `best` (and its `t` in `limit`) by the tie
+    /// rule.
     #[inline]
     fn test_leaf(
         &self,
@@ -541,8 +524,12 @@ impl Bvh {
         tmin: f64,
         limit: &mut f64,
         best: &mut Option<Hit>,
+        exclude: Option<u32>,
     ) {
         for slot in slots {
+            if exclude.is_some_and(|f| self.tris[slot as usize].1 == f) {
+                continue;
+            }
             if let Some(c) = self.test(wr, slot as usize, tmin, *limit)
                 && c.better_than(best)
             {
@@ -584,6 +571,10 @@ impl Bvh {
         } else {
             (1u32 << groups.len()) - 1
         };
+        let origin_extent = rays
+            .iter()
+            .map(|(o, _)| o.abs().max_element())
+            .fold(0.0, f64::max);
         let mut stack: Vec<(u32, u32)> = Vec::with_capacity(64);
         let mut visited = 0;
         if !nodes.is_empty() {
@@ -592,10 +583,11 @@ impl Bvh {
         while let Some((n, parent_mask)) = stack.pop() {
             let node = &nodes[n as usize];
             let (lo, hi) = self.node_box(node);
-            if -lo.z < tmin {
+            let pad = depth_pad(lo, hi, origin_extent);
+            if -lo.z + pad < tmin {
                 continue;
             }
-            let near = -hi.z;
+            let near = -hi.z - pad;
             let mut mask = 0u32;
             let mut bits = parent_mask;
             while bits != 0 {
@@ -642,6 +634,7 @@ impl Bvh {
                         tmin,
                         &mut limit[r],
                         &mut out[r],
+                        None,
                     );
                 }
                 bound[g] = range
@@ -665,12 +658,13 @@ impl Bvh {
         while let Some(n) = stack.pop() {
             let node = &nodes[n as usize];
             let (lo, hi) = self.node_box(node);
-            if -hi.z > tmax || -lo.z < tmin || !frustum.may_contain(lo, hi) {
+            let pad = depth_pad(lo, hi, frustum.origin_extent);
+            if -hi.z - pad > tmax || -lo.z + pad < tmin || !frustum.may_contain(lo, hi) {
                 continue;
             }
             if node.prim_count > 0 {
                 out.leaves.push(Leaf {
-                    near: -hi.z,
+                    near: -hi.z - pad,
                     lo,
                     hi,
                     first: node.first_index,
@@ -715,6 +709,7 @@ impl Bvh {
                 tmin,
                 &mut limit,
                 &mut best,
+                None,
             );
         }
         best
@@ -722,10 +717,14 @@ impl Bvh {
 }
 
 /// Where the ray enters box `[lo, hi]` within `[tmin, tmax]`, or None when it misses it.
-/// Conservative for any origin (pbrt-v4, `Bounds3::IntersectP`): the exit distance is
-/// enlarged by `1 + 2 gamma(3)`, which covers the rounding of `lo - o`, of the reciprocal
-/// direction and of their product, so a ray that touches the box is never rejected; a zero
-/// direction component tests the origin against that slab exactly.
+/// Conservative for any origin: the box is first widened by `gamma(8)` of its largest
+/// coordinate relative to the origin, which covers the rounding of the watertight triangle
+/// test (its inside decisions and its `t`, both accurate to a few ulps of the vertices'
+/// coordinates relative to the origin: pbrt-v4, section 6.8.4); then, as pbrt-v4's
+/// `Bounds3::IntersectP`, the exit distance is enlarged by `1 + 2 gamma(3)`, which covers
+/// the rounding of `lo - o`, of the reciprocal direction and of their product. So no ray
+/// that the triangle test would find in the box is rejected; a zero direction component
+/// tests the origin against that slab.
 #[inline]
 fn slab_entry(
     o: DVec3,
@@ -736,6 +735,12 @@ fn slab_entry(
     tmin: f64,
     tmax: f64,
 ) -> Option<f64> {
+    // The box widened by the watertight test's rounding relative to the origin: a ray the
+    // rounded triangle test would count as a hit, or whose computed t falls a little short
+    // of the exact one, still enters it.
+    let m = (lo - o).abs().max((hi - o).abs()).max_element();
+    let pad = DVec3::splat(m * gamma(8));
+    let (lo, hi) = (lo - pad, hi + pad);
     let (mut t0, mut t1) = (tmin, tmax);
     for a in 0..3 {
         if d[a] == 0.0 {
@@ -760,7 +765,16 @@ fn slab(o: DVec3, d: DVec3, inv: DVec3, lo: DVec3, hi: DVec3, tmin: f64, tmax: f
     slab_entry(o, d, inv, lo, hi, tmin, tmax).is_some()
 }
 
-/// A BVH leaf reached by a tile: its nearest depth, box and primitive slots.
+/// The slack of a depth cull of box `[lo, hi]` for rays whose origins lie within
+/// `origin_extent` of the coordinate origin and whose parameter is the view depth: the
+/// triangle test's `t` is accurate to a few ulps of the vertices' coordinates relative to
+/// the ray origin, so a box is culled only beyond that.
+#[inline]
+fn depth_pad(lo: DVec3, hi: DVec3, origin_extent: f64) -> f64 {
+    gamma(8) * (lo.abs().max(hi.abs()).max_element() + origin_extent)
+}
+
+/// A BVH leaf reached by a tile: its nearest depth (less the cull slack), box and slots.
 #[derive(Debug, Clone, Copy)]
 struct Leaf {
     near: f64,
@@ -804,10 +818,13 @@ impl LeafList {
     }
 }
 
-/// The region of space that the rays of one image tile sweep: four planes `n . p + c >= 0`.
+/// The region of space that the rays of one image tile sweep: four planes `n . p + c >= 0`,
+/// and how far the rays' origins are from the coordinate origin (for the rounding slack of
+/// depth culls).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Frustum {
     planes: [(DVec3, f64); 4],
+    origin_extent: f64,
 }
 
 impl Frustum {
@@ -828,7 +845,14 @@ impl Frustum {
                 (n, c)
             }
         });
-        Self { planes }
+        let origin_extent = corners
+            .iter()
+            .map(|(o, _)| o.abs().max_element())
+            .fold(0.0, f64::max);
+        Self {
+            planes,
+            origin_extent,
+        }
     }
 
     /// False only when box `[lo, hi]` lies entirely outside (conservative).

@@ -6,8 +6,9 @@
 //! rasterizer snaps to, so a clipped piece is filled by [`crate::RasterPolygon`] with no
 //! further rounding. The boolean operations are iOverlay's (Sharipov, the engine `geo` uses;
 //! a sweep in the manner of Vatti 1992) in integer arithmetic: every predicate is exact, and
-//! the only rounding is of crossing points to the nearest grid point (at most half a grid
-//! step, 3e-5 pixel, far inside the 1e-3 pixel edge tie band of CONVENTIONS.md). Shared
+//! the only rounding is of crossing points to grid points near them (the engine snaps a
+//! crossing to a nearby segment end within a radius of a few grid steps, 1/16384 pixel
+//! each: far inside the 1e-3 pixel edge tie band of CONVENTIONS.md). Shared
 //! edges, shared vertices, collinear overlaps and self-intersections are handled by the
 //! engine's exact splitting, not by tolerances. Cost O((n + k) log n) for n edges and k
 //! crossings. Inputs are read by the even-odd rule; outputs are normalised (no
@@ -116,7 +117,7 @@ fn to_int(r: &Region) -> Result<Vec<Vec<IntPoint<i32>>>, RangeError> {
             c.iter()
                 .map(|p| {
                     for v in [p.x, p.y] {
-                        if v.abs() > limit {
+                        if v.unsigned_abs() > limit as u64 {
                             return Err(RangeError { value: v, limit });
                         }
                     }

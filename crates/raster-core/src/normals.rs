@@ -26,7 +26,8 @@ pub fn face_normals(scene: &Scene) -> Vec<DVec3> {
         .collect()
 }
 
-fn face_points(scene: &Scene, f: u32) -> Vec<DVec3> {
+/// The f64 world-space vertices of face `f`.
+pub(crate) fn face_points(scene: &Scene, f: u32) -> Vec<DVec3> {
     scene
         .face_vertices(f)
         .iter()
@@ -113,17 +114,10 @@ impl CornerNormals {
     }
 
     /// The normals at the three corners of scene triangle `t` (the corners of its face that
-    /// it uses).
+    /// it uses, [`Scene::triangle_corners`]).
     #[must_use]
     pub fn triangle(&self, scene: &Scene, t: u32) -> [Vec3; 3] {
-        let f = scene.triangle_faces()[t as usize];
-        let face = &scene.faces()[f as usize];
-        let verts = scene.face_vertices(f);
-        scene.triangles()[t as usize].map(|v| {
-            // The corner of the face at welded vertex v (first such corner).
-            let i = verts.iter().position(|&w| w == v).unwrap_or(0);
-            self.normals[face.start as usize + i]
-        })
+        scene.triangle_corners()[t as usize].map(|c| self.normals[c as usize])
     }
 }
 

@@ -46,7 +46,7 @@ pub struct Plane {
     /// exact against the plane through them.
     pub anchor: [DVec3; 3],
     /// Largest distance of the polygon's vertices from the plane, plus the bound on
-    /// computing it: 0 for a triangle's anchor vertices, rounding for planar polygons, the
+    /// computing it: the rounding bound alone for triangles and exactly planar polygons, the
     /// non-planarity for the rest.
     pub thickness: f64,
     /// Bound on the error of each coefficient of `normal` against the exact unit normal of
@@ -260,8 +260,9 @@ fn crossing(plane: &Plane, p: DVec3, q: DVec3) -> DVec3 {
 }
 
 /// A polygon clipped to the view volume, in clip space and in pixel coordinates, with the
-/// nearness plane of the polygon it came from (unclipped, so every piece of a face has the
-/// depth a ray would find). Ready for [`crate::raster::RasterPolygon::from_screen`].
+/// nearness plane of the unclipped polygon's own plane (a split piece's plane is its
+/// source's to within the rounding of the crossing points, far inside the depth tie band).
+/// Ready for [`crate::raster::RasterPolygon::from_screen`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ScreenPolygon {
     /// Face id.
@@ -313,8 +314,10 @@ impl View<'_> {
     /// The polygons of the scene that a polygon method can work on exactly, in face order:
     /// each face as one polygon where it is convex and planar to within `1e-9` of its size
     /// (every triangle is), its triangles of the shared triangulation otherwise, so that the
-    /// polygons cover exactly what the triangles cover and carry the same depths to within
-    /// rounding. Zero-area faces and triangles are left out.
+    /// polygons cover what the triangles cover and carry the same depths to within far less
+    /// than the depth tie band (1e-5 relative; [`crate::SceneTraits::non_planar_faces`]
+    /// reports faces non-planar by more than 1e-6, a coarser count). Zero-area faces and
+    /// triangles are left out.
     #[must_use]
     pub fn polygons(&self) -> Vec<Polygon> {
         let scene = self.scene();
@@ -441,8 +444,10 @@ impl View<'_> {
     }
 }
 
-/// True when polygon `p` turns the same way (or not at all) at every vertex, seen along
-/// `normal` (exact signs of the turn in the plane of the dominant axis of `normal`).
+/// True when polygon `p`, projected along `normal` on the plane of its dominant axis, is
+/// convex: every other vertex lies on the inner side of every edge, or on it (exact
+/// orientation tests, O(n^2)). A polygon that turns one way but winds more than once (a
+/// pentagram) is not convex.
 #[must_use]
 pub fn is_convex(p: &[DVec3], normal: DVec3) -> bool {
     let a = normal.abs();
@@ -459,8 +464,10 @@ pub fn is_convex(p: &[DVec3], normal: DVec3) -> bool {
     };
     let n = p.len();
     (0..n).all(|i| {
-        let turn = crate::predicates::orient2d(q(i), q(i + 1), q(i + 2));
-        if flip { turn <= 0.0 } else { turn >= 0.0 }
+        (0..n).all(|j| {
+            let turn = crate::predicates::orient2d(q(i), q(i + 1), q(j));
+            if flip { turn <= 0.0 } else { turn >= 0.0 }
+        })
     })
 }
 
@@ -572,6 +579,33 @@ mod tests {
             sq.split(&Plane::from_points(&sq.points).unwrap()),
             Split::Coplanar(_)
         ));
+    }
+
+    #[test]
+    fn convexity_is_exact_and_rejects_stars() {
+        let square: Vec<DVec3> = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+            .iter()
+            .map(|p| DVec3::new(p[0], p[1], -1.0))
+            .collect();
+        assert!(is_convex(&square, DVec3::Z));
+        assert!(is_convex(
+            &square.iter().rev().copied().collect::<Vec<_>>(),
+            -DVec3::Z
+        ));
+        // A pentagram turns one way at every vertex but winds twice.
+        let star: Vec<DVec3> = (0..5)
+            .map(|k| {
+                let a = f64::from(k * 2) * std::f64::consts::TAU / 5.0;
+                DVec3::new(a.cos(), a.sin(), -1.0)
+            })
+            .collect();
+        assert!(!is_convex(&star, DVec3::Z));
+        // A dent of one ulp is not convex.
+        let mut dent = square.clone();
+        dent.insert(1, DVec3::new(0.5, 1e-300, -1.0));
+        assert!(!is_convex(&dent, DVec3::Z));
+        dent[1].y = 0.0;
+        assert!(is_convex(&dent, DVec3::Z));
     }
 
     proptest! {

@@ -1,7 +1,9 @@
 //! Exact geometric predicates on glam vectors: orientation in 2D and 3D, in-circle, side of
 //! a plane through three points, and segment intersection in 2D.
 //!
-//! The signs are exact for any finite f64 input: Shewchuk's adaptive-precision arithmetic
+//! The signs are exact for finite f64 input whose intermediate products neither overflow
+//! nor underflow (coordinates between about 1e-50 and 1e50 in magnitude, or zero; scene
+//! coordinates, f32, always are): Shewchuk's adaptive-precision arithmetic
 //! (Shewchuk 1997, "Adaptive precision floating-point arithmetic and fast robust geometric
 //! predicates", through the `robust` crate, which spade also uses). The magnitudes are those
 //! of the determinants (twice the signed area, six times the signed volume), accurate to
@@ -184,6 +186,24 @@ fn crossing_parameters(p0: DVec2, p1: DVec2, q0: DVec2, q1: DVec2) -> (f64, f64)
 }
 
 fn collinear_overlap(p0: DVec2, p1: DVec2, q0: DVec2, q1: DVec2) -> SegmentIntersection {
+    // Points (zero-length segments) first: a point meets what contains it.
+    if p0 == p1 {
+        let hit = if q0 == q1 {
+            p0 == q0
+        } else {
+            on_segment(q0, q1, p0)
+        };
+        return if hit {
+            SegmentIntersection::Collinear { t0: 0.0, t1: 0.0 }
+        } else {
+            SegmentIntersection::None
+        };
+    }
+    if q0 == q1 {
+        if !on_segment(p0, p1, q0) {
+            return SegmentIntersection::None;
+        }
+    }
     // Project on the dominant axis of the first segment (or of the second when the first is a
     // point); coordinates along one axis order collinear points exactly.
     let d = if p0 != p1 { p1 - p0 } else { q1 - q0 };
@@ -294,6 +314,28 @@ mod tests {
             v2(2.0, 0.0),
             v2(3.0, 0.0),
             "none",
+        );
+        // Points: the same point meets, two distinct points on one vertical line do not.
+        check(
+            v2(1.0, 2.0),
+            v2(1.0, 2.0),
+            v2(1.0, 2.0),
+            v2(1.0, 2.0),
+            "collinear",
+        );
+        check(
+            v2(1.0, 2.0),
+            v2(1.0, 2.0),
+            v2(1.0, 5.0),
+            v2(1.0, 5.0),
+            "none",
+        );
+        check(
+            v2(1.0, 2.0),
+            v2(1.0, 2.0),
+            v2(1.0, 0.0),
+            v2(1.0, 5.0),
+            "collinear",
         );
         // Parallel but not collinear.
         check(

@@ -14,10 +14,13 @@
 //! is inside when the polygon winds around it; one on an edge is decided as the point
 //! `(X + e, Y + e^2)` for an infinitesimal `e` would be, which is what the top-left rule
 //! does. So a polygon covers exactly the centres its triangles cover, pieces of a split
-//! cover each centre once, and coverage never depends on how a region was cut up. Each row
-//! crosses each edge at a rational x, compared with the centres in exact i64 arithmetic
-//! and stepped from row to row by a constant increment (edge coherence). Cost O(e log e) per
-//! row for e active edges. Coordinates are limited to [`MAX_FIXED`] (65536 pixels).
+//! cover each centre once, and coverage never depends on how a region was cut up (given the
+//! same snapped vertices: a collinear vertex that snapping dents inward changes coverage
+//! only within 1/16384 pixel of an edge). Each row crosses each active edge at a rational x,
+//! compared with the centres in exact i64 arithmetic and stepped from row to row by a
+//! constant increment (edge coherence; an edge table sorted by first row and an active edge
+//! list). Cost O(e log e) per row for e active edges. Coordinates are limited to
+//! [`MAX_FIXED`] (65536 pixels).
 
 use glam::{DVec2, I64Vec2};
 
@@ -149,8 +152,11 @@ impl RasterTriangle {
     #[inline]
     pub fn for_each_pixel(&self, y_lo: u32, y_hi: u32, mut f: impl FnMut(u32, u32)) {
         let [x0, y0, x1, y1] = self.bbox;
+        if y_hi == 0 {
+            return;
+        }
         let ys = y0.max(y_lo);
-        let ye = y1.min(y_hi.saturating_sub(1));
+        let ye = y1.min(y_hi - 1);
         if ys > ye {
             return;
         }
@@ -233,7 +239,10 @@ impl RasterPolygon {
         for c in contours {
             for (i, &a) in c.iter().enumerate() {
                 let b = c[(i + 1) % c.len()];
-                if a.abs().max_element() > MAX_FIXED || b.abs().max_element() > MAX_FIXED {
+                let far = |p: I64Vec2| {
+                    p.x.unsigned_abs() > MAX_FIXED as u64 || p.y.unsigned_abs() > MAX_FIXED as u64
+                };
+                if far(a) || far(b) {
                     return None;
                 }
                 minx = minx.min(a.x);
@@ -303,23 +312,33 @@ impl RasterPolygon {
     /// `y_lo..y_hi`, rows in order, runs left to right.
     pub fn for_each_span(&self, y_lo: u32, y_hi: u32, mut f: impl FnMut(u32, u32, u32)) {
         let [bx0, by0, bx1, by1] = self.bbox;
+        if y_hi == 0 {
+            return;
+        }
         let ys = by0.max(y_lo);
-        let ye = by1.min(y_hi.saturating_sub(1));
+        let ye = by1.min(y_hi - 1);
         if ys > ye {
             return;
         }
+        // The active edge list: (edge, numerator at this row), edges entering in order of
+        // their first row, leaving after their last, stepped by a constant per row.
+        let mut active: Vec<(usize, i64)> = Vec::with_capacity(8);
+        let mut next = 0;
         let mut crossings: Vec<(i64, i8)> = Vec::with_capacity(8);
         for y in ys..=ye {
+            while next < self.edges.len() && self.edges[next].y0 <= y {
+                let e = &self.edges[next];
+                if e.y1 >= y {
+                    active.push((next, e.m0 + i64::from(y - e.y0) * e.step));
+                }
+                next += 1;
+            }
+            active.retain(|&(i, _)| self.edges[i].y1 >= y);
             crossings.clear();
-            for e in &self.edges {
-                if e.y0 > y {
-                    break;
-                }
-                if e.y1 < y {
-                    continue;
-                }
-                let m = e.m0 + i64::from(y - e.y0) * e.step;
-                crossings.push((ceil_div(m, e.den), e.wind));
+            for (i, m) in &mut active {
+                let e = &self.edges[*i];
+                crossings.push((ceil_div(*m, e.den), e.wind));
+                *m += e.step;
             }
             crossings.sort_unstable();
             let mut wind = 0i32;
@@ -502,6 +521,23 @@ mod tests {
         w.sort_unstable();
         assert_eq!(pieces, w);
         assert_eq!(whole.len(), 64);
+    }
+
+    #[test]
+    fn empty_row_ranges_draw_nothing() {
+        let v = [
+            DVec2::new(0.2, 0.1),
+            DVec2::new(7.9, 1.3),
+            DVec2::new(3.3, 6.6),
+        ];
+        let t = setup_triangle(v, FLAT, 0, 0, 8, 8).unwrap();
+        let mut n = 0;
+        t.for_each_pixel(0, 0, |_, _| n += 1);
+        let p =
+            RasterPolygon::new([&v.map(snap_point)[..]], FillRule::NonZero, 0, FLAT, 8, 8).unwrap();
+        p.for_each_pixel(0, 0, |_, _| n += 1);
+        p.for_each_pixel(3, 3, |_, _| n += 1);
+        assert_eq!(n, 0);
     }
 
     #[test]

@@ -122,9 +122,12 @@ impl TriangleHit {
         let terms = [v[0] * b[0], v[1] * b[1], v[2] * b[2]];
         let point = terms[0] + terms[1] + terms[2];
         let abs_sum = terms[0].abs() + terms[1].abs() + terms[2].abs();
+        // b0 = 1 - u - v carries an absolute error of a few ulps of 1 (pbrt computes it from
+        // its own edge function, with a relative error): add that, times |v0|.
+        let b0_error = v[0].abs() * (3.0 * f64::EPSILON);
         SurfacePoint {
             point,
-            error: abs_sum * crate::polygon::gamma(7),
+            error: abs_sum * crate::polygon::gamma(7) + b0_error,
             normal: (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero(),
         }
     }
@@ -166,12 +169,12 @@ impl SurfacePoint {
     }
 }
 
-/// `px * qy - py * qx` with its exact sign: Shewchuk's adaptive `orient2d` of (0, 0), p, q.
+/// `px * qy - py * qx` with its exact sign: the exact `orient2d` of (0, 0), p, q.
 fn orient0(px: f64, py: f64, qx: f64, qy: f64) -> f64 {
-    robust::orient2d(
-        robust::Coord { x: 0.0, y: 0.0 },
-        robust::Coord { x: px, y: py },
-        robust::Coord { x: qx, y: qy },
+    crate::predicates::orient2d(
+        glam::DVec2::ZERO,
+        glam::DVec2::new(px, py),
+        glam::DVec2::new(qx, qy),
     )
 }
 

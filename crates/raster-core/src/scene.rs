@@ -345,6 +345,7 @@ impl SceneBuilder {
             corner_normals,
             triangles: Vec::new(),
             triangle_face: Vec::new(),
+            triangle_corners: Vec::new(),
             concave_faces: 0,
             traits: OnceLock::new(),
             intersections: OnceLock::new(),
@@ -370,6 +371,7 @@ pub struct Scene {
     corner_normals: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
     triangle_face: Vec<u32>,
+    triangle_corners: Vec<[u32; 3]>,
     concave_faces: usize,
     traits: OnceLock<SceneTraits>,
     intersections: OnceLock<Intersections>,
@@ -389,6 +391,7 @@ impl Clone for Scene {
             corner_normals: self.corner_normals.clone(),
             triangles: self.triangles.clone(),
             triangle_face: self.triangle_face.clone(),
+            triangle_corners: self.triangle_corners.clone(),
             concave_faces: self.concave_faces,
             traits: OnceLock::new(),
             intersections: OnceLock::new(),
@@ -401,6 +404,7 @@ impl Scene {
     fn triangulate(&mut self) {
         let mut tris = Vec::with_capacity(self.faces.len());
         let mut tf = Vec::with_capacity(self.faces.len());
+        let mut corners = Vec::with_capacity(self.faces.len());
         let mut concave = 0;
         let mut poly = Vec::new();
         for (id, f) in self.faces.iter().enumerate() {
@@ -410,6 +414,7 @@ impl Scene {
             let kind = triangulate_polygon(&poly, |a, b, c| {
                 tris.push([idx[a], idx[b], idx[c]]);
                 tf.push(id as u32);
+                corners.push([a, b, c].map(|k| f.start + k as u32));
             });
             if kind == TriangulationKind::EarClip {
                 concave += 1;
@@ -417,6 +422,7 @@ impl Scene {
         }
         self.triangles = tris;
         self.triangle_face = tf;
+        self.triangle_corners = corners;
         self.concave_faces = concave;
     }
 
@@ -475,6 +481,13 @@ impl Scene {
     #[must_use]
     pub fn triangle_faces(&self) -> &[u32] {
         &self.triangle_face
+    }
+    /// The face corners each triangle of [`Scene::triangles`] uses: indices into the corner
+    /// arrays (corner `i` of face `f` is `faces()[f].start + i`), in the triangle's vertex
+    /// order, for per-corner attributes such as normals.
+    #[must_use]
+    pub fn triangle_corners(&self) -> &[[u32; 3]] {
+        &self.triangle_corners
     }
     /// Number of faces that were ear-clipped because a fan would not cover them.
     #[must_use]

@@ -16,6 +16,7 @@
 
 use glam::DVec3;
 
+use crate::normals::face_points;
 use crate::predicates::{Side, orient3d};
 use crate::scene::Scene;
 use crate::triangulate::newell_normal;
@@ -278,12 +279,7 @@ fn position(scene: &Scene, i: u32) -> DVec3 {
 /// Three vertices of face `f` spanning its plane (the largest fan triangle along the
 /// Newell normal), or None for a degenerate face.
 fn anchor(scene: &Scene, f: u32) -> Option<[DVec3; 3]> {
-    let p: Vec<DVec3> = scene
-        .face_vertices(f)
-        .iter()
-        .map(|&i| position(scene, i))
-        .collect();
-    crate::polygon::Plane::from_points(&p).map(|pl| pl.anchor)
+    crate::polygon::Plane::from_points(&face_points(scene, f)).map(|pl| pl.anchor)
 }
 
 /// Every vertex of face `f` on the plane of its anchor, exactly.

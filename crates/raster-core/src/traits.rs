@@ -4,8 +4,8 @@
 //!
 //! Topology comes from the scene's edge list on welded vertices ([`crate::EdgeList`]):
 //! closed means every edge has exactly two faces, oriented means each such edge is walked
-//! once each way. O(E log E). The intersection test is an exact one (Shewchuk's `orient3d` via the
-//! robust crate): two triangles of different faces intersect when an edge of one strictly
+//! once each way. O(E log E). The intersection test is an exact one (Shewchuk's `orient3d`, through
+//! [`crate::predicates`]): two triangles of different faces intersect when an edge of one strictly
 //! crosses the plane of the other within (or on the boundary of) it, or when coplanar
 //! triangles' interiors overlap; candidate pairs come from a uniform grid, O(n) expected.
 //! Ties and degenerate input: pairs that share a welded vertex are adjacent, not tested
@@ -14,8 +14,9 @@
 
 use std::collections::HashMap;
 
+use crate::predicates::{orient2d, orient3d};
+use glam::DVec2;
 use glam::{DVec3, Vec3};
-use robust::{Coord, Coord3D, orient2d, orient3d};
 
 use crate::scene::Scene;
 use crate::triangulate::newell_normal;
@@ -43,7 +44,8 @@ pub struct SceneTraits {
     pub non_planar_faces: u64,
     /// Faces the fan could not triangulate (ear-clipped).
     pub concave_faces: u64,
-    /// Some material has a specular term.
+    /// Some material that a face uses has a specular term (the material classes below count
+    /// only materials in use).
     pub any_specular: bool,
     /// Some material is mirror-like.
     pub any_reflective: bool,
@@ -116,7 +118,18 @@ impl SceneTraits {
             .collect();
         let boundary_edges = edges.boundary_count();
         let non_manifold_edges = edges.non_manifold_count();
-        let m = scene.materials();
+        // Material classes over the materials some face uses (a material that no face uses
+        // must not switch a skip off).
+        let mut used = vec![false; scene.materials().len()];
+        for f in scene.faces() {
+            used[f.material as usize] = true;
+        }
+        let m: Vec<&crate::scene::Material> = scene
+            .materials()
+            .iter()
+            .zip(&used)
+            .filter_map(|(m, &u)| u.then_some(m))
+            .collect();
         Self {
             closed: boundary_edges == 0 && non_manifold_edges == 0,
             oriented: edges.oriented(),
@@ -289,12 +302,8 @@ impl Intersections {
     }
 }
 
-fn c3(p: Vec3) -> Coord3D<f64> {
-    Coord3D {
-        x: f64::from(p.x),
-        y: f64::from(p.y),
-        z: f64::from(p.z),
-    }
+fn c3(p: Vec3) -> DVec3 {
+    p.as_dvec3()
 }
 
 fn sign(x: f64) -> i8 {
@@ -352,10 +361,7 @@ fn coplanar_overlap(a: [Vec3; 3], b: [Vec3; 3]) -> bool {
     } else {
         (0, 1)
     };
-    let c = |p: Vec3| Coord {
-        x: f64::from(p[u]),
-        y: f64::from(p[v]),
-    };
+    let c = |p: Vec3| DVec2::new(f64::from(p[u]), f64::from(p[v]));
     let o = |p: Vec3, q: Vec3, r: Vec3| sign(orient2d(c(p), c(q), c(r)));
     let strictly_inside = |t: &[Vec3; 3], p: Vec3| {
         let s = [o(t[0], t[1], p), o(t[1], t[2], p), o(t[2], t[0], p)];

@@ -387,10 +387,13 @@ pub fn load_obj(
         Ok((Vec::new(), Default::default()))
     })
     .map_err(|e| IoError::file(path, format!("OBJ error: {e}")))?;
-    let local: Vec<u32> = materials
-        .iter()
-        .map(|m| builder.material(convert_material(m)))
-        .collect();
+    // Only the first definition of each name is a material of the scene.
+    let mut local: Vec<u32> = vec![u32::MAX; materials.len()];
+    for (i, m) in materials.iter().enumerate() {
+        if by_name[&m.name] == i {
+            local[i] = builder.material(convert_material(m));
+        }
+    }
     let mut default_mat: Option<u32> = None;
     let mut next_usemtl = 0usize;
     let mut current: Option<u32> = None;

@@ -87,3 +87,48 @@ fn backface_culling_is_exact_and_only_where_allowed() {
         0
     );
 }
+
+/// Regression (review of the f64 BVH): a stack of overlapping coplanar triangles on integer
+/// coordinates at depths exactly representable, with the larger face ids first, so that a
+/// depth cull without slack could stop at a leaf whose hit rounds a little short and miss an
+/// equal hit of a smaller face id. Both ray casters must agree bit for bit, sparse and dense
+/// paths alike.
+#[test]
+fn coplanar_stacks_at_exact_depths_agree_bit_for_bit() {
+    use glam::{DVec3, Vec3};
+    for (n, size) in [(40u32, 48u32), (400, 24)] {
+        let mut b = raster_core::SceneBuilder::new();
+        for k in 0..n {
+            // Faces k and k+1 overlap; every face lies in the plane z = -3 or z = -4.
+            let x = (k % 10) as f32 - 5.0;
+            let y = (k / 10 % 10) as f32 - 5.0;
+            let z = if k % 3 == 0 { -4.0 } else { -3.0 };
+            let v = [
+                Vec3::new(x, y, z),
+                Vec3::new(x + 3.0, y, z),
+                Vec3::new(x, y + 3.0, z),
+            ]
+            .map(|p| b.position(p));
+            b.face(&v, 0);
+        }
+        let shot = raster_core::Shot {
+            scene: b.build().unwrap(),
+            camera: raster_core::Camera::new(
+                DVec3::new(0.0, 0.0, 0.0),
+                DVec3::new(0.0, 0.0, -1.0),
+                DVec3::Y,
+                raster_core::Projection::Perspective { fovy_deg: 120.0 },
+                1.0,
+                10.0,
+            )
+            .unwrap(),
+            width: size,
+            height: size,
+        };
+        let view = shot.view().unwrap();
+        let r = RayCast.render(&view).visible;
+        let b = RayCastBrute.render(&view).visible;
+        assert_eq!(r, b, "{n} faces at {size}x{size}");
+        assert!(r.covered() > u64::from(size * size / 4), "{}", r.covered());
+    }
+}
