@@ -199,10 +199,8 @@ fn collinear_overlap(p0: DVec2, p1: DVec2, q0: DVec2, q1: DVec2) -> SegmentInter
             SegmentIntersection::None
         };
     }
-    if q0 == q1 {
-        if !on_segment(p0, p1, q0) {
-            return SegmentIntersection::None;
-        }
+    if q0 == q1 && !on_segment(p0, p1, q0) {
+        return SegmentIntersection::None;
     }
     // Project on the dominant axis of the first segment (or of the second when the first is a
     // point); coordinates along one axis order collinear points exactly.
