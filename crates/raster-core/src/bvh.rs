@@ -366,10 +366,12 @@ impl Bvh {
     /// The box of node `n` in the triangles' own coordinates.
     #[inline]
     fn node_box(&self, n: &obvhs::bvh2::node::Bvh2Node) -> (DVec3, DVec3) {
-        (
-            n.aabb.min.as_dvec3() * self.inv_scale,
-            n.aabb.max.as_dvec3() * self.inv_scale,
-        )
+        let (lo, hi) = (n.aabb.min.as_dvec3(), n.aabb.max.as_dvec3());
+        if self.inv_scale == 1.0 {
+            (lo, hi)
+        } else {
+            (lo * self.inv_scale, hi * self.inv_scale)
+        }
     }
 
     /// Single-ray traversal, nearer child first: calls `leaf(slots, &mut tmax)` for every
@@ -614,6 +616,7 @@ impl Bvh {
                 continue;
             }
             visited += 1;
+            let (lo_p, hi_p) = (lo - DVec3::splat(pad), hi + DVec3::splat(pad));
             let mut bits = mask;
             while bits != 0 {
                 let g = bits.trailing_zeros() as usize;
@@ -625,7 +628,7 @@ impl Bvh {
                     }
                     let (o, d) = rays[r];
                     let (wr, inv) = &prepared[r];
-                    if !slab(o, d, *inv, lo, hi, tmin, limit[r]) {
+                    if !slab(o, d, *inv, lo_p, hi_p, tmin, limit[r]) {
                         continue;
                     }
                     self.test_leaf(
@@ -665,8 +668,8 @@ impl Bvh {
             if node.prim_count > 0 {
                 out.leaves.push(Leaf {
                     near: -hi.z - pad,
-                    lo,
-                    hi,
+                    lo: lo - DVec3::splat(pad),
+                    hi: hi + DVec3::splat(pad),
                     first: node.first_index,
                     count: node.prim_count,
                 });
@@ -740,7 +743,21 @@ fn slab_entry(
     // of the exact one, still enters it.
     let m = (lo - o).abs().max((hi - o).abs()).max_element();
     let pad = DVec3::splat(m * gamma(8));
-    let (lo, hi) = (lo - pad, hi + pad);
+    slab_entry_padded(o, d, inv, lo - pad, hi + pad, tmin, tmax)
+}
+
+/// [`slab_entry`] for a box already widened by the triangle test's rounding (by
+/// [`depth_pad`] for rays whose origins it covers).
+#[inline]
+fn slab_entry_padded(
+    o: DVec3,
+    d: DVec3,
+    inv: DVec3,
+    lo: DVec3,
+    hi: DVec3,
+    tmin: f64,
+    tmax: f64,
+) -> Option<f64> {
     let (mut t0, mut t1) = (tmin, tmax);
     for a in 0..3 {
         if d[a] == 0.0 {
@@ -759,22 +776,25 @@ fn slab_entry(
     (t0 <= t1 * (1.0 + 2.0 * gamma(3))).then_some(t0)
 }
 
-/// Does the ray meet box `[lo, hi]` for some `t` in `[tmin, tmax]`? ([`slab_entry`].)
+/// Does the ray meet box `[lo, hi]`, already widened ([`depth_pad`]), for some `t` in
+/// `[tmin, tmax]`? ([`slab_entry_padded`].)
 #[inline]
 fn slab(o: DVec3, d: DVec3, inv: DVec3, lo: DVec3, hi: DVec3, tmin: f64, tmax: f64) -> bool {
-    slab_entry(o, d, inv, lo, hi, tmin, tmax).is_some()
+    slab_entry_padded(o, d, inv, lo, hi, tmin, tmax).is_some()
 }
 
-/// The slack of a depth cull of box `[lo, hi]` for rays whose origins lie within
-/// `origin_extent` of the coordinate origin and whose parameter is the view depth: the
-/// triangle test's `t` is accurate to a few ulps of the vertices' coordinates relative to
-/// the ray origin, so a box is culled only beyond that.
+/// The slack of box `[lo, hi]` for rays whose origins lie within `origin_extent` of the
+/// coordinate origin: the triangle test is accurate to a few ulps of the vertices'
+/// coordinates relative to the ray origin (at most their magnitude plus the origin's), so a
+/// box widened by this on every side holds every hit the test can report, and a depth cull
+/// is made only beyond it.
 #[inline]
 fn depth_pad(lo: DVec3, hi: DVec3, origin_extent: f64) -> f64 {
     gamma(8) * (lo.abs().max(hi.abs()).max_element() + origin_extent)
 }
 
-/// A BVH leaf reached by a tile: its nearest depth (less the cull slack), box and slots.
+/// A BVH leaf reached by a tile: its nearest depth and box (widened by the slack of
+/// [`depth_pad`]) and its primitive slots.
 #[derive(Debug, Clone, Copy)]
 struct Leaf {
     near: f64,

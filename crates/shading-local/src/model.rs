@@ -1,0 +1,506 @@
+//! The local illumination model, one function of material, point, normal, eye and lights:
+//!
+//! `I = I_a K_a + K_e + sum_i f_att,i I_p,i [K_d (N . L_i) + K_s (R_i . V)^n]`
+//!
+//! per wavelength sample, with `K_a = k_a O_a`, `K_d = k_d O_d`, `K_s = k_s O_s` and `n` the
+//! MTL fields `Ka`, `Kd`, `Ks`, `Ns`, and the emission `Ke` as its own term. Ambient (Bouknight
+//! 1970), Lambert diffuse, Phong's specular term (Phong 1975: `R` the mirror direction of
+//! `L` about `N`) or Blinn's (Blinn 1977: `(N . H)^n`, `H` halfway between `L` and `V`),
+//! attenuation `f_att = min(1, 1 / (c1 + c2 d + c3 d^2))` for point lights (1 for
+//! directional ones), any number of lights. A light with `N . L <= 0` contributes nothing,
+//! and no specular term on the unlit side; the caller may block a light (shadow rays). The
+//! specular term is that of MTL `illum` 2 and above with a non-zero `Ks`. Everything is
+//! decided once per scene ([`Needs`]): with no specular material in use, no specular term is
+//! evaluated; with no lights, only ambient and emission; counters ([`TermCounts`]) say
+//! which terms ran, and skipping never changes a result (each skipped term is an exact
+//! zero). O(lights x samples) per evaluation. Degenerate input: a zero normal or a light at
+//! the point itself gives no diffuse or specular contribution.
+
+use glam::{DVec3, Vec3};
+use raster_core::{Light, Scene};
+
+use crate::spectrum::{SpectralBasis, Spectrum};
+
+/// The specular term's form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SpecularModel {
+    /// Phong 1975: `(R . V)^n`.
+    #[default]
+    Phong,
+    /// Blinn 1977: `(N . H)^n`.
+    BlinnPhong,
+}
+
+/// Options of the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ModelOptions {
+    /// Phong or Blinn-Phong.
+    pub specular: SpecularModel,
+    /// Skip what the scene does not need (never changes a result; off for testing that).
+    pub skip_unneeded: bool,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        Self {
+            specular: SpecularModel::Phong,
+            skip_unneeded: true,
+        }
+    }
+}
+
+/// A material in spectral form.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectralMaterial {
+    /// `Ka`.
+    pub ka: Spectrum,
+    /// `Kd`.
+    pub kd: Spectrum,
+    /// `Ks` (zero when the material has no specular term: `illum` < 2).
+    pub ks: Spectrum,
+    /// `Ke`.
+    pub ke: Spectrum,
+    /// `Ns`.
+    pub ns: f32,
+    /// True when the specular term can be non-zero.
+    pub specular: bool,
+}
+
+/// A light in spectral form.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SpectralLight {
+    /// A point light.
+    Point {
+        /// World position.
+        position: DVec3,
+        /// `I_p`.
+        intensity: Spectrum,
+        /// `(c1, c2, c3)`.
+        attenuation: DVec3,
+    },
+    /// A directional light.
+    Directional {
+        /// Unit vector toward the light.
+        to_light: DVec3,
+        /// `I_p`.
+        intensity: Spectrum,
+    },
+}
+
+/// What the scene needs evaluated, decided once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Needs {
+    /// Some light exists.
+    pub lights: bool,
+    /// Some material in use has a specular term, and there are lights.
+    pub specular: bool,
+}
+
+/// How often each term was evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TermCounts {
+    /// Model evaluations.
+    pub evaluations: u64,
+    /// Light samples whose `N . L > 0` (diffuse terms).
+    pub diffuse: u64,
+    /// Specular terms.
+    pub specular: u64,
+    /// Light samples behind the surface or blocked: no contribution.
+    pub unlit: u64,
+}
+
+impl TermCounts {
+    /// Adds another count.
+    pub fn add(&mut self, o: &TermCounts) {
+        self.evaluations += o.evaluations;
+        self.diffuse += o.diffuse;
+        self.specular += o.specular;
+        self.unlit += o.unlit;
+    }
+}
+
+/// The model, prepared for one scene and one spectral basis.
+#[derive(Debug, Clone)]
+pub struct LocalModel {
+    basis: SpectralBasis,
+    materials: Vec<SpectralMaterial>,
+    lights: Vec<SpectralLight>,
+    ambient: Spectrum,
+    options: ModelOptions,
+    needs: Needs,
+}
+
+impl LocalModel {
+    /// Prepares the model for `scene`: materials and lights in the basis's samples, and
+    /// what the scene needs.
+    #[must_use]
+    pub fn new(scene: &Scene, basis: SpectralBasis, options: ModelOptions) -> Self {
+        let materials: Vec<SpectralMaterial> = scene
+            .materials()
+            .iter()
+            .map(|m| {
+                let specular = m.is_specular();
+                SpectralMaterial {
+                    ka: basis.from_rgb(m.ka),
+                    kd: basis.from_rgb(m.kd),
+                    ks: if specular {
+                        basis.from_rgb(m.ks)
+                    } else {
+                        Spectrum::zero(basis.samples())
+                    },
+                    ke: basis.from_rgb(m.ke),
+                    ns: m.ns,
+                    specular,
+                }
+            })
+            .collect();
+        let lights: Vec<SpectralLight> = scene
+            .lights()
+            .iter()
+            .map(|l| match *l {
+                Light::Point {
+                    position,
+                    intensity,
+                    attenuation,
+                } => SpectralLight::Point {
+                    position: position.as_dvec3(),
+                    intensity: basis.from_rgb(intensity),
+                    attenuation: attenuation.as_dvec3(),
+                },
+                Light::Directional {
+                    direction,
+                    intensity,
+                } => SpectralLight::Directional {
+                    to_light: -direction.as_dvec3().normalize_or_zero(),
+                    intensity: basis.from_rgb(intensity),
+                },
+            })
+            .collect();
+        let used_specular = scene
+            .faces()
+            .iter()
+            .any(|f| materials[f.material as usize].specular);
+        let needs = Needs {
+            lights: !lights.is_empty(),
+            specular: used_specular && !lights.is_empty(),
+        };
+        Self {
+            ambient: basis.from_rgb(scene.ambient()),
+            basis,
+            materials,
+            lights,
+            options,
+            needs,
+        }
+    }
+
+    /// The spectral basis.
+    #[must_use]
+    pub fn basis(&self) -> &SpectralBasis {
+        &self.basis
+    }
+    /// What the scene needs.
+    #[must_use]
+    pub fn needs(&self) -> Needs {
+        self.needs
+    }
+    /// The options.
+    #[must_use]
+    pub fn options(&self) -> ModelOptions {
+        self.options
+    }
+    /// The lights, in scene order.
+    #[must_use]
+    pub fn lights(&self) -> &[SpectralLight] {
+        &self.lights
+    }
+    /// Material `m` of the scene.
+    #[must_use]
+    pub fn material(&self, m: u32) -> &SpectralMaterial {
+        &self.materials[m as usize]
+    }
+
+    /// Unit direction from `point` to light `i`, and the distance (infinite for a
+    /// directional light).
+    #[must_use]
+    #[inline]
+    pub fn light_direction(&self, i: usize, point: DVec3) -> (DVec3, f64) {
+        match &self.lights[i] {
+            SpectralLight::Point { position, .. } => {
+                let v = *position - point;
+                let d = v.length();
+                (if d > 0.0 { v / d } else { DVec3::ZERO }, d)
+            }
+            SpectralLight::Directional { to_light, .. } => (*to_light, f64::INFINITY),
+        }
+    }
+
+    /// The local illumination leaving `point` toward the eye: material `material` (index
+    /// into the scene's materials), unit `normal` on the viewer's side of the surface, unit
+    /// `to_eye`. `lit(i, to_light, distance)` may block light `i` (shadow rays; return
+    /// true to let it through).
+    #[inline]
+    pub fn evaluate(
+        &self,
+        material: u32,
+        point: DVec3,
+        normal: DVec3,
+        to_eye: DVec3,
+        mut lit: impl FnMut(usize, DVec3, f64) -> bool,
+        counts: &mut TermCounts,
+    ) -> Spectrum {
+        counts.evaluations += 1;
+        let m = &self.materials[material as usize];
+        let mut c = (m.ka * self.ambient) + m.ke;
+        let skip = self.options.skip_unneeded;
+        if skip && !self.needs.lights {
+            return c;
+        }
+        let specular = !(skip && (!self.needs.specular || !m.specular));
+        for i in 0..self.lights.len() {
+            let (l, d, ip, att) = match &self.lights[i] {
+                SpectralLight::Point {
+                    position,
+                    intensity,
+                    attenuation,
+                } => {
+                    let v = *position - point;
+                    let d = v.length();
+                    if d == 0.0 {
+                        counts.unlit += 1;
+                        continue;
+                    }
+                    let a = attenuation.x + attenuation.y * d + attenuation.z * d * d;
+                    let f = if a > 0.0 { (1.0 / a).min(1.0) } else { 1.0 };
+                    (v / d, d, intensity, f)
+                }
+                SpectralLight::Directional {
+                    to_light,
+                    intensity,
+                } => (*to_light, f64::INFINITY, intensity, 1.0),
+            };
+            let ndl = normal.dot(l);
+            // NaN (a zero normal) counts as unlit.
+            if ndl.is_nan() || ndl <= 0.0 || !lit(i, l, d) {
+                counts.unlit += 1;
+                continue;
+            }
+            counts.diffuse += 1;
+            let w = (ndl * att) as f32;
+            c = c.add_scaled(&(m.kd * *ip), w);
+            if specular {
+                let s = match self.options.specular {
+                    SpecularModel::Phong => {
+                        let r = normal * (2.0 * ndl) - l;
+                        r.dot(to_eye)
+                    }
+                    SpecularModel::BlinnPhong => {
+                        let h = (l + to_eye).normalize_or_zero();
+                        normal.dot(h)
+                    }
+                };
+                if s > 0.0 {
+                    counts.specular += 1;
+                    let k = (s as f32).powf(m.ns) * att as f32;
+                    c = c.add_scaled(&(m.ks * *ip), k);
+                }
+            }
+        }
+        c
+    }
+
+    /// [`LocalModel::evaluate`] with every light unblocked, as linear RGB.
+    #[must_use]
+    pub fn evaluate_rgb(
+        &self,
+        material: u32,
+        point: DVec3,
+        normal: DVec3,
+        to_eye: DVec3,
+        counts: &mut TermCounts,
+    ) -> Vec3 {
+        let s = self.evaluate(material, point, normal, to_eye, |_, _, _| true, counts);
+        self.basis.to_rgb(&s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use raster_core::{Material, SceneBuilder};
+
+    /// One face at the origin (normal +z) with `m`, and the given lights.
+    fn scene(m: Material, lights: &[Light], ambient: Vec3) -> Scene {
+        let mut b = SceneBuilder::new();
+        let mat = b.material(m);
+        let v = [Vec3::ZERO, Vec3::X, Vec3::Y].map(|p| b.position(p));
+        b.face(&v, mat);
+        for l in lights {
+            b.light(*l);
+        }
+        b.ambient(ambient);
+        b.build().unwrap()
+    }
+
+    fn material() -> Material {
+        Material {
+            name: "m".into(),
+            ka: Vec3::new(0.2, 0.3, 0.4),
+            kd: Vec3::new(0.5, 0.6, 0.7),
+            ks: Vec3::new(0.9, 0.8, 0.7),
+            ns: 10.0,
+            ke: Vec3::new(0.01, 0.02, 0.03),
+            illum: 2,
+            ..Material::default()
+        }
+    }
+
+    fn rgb(model: &LocalModel, p: DVec3, n: DVec3, v: DVec3) -> Vec3 {
+        model.evaluate_rgb(0, p, n, v, &mut TermCounts::default())
+    }
+
+    #[test]
+    fn each_term_against_hand_computed_values() {
+        let light = Light::Point {
+            position: Vec3::new(0.0, 3.0, 4.0),
+            intensity: Vec3::new(1.0, 0.5, 2.0),
+            attenuation: Vec3::new(0.5, 0.1, 0.02),
+        };
+        let s = scene(material(), &[light], Vec3::new(0.1, 0.2, 0.3));
+        let model = LocalModel::new(&s, SpectralBasis::rgb(), ModelOptions::default());
+        let (p, n) = (DVec3::ZERO, DVec3::Z);
+        let v = DVec3::new(0.0, -3.0, 4.0) / 5.0; // the mirror direction of L
+        let got = rgb(&model, p, n, v);
+        // By hand: d = 5, L = (0, 0.6, 0.8), N.L = 0.8, f_att = 1 / (0.5 + 0.5 + 0.5) = 2/3,
+        // R = 2 (N.L) N - L = (0, -0.6, 0.8) = V, so (R.V)^n = 1.
+        let att = 1.0f32 / 1.5;
+        let ia = Vec3::new(0.1, 0.2, 0.3);
+        let ip = Vec3::new(1.0, 0.5, 2.0);
+        let m = material();
+        let want = m.ka * ia + m.ke + ip * att * (m.kd * 0.8 + m.ks);
+        assert!((got - want).abs().max_element() < 1e-6, "{got} vs {want}");
+        // Blinn-Phong: H = normalize(L + V) = +z, N.H = 1: the same value here.
+        let blinn = LocalModel::new(
+            &s,
+            SpectralBasis::rgb(),
+            ModelOptions {
+                specular: SpecularModel::BlinnPhong,
+                ..ModelOptions::default()
+            },
+        );
+        assert!((rgb(&blinn, p, n, v) - want).abs().max_element() < 1e-6);
+        // Off the mirror direction the exponent bites: V is R turned 30 degrees about x, so
+        // (R.V)^n = cos(30)^10.
+        let a = 30f64.to_radians();
+        let r = DVec3::new(0.0, -0.6, 0.8);
+        let v2 = DVec3::new(
+            0.0,
+            r.y * a.cos() - r.z * a.sin(),
+            r.y * a.sin() + r.z * a.cos(),
+        );
+        let got = rgb(&model, p, n, v2);
+        let spec = (a.cos() as f32).powf(10.0);
+        let want = m.ka * ia + m.ke + ip * att * (m.kd * 0.8 + m.ks * spec);
+        assert!((got - want).abs().max_element() < 1e-6, "{got} vs {want}");
+    }
+
+    #[test]
+    fn lights_behind_contribute_nothing_and_skipping_changes_nothing() {
+        let behind = Light::Point {
+            position: Vec3::new(0.0, 0.0, -2.0),
+            intensity: Vec3::ONE,
+            attenuation: Vec3::new(1.0, 0.0, 0.0),
+        };
+        let grazing = Light::Directional {
+            direction: Vec3::new(0.0, -1.0, 0.0),
+            intensity: Vec3::ONE,
+        };
+        let s = scene(material(), &[behind, grazing], Vec3::splat(0.25));
+        let model = LocalModel::new(&s, SpectralBasis::rgb(), ModelOptions::default());
+        let mut c = TermCounts::default();
+        let got = model.evaluate_rgb(0, DVec3::ZERO, DVec3::Z, DVec3::Z, &mut c);
+        let m = material();
+        assert_eq!(got, m.ka * 0.25 + m.ke);
+        assert_eq!((c.diffuse, c.specular, c.unlit), (0, 0, 2));
+        // No lights: ambient and emission only, and nothing else evaluated.
+        let dark = scene(material(), &[], Vec3::splat(0.5));
+        let model = LocalModel::new(&dark, SpectralBasis::rgb(), ModelOptions::default());
+        assert!(!model.needs().lights && !model.needs().specular);
+        let mut c = TermCounts::default();
+        assert_eq!(
+            model.evaluate_rgb(0, DVec3::ZERO, DVec3::Z, DVec3::Z, &mut c),
+            m.ka * 0.5 + m.ke
+        );
+        assert_eq!((c.diffuse, c.unlit), (0, 0));
+        // No specular material (illum 1): the specular term is skipped, bit for bit the same.
+        let matte = Material {
+            illum: 1,
+            ..material()
+        };
+        let light = Light::Point {
+            position: Vec3::new(0.3, 1.0, 2.0),
+            intensity: Vec3::ONE,
+            attenuation: Vec3::new(1.0, 0.0, 0.0),
+        };
+        let s = scene(matte, &[light], Vec3::splat(0.1));
+        let skip = LocalModel::new(&s, SpectralBasis::rgb(), ModelOptions::default());
+        let all = LocalModel::new(
+            &s,
+            SpectralBasis::rgb(),
+            ModelOptions {
+                skip_unneeded: false,
+                ..ModelOptions::default()
+            },
+        );
+        assert!(!skip.needs().specular);
+        let v = DVec3::new(0.1, 0.2, 1.0).normalize();
+        let (mut c1, mut c2) = (TermCounts::default(), TermCounts::default());
+        let a = skip.evaluate_rgb(0, DVec3::ZERO, DVec3::Z, v, &mut c1);
+        let b = all.evaluate_rgb(0, DVec3::ZERO, DVec3::Z, v, &mut c2);
+        assert_eq!(
+            a.to_array().map(f32::to_bits),
+            b.to_array().map(f32::to_bits)
+        );
+        assert_eq!((c1.specular, c2.specular), (0, 1));
+    }
+
+    /// The diffuse term against radiometry: a point light of radiant intensity `I` at
+    /// distance `d` gives irradiance `E = I cos(theta) / d^2`; a Lambertian surface of
+    /// reflectance `kd` (BRDF `kd / pi`) leaves radiance `L = kd E / pi`. With attenuation
+    /// `[0, 0, 1]` the model's diffuse term is `kd I cos(theta) / d^2 = pi L`.
+    #[test]
+    fn diffuse_term_is_pi_times_the_radiance_of_a_lambertian_surface() {
+        for (pos, i) in [
+            (Vec3::new(0.0, 0.0, 2.0), 3.0f32),
+            (Vec3::new(1.0, -2.0, 1.5), 7.5),
+        ] {
+            let light = Light::Point {
+                position: pos,
+                intensity: Vec3::splat(i),
+                attenuation: Vec3::new(0.0, 0.0, 1.0),
+            };
+            let m = Material {
+                ka: Vec3::ZERO,
+                ke: Vec3::ZERO,
+                ks: Vec3::ZERO,
+                kd: Vec3::new(0.2, 0.5, 0.8),
+                ..Material::default()
+            };
+            let s = scene(m.clone(), &[light], Vec3::ZERO);
+            let model = LocalModel::new(&s, SpectralBasis::rgb(), ModelOptions::default());
+            let p = DVec3::new(0.25, 0.25, 0.0);
+            let got = rgb(&model, p, DVec3::Z, DVec3::Z);
+            // Radiometry, independently.
+            let to_light = pos.as_dvec3() - p;
+            let d2 = to_light.length_squared();
+            let cos = to_light.normalize().z;
+            let e = f64::from(i) * cos / d2;
+            let radiance = m.kd.as_dvec3() / std::f64::consts::PI * e;
+            let want = radiance * std::f64::consts::PI;
+            assert!(
+                (got.as_dvec3() - want).abs().max_element() < 1e-6,
+                "{got} vs {want}"
+            );
+        }
+    }
+}

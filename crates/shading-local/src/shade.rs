@@ -1,0 +1,551 @@
+//! Flat, Gouraud and Phong shading of any visible set, so every hidden-surface method is
+//! shaded the same way.
+//!
+//! Flat (Bouknight 1970): the model once per face, at its centroid, with its face normal.
+//! Gouraud (1971): the model at every corner of a face, with that corner's normal, and the
+//! intensities interpolated. Phong (1975): the corner normals interpolated, renormalised, and
+//! the model evaluated at every pixel centre. Interpolation is in screen space, as the seed
+//! does it: over a triangle, linearly in the image (what incremental interpolation along
+//! the edges and then along each span computes), and over a polygon of more vertices along
+//! the edges that cross the pixel's scanline and then along the span between the two
+//! crossings around the pixel ([`scanline_interpolate`], which depends on how the polygon
+//! lies in the image: the seed's known weakness), or, as an option, perspective-correct
+//! over the triangles of the shared triangulation. Faces that cross the plane of the eye
+//! are interpolated perspective-correctly whatever the option (their vertices have no
+//! projection). The shaded point of a pixel is the exact point of its face under the pixel
+//! centre (the intersection of the centre ray with the triangle's plane, in f64), never an
+//! interpolated depth; so Phong shading with face normals is the model evaluated exactly at
+//! every visible point. Faces are two-sided: a face seen from behind ([`View::facing`]) is
+//! shaded with its normals turned toward the eye. Cost: O(visible faces or corners) model
+//! evaluations for flat and Gouraud, O(pixels) for Phong, in parallel; the result does not
+//! depend on the thread count.
+
+use glam::{DVec2, DVec3, Vec3};
+use rayon::prelude::*;
+
+use raster_core::visible::NO_TRIANGLE;
+use raster_core::{
+    BACKGROUND, Buffer, CornerNormals, Framebuffer, NormalSource, NormalWeighting, Report,
+    ScreenPlane, Side, View, VisibleSet, face_normals,
+};
+
+use crate::model::{LocalModel, ModelOptions, TermCounts};
+use crate::spectrum::{SampleCountError, SpectralBasis};
+
+/// Which shading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Shading {
+    /// One evaluation per face.
+    #[default]
+    Flat,
+    /// Intensities at the corners, interpolated.
+    Gouraud,
+    /// Normals interpolated, the model per pixel.
+    Phong,
+}
+
+/// How attributes are interpolated across a face.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Interpolation {
+    /// Linearly in the image, over polygons by scanlines (the seed's).
+    #[default]
+    Screen,
+    /// Perspective-correct, over the triangles of the shared triangulation.
+    Perspective,
+}
+
+/// Everything that decides a shaded image.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShadeOptions {
+    /// Flat, Gouraud or Phong.
+    pub shading: Shading,
+    /// Where the normals of Gouraud and Phong shading come from (flat shading always uses
+    /// face normals).
+    pub normals: NormalSource,
+    /// Crease angle in degrees for vertex normals: faces meeting at a larger angle keep a
+    /// hard edge.
+    pub crease: Option<f64>,
+    /// Screen-space or perspective-correct interpolation.
+    pub interpolation: Interpolation,
+    /// Wavelength samples, 3 (RGB) to 9.
+    pub samples: usize,
+    /// The model's options.
+    pub model: ModelOptions,
+}
+
+impl Default for ShadeOptions {
+    fn default() -> Self {
+        Self {
+            shading: Shading::Flat,
+            normals: NormalSource::Vertex(NormalWeighting::Angle),
+            crease: None,
+            interpolation: Interpolation::Screen,
+            samples: 3,
+            model: ModelOptions::default(),
+        }
+    }
+}
+
+/// A shaded image and its counters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shaded {
+    /// Linear RGB per pixel (black where BACKGROUND), not clamped.
+    pub image: Buffer<[f32; 3]>,
+    /// Counters: pixels, model evaluations, terms.
+    pub report: Report,
+}
+
+/// The shading of one scene, prepared once (model, normals) for any number of views.
+#[derive(Debug, Clone)]
+pub struct Shader {
+    model: LocalModel,
+    normals: CornerNormals,
+    face_normals: Vec<DVec3>,
+    options: ShadeOptions,
+}
+
+/// Per visible triangle, what every pixel of it needs.
+#[derive(Debug, Clone, Copy)]
+struct Tri {
+    material: u32,
+    nearness: ScreenPlane,
+    // Perspective-correct barycentrics b1, b2 as affine functions of the view-space point.
+    g1: DVec3,
+    h1: f64,
+    g2: DVec3,
+    h2: f64,
+    // Screen-space barycentrics b1, b2 as affine functions of the pixel position, when the
+    // triangle lies in front of the eye.
+    screen: Option<[ScreenPlane; 2]>,
+    // Corner normals (turned toward the eye) and, for Gouraud, corner colours.
+    normals: [Vec3; 3],
+    colours: [Vec3; 3],
+    // The face has more than three vertices and is interpolated by scanlines.
+    polygon: Option<u32>,
+}
+
+/// Per visible polygon face (more than three vertices) under screen interpolation.
+#[derive(Debug, Clone)]
+struct Poly {
+    screen: Vec<DVec2>,
+    normals: Vec<[f32; 3]>,
+    colours: Vec<[f32; 3]>,
+}
+
+impl Shader {
+    /// Prepares the shading of `scene`.
+    pub fn new(
+        scene: &raster_core::Scene,
+        options: ShadeOptions,
+    ) -> Result<Self, SampleCountError> {
+        let basis = SpectralBasis::new(options.samples)?;
+        let source = match options.shading {
+            Shading::Flat => NormalSource::Face,
+            _ => options.normals,
+        };
+        Ok(Self {
+            model: LocalModel::new(scene, basis, options.model),
+            normals: CornerNormals::compute(scene, source, options.crease),
+            face_normals: face_normals(scene),
+            options,
+        })
+    }
+
+    /// The model.
+    #[must_use]
+    pub fn model(&self) -> &LocalModel {
+        &self.model
+    }
+
+    /// The options.
+    #[must_use]
+    pub fn options(&self) -> &ShadeOptions {
+        &self.options
+    }
+
+    /// Shades `visible`, a visible set of `view` from any method. Uses the triangle ids the
+    /// method provided, or finds them ([`VisibleSet::attach_surface`]).
+    #[must_use]
+    pub fn shade(&self, view: &View<'_>, visible: &VisibleSet) -> Shaded {
+        let owned;
+        let vis = if self.options.shading == Shading::Flat || visible.triangles().is_some() {
+            visible
+        } else {
+            let mut v = visible.clone();
+            v.attach_surface(view);
+            owned = v;
+            &owned
+        };
+        let facing = view.facing();
+        let (w, h) = (vis.width(), vis.height());
+        let scene = view.scene();
+        let persp = view.camera().is_perspective();
+        let eye = view.camera().eye();
+        let back = view.camera().dir_to_world(DVec3::Z);
+        let to_eye_from = |p: DVec3| {
+            if persp {
+                (eye - p).normalize_or_zero()
+            } else {
+                back
+            }
+        };
+        let orient = |f: u32, n: DVec3| {
+            if facing[f as usize] == Side::Back {
+                -n
+            } else {
+                n
+            }
+        };
+        let mut counts = TermCounts::default();
+        let image = match self.options.shading {
+            Shading::Flat => {
+                // One evaluation per visible face.
+                let mut seen = vec![false; scene.face_count()];
+                for &id in vis.ids().as_slice() {
+                    if id != BACKGROUND {
+                        seen[id as usize] = true;
+                    }
+                }
+                let faces: Vec<u32> = (0..scene.face_count() as u32)
+                    .filter(|&f| seen[f as usize])
+                    .collect();
+                let colours: Vec<(Vec3, TermCounts)> = faces
+                    .par_iter()
+                    .map(|&f| {
+                        let pts = scene.face_vertices(f);
+                        let c = pts
+                            .iter()
+                            .map(|&i| scene.positions()[i as usize].as_dvec3())
+                            .sum::<DVec3>()
+                            / pts.len() as f64;
+                        let n = orient(f, self.face_normals[f as usize]);
+                        let mut tc = TermCounts::default();
+                        let m = scene.faces()[f as usize].material;
+                        (
+                            self.model.evaluate_rgb(m, c, n, to_eye_from(c), &mut tc),
+                            tc,
+                        )
+                    })
+                    .collect();
+                let mut colour = vec![Vec3::ZERO; scene.face_count()];
+                for (&f, (c, tc)) in faces.iter().zip(&colours) {
+                    colour[f as usize] = *c;
+                    counts.add(tc);
+                }
+                Buffer::par_from_fn(w, h, |x, y| {
+                    let id = vis.ids().get(x, y);
+                    if id == BACKGROUND {
+                        [0.0; 3]
+                    } else {
+                        colour[id as usize].to_array()
+                    }
+                })
+            }
+            Shading::Gouraud | Shading::Phong => {
+                let tris_buf = vis.triangles().expect("attached above");
+                let (slot, tris, polys, prep) = self.prepare(view, tris_buf, &facing);
+                counts.add(&prep);
+                let phong = self.options.shading == Shading::Phong;
+                let rows: Vec<(Vec<[f32; 3]>, TermCounts)> = (0..h)
+                    .into_par_iter()
+                    .map(|y| {
+                        let mut tc = TermCounts::default();
+                        let row = (0..w)
+                            .map(|x| {
+                                let t = tris_buf.get(x, y);
+                                if t == NO_TRIANGLE {
+                                    return [0.0; 3];
+                                }
+                                let td = &tris[slot[t as usize] as usize];
+                                let (px, py) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+                                // The exact point under the centre, in view space.
+                                let k = td.nearness.at_centre(x, y);
+                                let (o, d) = view.pixel_ray(x, y);
+                                let p = o + d * view.nearness_to_depth(k);
+                                let poly = td.polygon.map(|i| &polys[i as usize]);
+                                let interp = |corners: &[Vec3; 3],
+                                              per_vertex: Option<&Vec<[f32; 3]>>|
+                                 -> Vec3 {
+                                    if let (Some(pp), Some(vals)) = (poly, per_vertex) {
+                                        return Vec3::from(scanline_interpolate(
+                                            &pp.screen,
+                                            vals,
+                                            DVec2::new(px, py),
+                                        ));
+                                    }
+                                    let (b1, b2) = match td.screen {
+                                        Some([s1, s2]) => (s1.at_centre(x, y), s2.at_centre(x, y)),
+                                        None => (td.g1.dot(p) + td.h1, td.g2.dot(p) + td.h2),
+                                    };
+                                    let b0 = 1.0 - b1 - b2;
+                                    corners[0] * b0 as f32
+                                        + corners[1] * b1 as f32
+                                        + corners[2] * b2 as f32
+                                };
+                                if phong {
+                                    let n = interp(&td.normals, poly.map(|p| &p.normals))
+                                        .as_dvec3()
+                                        .normalize_or_zero();
+                                    let world = eye + view.camera().dir_to_world(p);
+                                    self.model
+                                        .evaluate_rgb(
+                                            td.material,
+                                            world,
+                                            n,
+                                            to_eye_from(world),
+                                            &mut tc,
+                                        )
+                                        .to_array()
+                                } else {
+                                    interp(&td.colours, poly.map(|p| &p.colours)).to_array()
+                                }
+                            })
+                            .collect();
+                        (row, tc)
+                    })
+                    .collect();
+                let mut data = Vec::with_capacity((w * h) as usize);
+                for (row, tc) in rows {
+                    data.extend(row);
+                    counts.add(&tc);
+                }
+                Buffer::from_vec(w, h, data).expect("size")
+            }
+        };
+        let mut report = Report::default();
+        report.add("pixels", vis.covered());
+        report.add("model_evaluations", counts.evaluations);
+        report.add("diffuse_terms", counts.diffuse);
+        report.add("specular_terms", counts.specular);
+        report.add("unlit_light_samples", counts.unlit);
+        report.add("lights", self.model.lights().len() as u64);
+        report.add(
+            "specular_evaluated",
+            u64::from(self.model.needs().specular || !self.options.model.skip_unneeded),
+        );
+        report.add("samples", self.model.basis().samples() as u64);
+        Shaded { image, report }
+    }
+
+    /// Per visible triangle (and polygon face) the data its pixels need; Gouraud's corner
+    /// colours are evaluated here.
+    fn prepare(
+        &self,
+        view: &View<'_>,
+        tris_buf: &Buffer<u32>,
+        facing: &[Side],
+    ) -> (Vec<u32>, Vec<Tri>, Vec<Poly>, TermCounts) {
+        let scene = view.scene();
+        let mut slot = vec![u32::MAX; scene.triangles().len()];
+        let mut list = Vec::new();
+        for &t in tris_buf.as_slice() {
+            if t != NO_TRIANGLE && slot[t as usize] == u32::MAX {
+                slot[t as usize] = list.len() as u32;
+                list.push(t);
+            }
+        }
+        let gouraud = self.options.shading == Shading::Gouraud;
+        let screen = self.options.interpolation == Interpolation::Screen;
+        let persp = view.camera().is_perspective();
+        let eye = view.camera().eye();
+        let back = view.camera().dir_to_world(DVec3::Z);
+        let to_eye_from = |p: DVec3| {
+            if persp {
+                (eye - p).normalize_or_zero()
+            } else {
+                back
+            }
+        };
+        let vp = view.view_positions();
+        let in_front = |i: u32| -vp[i as usize].z > 0.0;
+        let corner_value = |f: u32,
+                            corner: u32,
+                            vertex: u32,
+                            tc: &mut TermCounts|
+         -> (Vec3, Vec3) {
+            let mut n = self.normals.as_slice()[corner as usize];
+            if facing[f as usize] == Side::Back {
+                n = -n;
+            }
+            let c = if gouraud {
+                let p = scene.positions()[vertex as usize].as_dvec3();
+                let m = scene.faces()[f as usize].material;
+                self.model
+                    .evaluate_rgb(m, p, n.as_dvec3().normalize_or_zero(), to_eye_from(p), tc)
+            } else {
+                Vec3::ZERO
+            };
+            (n, c)
+        };
+        // Polygon faces under screen interpolation, once each.
+        let mut poly_of_face: std::collections::HashMap<u32, u32> =
+            std::collections::HashMap::new();
+        let mut poly_faces = Vec::new();
+        if screen {
+            for &t in &list {
+                let f = scene.triangle_faces()[t as usize];
+                let verts = scene.face_vertices(f);
+                if verts.len() > 3
+                    && verts.iter().all(|&i| in_front(i))
+                    && !poly_of_face.contains_key(&f)
+                {
+                    poly_of_face.insert(f, poly_faces.len() as u32);
+                    poly_faces.push(f);
+                }
+            }
+        }
+        let polys: Vec<(Poly, TermCounts)> = poly_faces
+            .par_iter()
+            .map(|&f| {
+                let face = &scene.faces()[f as usize];
+                let mut tc = TermCounts::default();
+                let mut normals = Vec::with_capacity(face.len as usize);
+                let mut colours = Vec::with_capacity(face.len as usize);
+                let mut screen = Vec::with_capacity(face.len as usize);
+                for (i, &v) in scene.face_vertices(f).iter().enumerate() {
+                    let (n, c) = corner_value(f, face.start + i as u32, v, &mut tc);
+                    normals.push(n.to_array());
+                    colours.push(c.to_array());
+                    screen.push(view.project(vp[v as usize]));
+                }
+                (
+                    Poly {
+                        screen,
+                        normals,
+                        colours,
+                    },
+                    tc,
+                )
+            })
+            .collect();
+        let tris: Vec<(Tri, TermCounts)> = list
+            .par_iter()
+            .map(|&t| {
+                let f = scene.triangle_faces()[t as usize];
+                let v = view.triangle(t);
+                let idx = scene.triangles()[t as usize];
+                let corners = scene.triangle_corners()[t as usize];
+                let mut tc = TermCounts::default();
+                let polygon = poly_of_face.get(&f).copied();
+                let mut normals = [Vec3::ZERO; 3];
+                let mut colours = [Vec3::ZERO; 3];
+                if polygon.is_none() {
+                    for k in 0..3 {
+                        (normals[k], colours[k]) = corner_value(f, corners[k], idx[k], &mut tc);
+                    }
+                }
+                let n = (v[1] - v[0]).cross(v[2] - v[0]);
+                let area2 = n.length_squared();
+                let g1 = (v[2] - v[0]).cross(n) / area2;
+                let g2 = n.cross(v[1] - v[0]) / area2;
+                let screen_planes = (screen && idx.iter().all(|&i| in_front(i))).then(|| {
+                    let s = v.map(|p| view.project(p));
+                    // The screen barycentrics as planes over the image: with e1 = s1 - s0,
+                    // e2 = s2 - s0 and d = e1 x e2, b1 = ((q - s0) x e2) / d and
+                    // b2 = (e1 x (q - s0)) / d.
+                    let (e1, e2) = (s[1] - s[0], s[2] - s[0]);
+                    let d = e1.perp_dot(e2);
+                    [
+                        ScreenPlane {
+                            a: e2.y / d,
+                            b: -e2.x / d,
+                            c: (-s[0].x * e2.y + s[0].y * e2.x) / d,
+                        },
+                        ScreenPlane {
+                            a: -e1.y / d,
+                            b: e1.x / d,
+                            c: (-e1.x * s[0].y + e1.y * s[0].x) / d,
+                        },
+                    ]
+                });
+                (
+                    Tri {
+                        material: scene.faces()[f as usize].material,
+                        nearness: view.nearness_plane(v).unwrap_or(ScreenPlane {
+                            a: 0.0,
+                            b: 0.0,
+                            c: 0.0,
+                        }),
+                        g1,
+                        h1: -v[0].dot(g1),
+                        g2,
+                        h2: -v[0].dot(g2),
+                        screen: screen_planes,
+                        normals,
+                        colours,
+                        polygon,
+                    },
+                    tc,
+                )
+            })
+            .collect();
+        let mut counts = TermCounts::default();
+        let tris = tris
+            .into_iter()
+            .map(|(t, tc)| {
+                counts.add(&tc);
+                t
+            })
+            .collect();
+        let polys = polys
+            .into_iter()
+            .map(|(p, tc)| {
+                counts.add(&tc);
+                p
+            })
+            .collect();
+        (slot, tris, polys, counts)
+    }
+}
+
+/// The seed's interpolation of per-vertex `values` over a polygon (`points` in pixel
+/// coordinates) at `p`: the values are interpolated along each edge that crosses the
+/// scanline through `p`, then along the span between the crossings left and right of `p`
+/// (Gouraud 1971; what incremental interpolation computes, written out). Over a triangle
+/// this is linear interpolation in the image; over other polygons it depends on how the
+/// polygon lies in the image. Outside the polygon the nearest crossing's value is used.
+#[must_use]
+pub fn scanline_interpolate(points: &[DVec2], values: &[[f32; 3]], p: DVec2) -> [f32; 3] {
+    let n = points.len();
+    let mut left: Option<(f64, [f32; 3])> = None;
+    let mut right: Option<(f64, [f32; 3])> = None;
+    for i in 0..n {
+        let (a, b) = (points[i], points[(i + 1) % n]);
+        if a.y == b.y || p.y < a.y.min(b.y) || p.y > a.y.max(b.y) {
+            continue;
+        }
+        let t = (p.y - a.y) / (b.y - a.y);
+        let x = a.x + (b.x - a.x) * t;
+        let (va, vb) = (values[i], values[(i + 1) % n]);
+        let t32 = t as f32;
+        let v = [0, 1, 2].map(|k| va[k] + (vb[k] - va[k]) * t32);
+        if x <= p.x && left.is_none_or(|l| x > l.0) {
+            left = Some((x, v));
+        }
+        if x >= p.x && right.is_none_or(|r| x < r.0) {
+            right = Some((x, v));
+        }
+    }
+    match (left, right) {
+        (Some((xl, vl)), Some((xr, vr))) => {
+            if xr > xl {
+                let t = ((p.x - xl) / (xr - xl)) as f32;
+                [0, 1, 2].map(|k| vl[k] + (vr[k] - vl[k]) * t)
+            } else {
+                vl
+            }
+        }
+        (Some((_, v)), None) | (None, Some((_, v))) => v,
+        (None, None) => {
+            // Above or below the polygon: the nearest vertex.
+            let i = (0..n)
+                .min_by(|&i, &j| {
+                    (points[i] - p)
+                        .length_squared()
+                        .total_cmp(&(points[j] - p).length_squared())
+                })
+                .unwrap_or(0);
+            values.get(i).copied().unwrap_or([0.0; 3])
+        }
+    }
+}
