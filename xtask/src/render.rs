@@ -37,11 +37,126 @@ pub struct RenderArgs {
     /// Time the visibility pass: one warm-up, then N runs; prints one JSON line.
     #[arg(long, value_name = "N")]
     time: Option<u32>,
+    /// Shading of the visible set.
+    #[arg(long, value_enum, default_value = "flat")]
+    shading: ShadingArg,
+    /// Normals for Gouraud and Phong shading.
+    #[arg(long, value_enum, default_value = "angle")]
+    normals: NormalsArg,
+    /// Crease angle (degrees) for vertex normals: sharper edges stay hard.
+    #[arg(long, value_name = "DEG")]
+    crease: Option<f64>,
+    /// Wavelength samples of the model, 3 (RGB) to 9.
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    spectral: usize,
+    /// Interpolation across faces: screen space (the seed's) or perspective-correct.
+    #[arg(long, value_enum, default_value = "screen")]
+    interpolation: InterpolationArg,
+    /// The specular term: Phong's (R.V)^n or Blinn's (N.H)^n.
+    #[arg(long, value_enum, default_value = "phong")]
+    specular: SpecularArg,
+}
+
+/// `--shading`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ShadingArg {
+    /// One evaluation per face.
+    Flat,
+    /// Intensities at the corners, interpolated.
+    Gouraud,
+    /// Normals interpolated, the model per pixel.
+    Phong,
+}
+
+/// `--normals`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NormalsArg {
+    /// Face normals.
+    Face,
+    /// Plain average of the faces around a vertex (the seed's).
+    Average,
+    /// Area-weighted.
+    Area,
+    /// Angle-weighted.
+    Angle,
+    /// The OBJ file's `vn` (face normals where absent).
+    Obj,
+}
+
+/// `--interpolation`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum InterpolationArg {
+    /// Linear in the image; over polygons by scanlines.
+    Screen,
+    /// Perspective-correct over triangles.
+    Perspective,
+}
+
+/// `--specular`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SpecularArg {
+    /// (R.V)^n.
+    Phong,
+    /// (N.H)^n.
+    Blinn,
+}
+
+impl RenderArgs {
+    /// The shading options these arguments ask for.
+    pub fn shade_options(&self) -> shading_local::ShadeOptions {
+        use raster_core::{NormalSource, NormalWeighting};
+        shading_local::ShadeOptions {
+            shading: match self.shading {
+                ShadingArg::Flat => shading_local::Shading::Flat,
+                ShadingArg::Gouraud => shading_local::Shading::Gouraud,
+                ShadingArg::Phong => shading_local::Shading::Phong,
+            },
+            normals: match self.normals {
+                NormalsArg::Face => NormalSource::Face,
+                NormalsArg::Average => NormalSource::Vertex(NormalWeighting::Average),
+                NormalsArg::Area => NormalSource::Vertex(NormalWeighting::Area),
+                NormalsArg::Angle => NormalSource::Vertex(NormalWeighting::Angle),
+                NormalsArg::Obj => NormalSource::Obj,
+            },
+            crease: self.crease,
+            interpolation: match self.interpolation {
+                InterpolationArg::Screen => shading_local::Interpolation::Screen,
+                InterpolationArg::Perspective => shading_local::Interpolation::Perspective,
+            },
+            samples: self.spectral,
+            model: shading_local::ModelOptions {
+                specular: match self.specular {
+                    SpecularArg::Phong => shading_local::SpecularModel::Phong,
+                    SpecularArg::Blinn => shading_local::SpecularModel::BlinnPhong,
+                },
+                skip_unneeded: true,
+            },
+        }
+    }
 }
 
 /// Runs `render`.
 pub fn run(a: &RenderArgs) -> Result<ExitCode> {
+    if let Some(c) = a.crease {
+        anyhow::ensure!(
+            c.is_finite() && (0.0..=180.0).contains(&c),
+            "--crease must be an angle in degrees, 0 to 180, not {c}"
+        );
+    }
+    if let Some(o) = &a.output {
+        let ext = o
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        anyhow::ensure!(
+            matches!(ext.as_deref(), Some("png" | "exr")),
+            "{}: unsupported image type: use .png (8-bit sRGB, clamped) or .exr (linear)",
+            o.display()
+        );
+    }
     let mut s = resolve(&a.scene)?;
+    let shader = shading_local::Shader::new(&s.shot.scene, a.shade_options())
+        .map_err(|e| anyhow::anyhow!("--spectral: {e}"))?;
     if let Some(w) = a.width {
         s.shot.width = w;
     }
@@ -96,8 +211,10 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    let img = shading_local::flat(&view, &rendered.visible);
-    raster_io::write_png_linear(&out, &img)?;
+    let shade_start = Instant::now();
+    let shaded = shader.shade(&view, &rendered.visible);
+    let shade_ms = shade_start.elapsed().as_secs_f64() * 1e3;
+    raster_io::write_image(&out, &shaded.image)?;
     out!(
         "rendered {} with {} at {}x{} in {:.1} ms (first run): {}",
         s.name,
@@ -106,6 +223,11 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
         view.height(),
         first_ms,
         rendered.report
+    );
+    out!(
+        "shaded {:?} in {shade_ms:.1} ms: {}",
+        a.shading,
+        shaded.report
     );
     out!("wrote {}", out.display());
     if let Some(p) = &a.ids {

@@ -179,6 +179,11 @@ impl Camera {
     pub fn to_view(&self, p: DVec3) -> DVec3 {
         self.rotation * (p - self.eye)
     }
+    /// World-space direction to view space.
+    #[must_use]
+    pub fn dir_to_view(&self, d: DVec3) -> DVec3 {
+        self.rotation * d
+    }
     /// View-space direction back to world space.
     #[must_use]
     pub fn dir_to_world(&self, d: DVec3) -> DVec3 {

@@ -360,25 +360,40 @@ impl View<'_> {
     #[must_use]
     pub fn facing(&self) -> Vec<Side> {
         use rayon::prelude::*;
-        let persp = self.camera().is_perspective();
         (0..self.scene().face_count() as u32)
             .into_par_iter()
-            .map(|f| {
-                let Some(pl) = self.face_polygon(f).plane() else {
-                    return Side::On;
-                };
-                let [a, b, c] = pl.anchor;
-                if persp {
-                    crate::predicates::side_of_plane(a, b, c, DVec3::ZERO)
-                } else {
-                    Side::of(crate::predicates::orient2d(
-                        a.truncate(),
-                        b.truncate(),
-                        c.truncate(),
-                    ))
-                }
-            })
+            .map(|f| self.face_facing(f))
             .collect()
+    }
+
+    /// Which way face `f` faces the eye ([`View::facing`] for one face).
+    #[must_use]
+    pub fn face_facing(&self, f: u32) -> Side {
+        let vp = self.view_positions();
+        let verts = self.scene().face_vertices(f);
+        let anchor = if verts.len() == 3 {
+            let t = [0, 1, 2].map(|k| vp[verts[k] as usize]);
+            // A triangle is its own anchor; a degenerate one faces nowhere.
+            if (t[1] - t[0]).cross(t[2] - t[0]) == DVec3::ZERO {
+                return Side::On;
+            }
+            t
+        } else {
+            let Some(pl) = self.face_polygon(f).plane() else {
+                return Side::On;
+            };
+            pl.anchor
+        };
+        let [a, b, c] = anchor;
+        if self.camera().is_perspective() {
+            crate::predicates::side_of_plane(a, b, c, DVec3::ZERO)
+        } else {
+            Side::of(crate::predicates::orient2d(
+                a.truncate(),
+                b.truncate(),
+                c.truncate(),
+            ))
+        }
     }
 
     /// The clipped screen polygons of [`View::polygons`], in their order (parallel,

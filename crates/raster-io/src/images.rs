@@ -59,6 +59,26 @@ pub fn write_png_linear(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoErr
     write_png_rgb8(path, &img.map(|p| p.map(linear_to_srgb8)))
 }
 
+/// Writes a linear RGB image by the file's extension: `.png` as 8-bit sRGB (each channel
+/// clamped to [0, 1], then encoded with the sRGB transfer function of IEC 61966-2-1), `.exr`
+/// as OpenEXR with the linear values unchanged (f32, unclamped). Any other extension is an
+/// error that names the file, and nothing is written.
+pub fn write_image(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("png") => write_png_linear(path, img),
+        Some("exr") => write_exr(path, img),
+        _ => Err(IoError::file(
+            path,
+            "unsupported image type: use .png (8-bit sRGB, clamped) or .exr (linear)",
+        )),
+    }
+}
+
 /// Writes 8-bit RGB (already encoded) as a PNG.
 pub fn write_png_rgb8(path: &Path, img: &Buffer<[u8; 3]>) -> Result<(), IoError> {
     let raw: Vec<u8> = img.as_slice().iter().flatten().copied().collect();

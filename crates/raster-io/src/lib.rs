@@ -45,7 +45,7 @@ pub mod source;
 pub use error::IoError;
 pub use images::{
     read_depth, read_exr, read_ids_png, write_atomic, write_depth, write_exr, write_ids_png,
-    write_png_linear, write_png_rgb8,
+    write_image, write_png_linear, write_png_rgb8,
 };
 pub use obj::load_obj;
 pub use scene_toml::{LoadedScene, load_scene, load_scene_from};

@@ -27,7 +27,7 @@ pub mod model;
 pub mod shade;
 pub mod spectrum;
 
-pub use model::{LocalModel, ModelOptions, Needs, SpecularModel, TermCounts};
+pub use model::{LocalModel, ModelOptions, Needs, SpecularModel, TermCounts, specular_power};
 pub use shade::{Interpolation, ShadeOptions, Shaded, Shader, Shading, scanline_interpolate};
 pub use spectrum::{SampleCountError, SpectralBasis, Spectrum};
 

@@ -66,6 +66,27 @@ pub struct SpectralMaterial {
     pub specular: bool,
 }
 
+/// `s^n` for the specular term: by repeated squaring when `n` is a whole number up to 1024
+/// (MTL exponents usually are: faster, and within a few ulps of `powf`), `powf` otherwise.
+#[must_use]
+#[inline]
+pub fn specular_power(s: f32, n: f32) -> f32 {
+    if n.fract() == 0.0 && (0.0..=1024.0).contains(&n) {
+        // Exponentiation by squaring, inlined.
+        let (mut base, mut e, mut r) = (s, n as u32, 1.0f32);
+        while e > 0 {
+            if e & 1 == 1 {
+                r *= base;
+            }
+            base *= base;
+            e >>= 1;
+        }
+        r
+    } else {
+        s.powf(n)
+    }
+}
+
 /// A light in spectral form.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SpectralLight {
@@ -77,6 +98,8 @@ pub enum SpectralLight {
         intensity: Spectrum,
         /// `(c1, c2, c3)`.
         attenuation: DVec3,
+        /// `f_att` when it does not depend on the distance (`c2 = c3 = 0`).
+        constant: Option<f64>,
     },
     /// A directional light.
     Directional {
@@ -119,15 +142,26 @@ impl TermCounts {
     }
 }
 
+/// `f_att = min(1, 1 / (c1 + c2 d + c3 d^2))`; 1 where the denominator is not positive.
+#[inline]
+fn attenuate(c: DVec3, d: f64) -> f64 {
+    let a = c.x + c.y * d + c.z * d * d;
+    if a > 0.0 { (1.0 / a).min(1.0) } else { 1.0 }
+}
+
 /// The model, prepared for one scene and one spectral basis.
 #[derive(Debug, Clone)]
 pub struct LocalModel {
     basis: SpectralBasis,
     materials: Vec<SpectralMaterial>,
     lights: Vec<SpectralLight>,
-    ambient: Spectrum,
     options: ModelOptions,
     needs: Needs,
+    // Per material: `Ka I_a + Ke`; per material and light: `Kd I_p` and `Ks I_p` (the
+    // products every evaluation would form, formed once).
+    base: Vec<Spectrum>,
+    kd_ip: Vec<Spectrum>,
+    ks_ip: Vec<Spectrum>,
 }
 
 impl LocalModel {
@@ -162,11 +196,16 @@ impl LocalModel {
                     position,
                     intensity,
                     attenuation,
-                } => SpectralLight::Point {
-                    position: position.as_dvec3(),
-                    intensity: basis.from_rgb(intensity),
-                    attenuation: attenuation.as_dvec3(),
-                },
+                } => {
+                    let attenuation = attenuation.as_dvec3();
+                    SpectralLight::Point {
+                        position: position.as_dvec3(),
+                        intensity: basis.from_rgb(intensity),
+                        attenuation,
+                        constant: (attenuation.y == 0.0 && attenuation.z == 0.0)
+                            .then(|| attenuate(attenuation, 0.0)),
+                    }
+                }
                 Light::Directional {
                     direction,
                     intensity,
@@ -184,14 +223,47 @@ impl LocalModel {
             lights: !lights.is_empty(),
             specular: used_specular && !lights.is_empty(),
         };
+        let ambient = basis.from_rgb(scene.ambient());
+        let intensity = |l: &SpectralLight| match l {
+            SpectralLight::Point { intensity, .. }
+            | SpectralLight::Directional { intensity, .. } => *intensity,
+        };
+        let base = materials.iter().map(|m| (m.ka * ambient) + m.ke).collect();
+        let kd_ip = materials
+            .iter()
+            .flat_map(|m| lights.iter().map(|l| m.kd * intensity(l)))
+            .collect();
+        let ks_ip = materials
+            .iter()
+            .flat_map(|m| lights.iter().map(|l| m.ks * intensity(l)))
+            .collect();
         Self {
-            ambient: basis.from_rgb(scene.ambient()),
             basis,
             materials,
             lights,
             options,
             needs,
+            base,
+            kd_ip,
+            ks_ip,
         }
+    }
+
+    /// The same model with its lights in the view space of `camera` (positions `R (p -
+    /// eye)`, directions `R d`), for evaluating at view-space points and normals: the same
+    /// values, to rounding, with no per-point transform.
+    #[must_use]
+    pub fn in_view(&self, camera: &raster_core::Camera) -> LocalModel {
+        let mut m = self.clone();
+        for l in &mut m.lights {
+            match l {
+                SpectralLight::Point { position, .. } => *position = camera.to_view(*position),
+                SpectralLight::Directional { to_light, .. } => {
+                    *to_light = camera.dir_to_view(*to_light);
+                }
+            }
+        }
+        m
     }
 
     /// The spectral basis.
@@ -251,18 +323,20 @@ impl LocalModel {
     ) -> Spectrum {
         counts.evaluations += 1;
         let m = &self.materials[material as usize];
-        let mut c = (m.ka * self.ambient) + m.ke;
+        let mut c = self.base[material as usize];
+        let row = material as usize * self.lights.len();
         let skip = self.options.skip_unneeded;
         if skip && !self.needs.lights {
             return c;
         }
         let specular = !(skip && (!self.needs.specular || !m.specular));
         for i in 0..self.lights.len() {
-            let (l, d, ip, att) = match &self.lights[i] {
+            let (l, d, att) = match &self.lights[i] {
                 SpectralLight::Point {
                     position,
-                    intensity,
                     attenuation,
+                    constant,
+                    ..
                 } => {
                     let v = *position - point;
                     let d = v.length();
@@ -270,14 +344,10 @@ impl LocalModel {
                         counts.unlit += 1;
                         continue;
                     }
-                    let a = attenuation.x + attenuation.y * d + attenuation.z * d * d;
-                    let f = if a > 0.0 { (1.0 / a).min(1.0) } else { 1.0 };
-                    (v / d, d, intensity, f)
+                    let f = constant.unwrap_or_else(|| attenuate(*attenuation, d));
+                    (v * (1.0 / d), d, f)
                 }
-                SpectralLight::Directional {
-                    to_light,
-                    intensity,
-                } => (*to_light, f64::INFINITY, intensity, 1.0),
+                SpectralLight::Directional { to_light, .. } => (*to_light, f64::INFINITY, 1.0),
             };
             let ndl = normal.dot(l);
             // NaN (a zero normal) counts as unlit.
@@ -287,7 +357,7 @@ impl LocalModel {
             }
             counts.diffuse += 1;
             let w = (ndl * att) as f32;
-            c = c.add_scaled(&(m.kd * *ip), w);
+            c = c.add_scaled(&self.kd_ip[row + i], w);
             if specular {
                 let s = match self.options.specular {
                     SpecularModel::Phong => {
@@ -301,8 +371,8 @@ impl LocalModel {
                 };
                 if s > 0.0 {
                     counts.specular += 1;
-                    let k = (s as f32).powf(m.ns) * att as f32;
-                    c = c.add_scaled(&(m.ks * *ip), k);
+                    let k = specular_power(s as f32, m.ns) * att as f32;
+                    c = c.add_scaled(&self.ks_ip[row + i], k);
                 }
             }
         }
@@ -400,6 +470,7 @@ mod tests {
         );
         let got = rgb(&model, p, n, v2);
         let spec = (a.cos() as f32).powf(10.0);
+        assert!((specular_power(a.cos() as f32, 10.0) - spec).abs() < 1e-6);
         let want = m.ka * ia + m.ke + ip * att * (m.kd * 0.8 + m.ks * spec);
         assert!((got - want).abs().max_element() < 1e-6, "{got} vs {want}");
     }

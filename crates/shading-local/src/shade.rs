@@ -25,8 +25,8 @@ use rayon::prelude::*;
 
 use raster_core::visible::NO_TRIANGLE;
 use raster_core::{
-    BACKGROUND, Buffer, CornerNormals, Framebuffer, NormalSource, NormalWeighting, Report,
-    ScreenPlane, Side, View, VisibleSet, face_normals,
+    BACKGROUND, Buffer, CornerNormals, NormalSource, NormalWeighting, Report, ScreenPlane, Side,
+    View, VisibleSet, face_normals,
 };
 
 use crate::model::{LocalModel, ModelOptions, TermCounts};
@@ -164,7 +164,8 @@ impl Shader {
     }
 
     /// Shades `visible`, a visible set of `view` from any method. Uses the triangle ids the
-    /// method provided, or finds them ([`VisibleSet::attach_surface`]).
+    /// method provided, or finds them ([`VisibleSet::attach_surface`]). Everything is
+    /// evaluated in view space (the model's lights moved there once: [`LocalModel::in_view`]).
     #[must_use]
     pub fn shade(&self, view: &View<'_>, visible: &VisibleSet) -> Shaded {
         let owned;
@@ -176,144 +177,148 @@ impl Shader {
             owned = v;
             &owned
         };
-        let facing = view.facing();
+        let model = self.model.in_view(view.camera());
         let (w, h) = (vis.width(), vis.height());
         let scene = view.scene();
-        let persp = view.camera().is_perspective();
-        let eye = view.camera().eye();
-        let back = view.camera().dir_to_world(DVec3::Z);
-        let to_eye_from = |p: DVec3| {
-            if persp {
-                (eye - p).normalize_or_zero()
-            } else {
-                back
-            }
-        };
-        let orient = |f: u32, n: DVec3| {
-            if facing[f as usize] == Side::Back {
-                -n
-            } else {
-                n
-            }
-        };
-        let mut counts = TermCounts::default();
-        let image = match self.options.shading {
+        let mut image = Buffer::new(w, h, [0.0f32; 3]);
+        let band = (BAND * w) as usize;
+        let (pixels, counts) = match self.options.shading {
             Shading::Flat => {
                 // One evaluation per visible face.
-                let mut seen = vec![false; scene.face_count()];
-                for &id in vis.ids().as_slice() {
-                    if id != BACKGROUND {
-                        seen[id as usize] = true;
-                    }
-                }
-                let faces: Vec<u32> = (0..scene.face_count() as u32)
-                    .filter(|&f| seen[f as usize])
-                    .collect();
+                let faces = marked(scene.face_count(), vis.ids().as_slice());
                 let colours: Vec<(Vec3, TermCounts)> = faces
                     .par_iter()
                     .map(|&f| {
-                        let pts = scene.face_vertices(f);
-                        let c = pts
-                            .iter()
-                            .map(|&i| scene.positions()[i as usize].as_dvec3())
-                            .sum::<DVec3>()
-                            / pts.len() as f64;
-                        let n = orient(f, self.face_normals[f as usize]);
+                        let vp = view.view_positions();
+                        let verts = scene.face_vertices(f);
+                        let c = verts.iter().map(|&i| vp[i as usize]).sum::<DVec3>()
+                            / verts.len() as f64;
+                        let n = view.camera().dir_to_view(self.face_normals[f as usize]);
+                        let n = if view.face_facing(f) == Side::Back {
+                            -n
+                        } else {
+                            n
+                        };
                         let mut tc = TermCounts::default();
                         let m = scene.faces()[f as usize].material;
-                        (
-                            self.model.evaluate_rgb(m, c, n, to_eye_from(c), &mut tc),
-                            tc,
-                        )
+                        let rgb = model.evaluate_rgb(m, c, n, to_eye(view, c), &mut tc);
+                        (rgb, tc)
                     })
                     .collect();
-                let mut colour = vec![Vec3::ZERO; scene.face_count()];
+                let mut colour = vec![[0.0f32; 3]; scene.face_count()];
+                let mut counts = TermCounts::default();
                 for (&f, (c, tc)) in faces.iter().zip(&colours) {
-                    colour[f as usize] = *c;
+                    colour[f as usize] = c.to_array();
                     counts.add(tc);
                 }
-                Buffer::par_from_fn(w, h, |x, y| {
-                    let id = vis.ids().get(x, y);
-                    if id == BACKGROUND {
-                        [0.0; 3]
-                    } else {
-                        colour[id as usize].to_array()
-                    }
-                })
+                let ids = vis.ids().as_slice();
+                let pixels = image
+                    .as_mut_slice()
+                    .par_chunks_mut(band)
+                    .enumerate()
+                    .map(|(b, out)| {
+                        let mut n = 0u64;
+                        for (i, px) in out.iter_mut().enumerate() {
+                            let id = ids[b * band + i];
+                            if id != BACKGROUND {
+                                *px = colour[id as usize];
+                                n += 1;
+                            }
+                        }
+                        n
+                    })
+                    .sum();
+                (pixels, counts)
             }
             Shading::Gouraud | Shading::Phong => {
                 let tris_buf = vis.triangles().expect("attached above");
-                let (slot, tris, polys, prep) = self.prepare(view, tris_buf, &facing);
-                counts.add(&prep);
+                let (slot, tris, polys, mut counts) = self.prepare(view, &model, tris_buf);
+
                 let phong = self.options.shading == Shading::Phong;
-                let rows: Vec<(Vec<[f32; 3]>, TermCounts)> = (0..h)
-                    .into_par_iter()
-                    .map(|y| {
+                let tri_ids = tris_buf.as_slice();
+                // Pixel rays without divisions: the view-space direction (or origin, for
+                // an orthographic view) is affine in the pixel position.
+                let (hx, hy) = view.camera().half_extent(f64::from(w) / f64::from(h));
+                let (ax, ay) = (2.0 * hx / f64::from(w), -2.0 * hy / f64::from(h));
+                let persp = view.camera().is_perspective();
+                let (pixels, pc) = image
+                    .as_mut_slice()
+                    .par_chunks_mut(band)
+                    .enumerate()
+                    .map(|(b, out)| {
                         let mut tc = TermCounts::default();
-                        let row = (0..w)
-                            .map(|x| {
-                                let t = tris_buf.get(x, y);
-                                if t == NO_TRIANGLE {
-                                    return [0.0; 3];
+                        let mut n = 0u64;
+                        for (i, px) in out.iter_mut().enumerate() {
+                            let t = tri_ids[b * band + i];
+                            if t == NO_TRIANGLE {
+                                continue;
+                            }
+                            n += 1;
+                            let (x, y) = (
+                                (i % w as usize) as u32,
+                                b as u32 * BAND + (i / w as usize) as u32,
+                            );
+                            let td = &tris[slot[t as usize] as usize];
+                            // The exact point under the centre, in view space (Phong, and
+                            // perspective-correct interpolation).
+                            let depth = view.nearness_to_depth(td.nearness.at_centre(x, y));
+                            let q = DVec2::new(
+                                (f64::from(x) + 0.5) * ax - hx,
+                                (f64::from(y) + 0.5) * ay + hy,
+                            );
+                            let p = if persp {
+                                DVec3::new(q.x * depth, q.y * depth, -depth)
+                            } else {
+                                DVec3::new(q.x, q.y, -depth)
+                            };
+                            let poly = td.polygon.map(|i| &polys[i as usize]);
+                            let interp = |corners: &[Vec3; 3], vertices: Option<&Vec<[f32; 3]>>| {
+                                if let (Some(pp), Some(vals)) = (poly, vertices) {
+                                    let c = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                                    return Vec3::from(scanline_interpolate(&pp.screen, vals, c));
                                 }
-                                let td = &tris[slot[t as usize] as usize];
-                                let (px, py) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
-                                // The exact point under the centre, in view space.
-                                let k = td.nearness.at_centre(x, y);
-                                let (o, d) = view.pixel_ray(x, y);
-                                let p = o + d * view.nearness_to_depth(k);
-                                let poly = td.polygon.map(|i| &polys[i as usize]);
-                                let interp = |corners: &[Vec3; 3],
-                                              per_vertex: Option<&Vec<[f32; 3]>>|
-                                 -> Vec3 {
-                                    if let (Some(pp), Some(vals)) = (poly, per_vertex) {
-                                        return Vec3::from(scanline_interpolate(
-                                            &pp.screen,
-                                            vals,
-                                            DVec2::new(px, py),
-                                        ));
-                                    }
-                                    let (b1, b2) = match td.screen {
-                                        Some([s1, s2]) => (s1.at_centre(x, y), s2.at_centre(x, y)),
-                                        None => (td.g1.dot(p) + td.h1, td.g2.dot(p) + td.h2),
-                                    };
-                                    let b0 = 1.0 - b1 - b2;
-                                    corners[0] * b0 as f32
-                                        + corners[1] * b1 as f32
-                                        + corners[2] * b2 as f32
+                                let (b1, b2) = match td.screen {
+                                    Some([s1, s2]) => (s1.at_centre(x, y), s2.at_centre(x, y)),
+                                    None => (td.g1.dot(p) + td.h1, td.g2.dot(p) + td.h2),
                                 };
-                                if phong {
-                                    let n = interp(&td.normals, poly.map(|p| &p.normals))
-                                        .as_dvec3()
-                                        .normalize_or_zero();
-                                    let world = eye + view.camera().dir_to_world(p);
-                                    self.model
-                                        .evaluate_rgb(
-                                            td.material,
-                                            world,
-                                            n,
-                                            to_eye_from(world),
-                                            &mut tc,
-                                        )
-                                        .to_array()
+                                let b0 = 1.0 - b1 - b2;
+                                corners[0] * b0 as f32
+                                    + corners[1] * b1 as f32
+                                    + corners[2] * b2 as f32
+                            };
+                            *px = if phong {
+                                let nrm = interp(&td.normals, poly.map(|p| &p.normals))
+                                    .as_dvec3()
+                                    .normalize_or_zero();
+                                let v = if persp {
+                                    -DVec3::new(q.x, q.y, -1.0).normalize()
                                 } else {
-                                    interp(&td.colours, poly.map(|p| &p.colours)).to_array()
-                                }
-                            })
-                            .collect();
-                        (row, tc)
+                                    DVec3::Z
+                                };
+                                model
+                                    .evaluate_rgb(td.material, p, nrm, v, &mut tc)
+                                    .to_array()
+                            } else {
+                                interp(&td.colours, poly.map(|p| &p.colours)).to_array()
+                            };
+                        }
+                        (n, tc)
                     })
-                    .collect();
-                let mut data = Vec::with_capacity((w * h) as usize);
-                for (row, tc) in rows {
-                    data.extend(row);
-                    counts.add(&tc);
-                }
-                Buffer::from_vec(w, h, data).expect("size")
+                    .reduce(
+                        || (0, TermCounts::default()),
+                        |mut a, b| {
+                            a.0 += b.0;
+                            a.1.add(&b.1);
+                            a
+                        },
+                    );
+                counts.add(&pc);
+
+                (pixels, counts)
             }
         };
         let mut report = Report::default();
-        report.add("pixels", vis.covered());
+        report.add("pixels", pixels);
         report.add("model_evaluations", counts.evaluations);
         report.add("diffuse_terms", counts.diffuse);
         report.add("specular_terms", counts.specular);
@@ -327,83 +332,70 @@ impl Shader {
         Shaded { image, report }
     }
 
-    /// Per visible triangle (and polygon face) the data its pixels need; Gouraud's corner
-    /// colours are evaluated here.
+    /// Per visible triangle (and polygon face) the data its pixels need, in view space;
+    /// Gouraud's corner colours are evaluated here.
     fn prepare(
         &self,
         view: &View<'_>,
+        model: &LocalModel,
         tris_buf: &Buffer<u32>,
-        facing: &[Side],
     ) -> (Vec<u32>, Vec<Tri>, Vec<Poly>, TermCounts) {
         let scene = view.scene();
+        let list = marked(scene.triangles().len(), tris_buf.as_slice());
         let mut slot = vec![u32::MAX; scene.triangles().len()];
-        let mut list = Vec::new();
-        for &t in tris_buf.as_slice() {
-            if t != NO_TRIANGLE && slot[t as usize] == u32::MAX {
-                slot[t as usize] = list.len() as u32;
-                list.push(t);
-            }
+        for (i, &t) in list.iter().enumerate() {
+            slot[t as usize] = i as u32;
         }
         let gouraud = self.options.shading == Shading::Gouraud;
         let screen = self.options.interpolation == Interpolation::Screen;
-        let persp = view.camera().is_perspective();
-        let eye = view.camera().eye();
-        let back = view.camera().dir_to_world(DVec3::Z);
-        let to_eye_from = |p: DVec3| {
-            if persp {
-                (eye - p).normalize_or_zero()
-            } else {
-                back
-            }
-        };
         let vp = view.view_positions();
         let in_front = |i: u32| -vp[i as usize].z > 0.0;
-        let corner_value = |f: u32,
-                            corner: u32,
-                            vertex: u32,
-                            tc: &mut TermCounts|
-         -> (Vec3, Vec3) {
-            let mut n = self.normals.as_slice()[corner as usize];
-            if facing[f as usize] == Side::Back {
-                n = -n;
-            }
-            let c = if gouraud {
-                let p = scene.positions()[vertex as usize].as_dvec3();
-                let m = scene.faces()[f as usize].material;
-                self.model
-                    .evaluate_rgb(m, p, n.as_dvec3().normalize_or_zero(), to_eye_from(p), tc)
-            } else {
-                Vec3::ZERO
-            };
-            (n, c)
-        };
-        // Polygon faces under screen interpolation, once each.
-        let mut poly_of_face: std::collections::HashMap<u32, u32> =
-            std::collections::HashMap::new();
-        let mut poly_faces = Vec::new();
-        if screen {
-            for &t in &list {
-                let f = scene.triangle_faces()[t as usize];
-                let verts = scene.face_vertices(f);
-                if verts.len() > 3
-                    && verts.iter().all(|&i| in_front(i))
-                    && !poly_of_face.contains_key(&f)
-                {
-                    poly_of_face.insert(f, poly_faces.len() as u32);
-                    poly_faces.push(f);
+        let tf = scene.triangle_faces();
+        // The faces of the visible triangles, in order.
+        let mut faces: Vec<u32> = list.iter().map(|&t| tf[t as usize]).collect();
+        faces.dedup();
+        // A face seen from behind has its normals turned toward the eye.
+        let corner_value =
+            |f: u32, back: bool, corner: u32, vertex: u32, tc: &mut TermCounts| -> (Vec3, Vec3) {
+                let mut n = view
+                    .camera()
+                    .dir_to_view(self.normals.as_slice()[corner as usize].as_dvec3());
+                if back {
+                    n = -n;
                 }
-            }
-        }
+                let c = if gouraud {
+                    let p = vp[vertex as usize];
+                    let m = scene.faces()[f as usize].material;
+                    model.evaluate_rgb(m, p, n.normalize_or_zero(), to_eye(view, p), tc)
+                } else {
+                    Vec3::ZERO
+                };
+                (n.as_vec3(), c)
+            };
+        // Polygon faces under screen interpolation, once each.
+        let poly_faces: Vec<u32> = if screen {
+            faces
+                .iter()
+                .copied()
+                .filter(|&f| {
+                    let verts = scene.face_vertices(f);
+                    verts.len() > 3 && verts.iter().all(|&i| in_front(i))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let polys: Vec<(Poly, TermCounts)> = poly_faces
             .par_iter()
             .map(|&f| {
                 let face = &scene.faces()[f as usize];
+                let back = view.face_facing(f) == Side::Back;
                 let mut tc = TermCounts::default();
                 let mut normals = Vec::with_capacity(face.len as usize);
                 let mut colours = Vec::with_capacity(face.len as usize);
                 let mut screen = Vec::with_capacity(face.len as usize);
                 for (i, &v) in scene.face_vertices(f).iter().enumerate() {
-                    let (n, c) = corner_value(f, face.start + i as u32, v, &mut tc);
+                    let (n, c) = corner_value(f, back, face.start + i as u32, v, &mut tc);
                     normals.push(n.to_array());
                     colours.push(c.to_array());
                     screen.push(view.project(vp[v as usize]));
@@ -421,17 +413,19 @@ impl Shader {
         let tris: Vec<(Tri, TermCounts)> = list
             .par_iter()
             .map(|&t| {
-                let f = scene.triangle_faces()[t as usize];
+                let f = tf[t as usize];
                 let v = view.triangle(t);
                 let idx = scene.triangles()[t as usize];
                 let corners = scene.triangle_corners()[t as usize];
                 let mut tc = TermCounts::default();
-                let polygon = poly_of_face.get(&f).copied();
+                let polygon = poly_faces.binary_search(&f).ok().map(|i| i as u32);
                 let mut normals = [Vec3::ZERO; 3];
                 let mut colours = [Vec3::ZERO; 3];
                 if polygon.is_none() {
+                    let back = view.face_facing(f) == Side::Back;
                     for k in 0..3 {
-                        (normals[k], colours[k]) = corner_value(f, corners[k], idx[k], &mut tc);
+                        (normals[k], colours[k]) =
+                            corner_value(f, back, corners[k], idx[k], &mut tc);
                     }
                 }
                 let n = (v[1] - v[0]).cross(v[2] - v[0]);
@@ -496,6 +490,36 @@ impl Shader {
             .collect();
         (slot, tris, polys, counts)
     }
+}
+
+/// Rows per band of the parallel passes.
+const BAND: u32 = 8;
+
+/// The unit vector from view-space point `p` to the eye.
+#[inline]
+fn to_eye(view: &View<'_>, p: DVec3) -> DVec3 {
+    if view.camera().is_perspective() {
+        (-p).normalize_or_zero()
+    } else {
+        DVec3::Z
+    }
+}
+
+/// The distinct values below `n` of `ids` (others, such as BACKGROUND, ignored), in
+/// increasing order: marked in parallel, then collected.
+fn marked(n: usize, ids: &[u32]) -> Vec<u32> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let seen: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
+    ids.par_chunks(4096).for_each(|c| {
+        for &i in c {
+            if (i as usize) < n {
+                seen[i as usize].store(true, Ordering::Relaxed);
+            }
+        }
+    });
+    (0..n as u32)
+        .filter(|&i| seen[i as usize].load(Ordering::Relaxed))
+        .collect()
 }
 
 /// The seed's interpolation of per-vertex `values` over a polygon (`points` in pixel

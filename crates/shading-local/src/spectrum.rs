@@ -21,19 +21,25 @@ pub const MIN_SAMPLES: usize = 3;
 /// Most samples of a [`Spectrum`].
 pub const MAX_SAMPLES: usize = 9;
 
-/// A spectrum of `n` samples (3 to 9); samples past `n` are zero.
+/// A spectrum of `n` samples (3 to 9); samples past `n` are zero, and every operation keeps
+/// them zero (the operations run over all nine lanes, which vectorises).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(16))]
 pub struct Spectrum {
+    // Twelve lanes (three 4-wide vectors), the last ones always zero.
+    s: [f32; LANES],
     n: u8,
-    s: [f32; MAX_SAMPLES],
 }
+
+/// Lanes of storage: [`MAX_SAMPLES`] rounded up to whole 4-wide vectors.
+const LANES: usize = 12;
 
 impl Spectrum {
     /// All samples `v`.
     #[must_use]
     #[inline]
     pub fn splat(n: usize, v: f32) -> Self {
-        let mut s = [0.0; MAX_SAMPLES];
+        let mut s = [0.0; LANES];
         s[..n].fill(v);
         Self { n: n as u8, s }
     }
@@ -53,7 +59,7 @@ impl Spectrum {
             (MIN_SAMPLES..=MAX_SAMPLES).contains(&values.len()),
             "a spectrum has 3 to 9 samples"
         );
-        let mut s = [0.0; MAX_SAMPLES];
+        let mut s = [0.0; LANES];
         s[..values.len()].copy_from_slice(values);
         Self {
             n: values.len() as u8,
@@ -88,7 +94,7 @@ impl Spectrum {
     #[inline]
     pub fn mul_add_to(self, a: &Spectrum, b: &Spectrum) -> Spectrum {
         let mut r = self;
-        for i in 0..self.n as usize {
+        for i in 0..LANES {
             r.s[i] += a.s[i] * b.s[i];
         }
         r
@@ -98,7 +104,7 @@ impl Spectrum {
     #[inline]
     pub fn add_scaled(self, a: &Spectrum, k: f32) -> Spectrum {
         let mut r = self;
-        for i in 0..self.n as usize {
+        for i in 0..LANES {
             r.s[i] += a.s[i] * k;
         }
         r
@@ -110,7 +116,7 @@ impl std::ops::Add for Spectrum {
     #[inline]
     fn add(self, o: Spectrum) -> Spectrum {
         let mut r = self;
-        for i in 0..self.n as usize {
+        for i in 0..LANES {
             r.s[i] += o.s[i];
         }
         r
@@ -122,7 +128,7 @@ impl std::ops::Mul for Spectrum {
     #[inline]
     fn mul(self, o: Spectrum) -> Spectrum {
         let mut r = self;
-        for i in 0..self.n as usize {
+        for i in 0..LANES {
             r.s[i] *= o.s[i];
         }
         r
@@ -134,7 +140,7 @@ impl std::ops::Mul<f32> for Spectrum {
     #[inline]
     fn mul(self, k: f32) -> Spectrum {
         let mut r = self;
-        for i in 0..self.n as usize {
+        for i in 0..LANES {
             r.s[i] *= k;
         }
         r

@@ -1,0 +1,348 @@
+//! Flat, Gouraud and Phong shading against independent evaluations: Phong with face normals
+//! is the model evaluated exactly at every visible point; 3 samples are the RGB formula bit
+//! for bit; skipping never changes an image; every hidden-surface method is shaded alike;
+//! screen-space interpolation over a triangle is the seed's scanline interpolation.
+
+use glam::{DVec2, DVec3, Vec3};
+use raster_core::{
+    BACKGROUND, Framebuffer, HiddenSurface, Light, NormalSource, Side, View, WatertightRay,
+    face_normals,
+};
+use shading_local::{
+    Interpolation, ModelOptions, ShadeOptions, Shader, Shading, scanline_interpolate,
+};
+use visibility_image::{RayCast, ZBuffer};
+
+fn scenes() -> Vec<(&'static str, raster_core::Shot)> {
+    vec![
+        ("cornell_box", testkit::scenes::cornell_box(64, 64)),
+        ("spot", testkit::scenes::embedded("spot", 64, 64).unwrap()),
+        (
+            "platonic",
+            testkit::scenes::embedded("platonic_solids", 72, 48).unwrap(),
+        ),
+        ("orthographic", testkit::scenes::orthographic(48, 48)),
+    ]
+}
+
+/// The exact point of face `f` under the centre of pixel `(x, y)`: the nearest hit of the
+/// centre ray on the face's triangles (world space).
+fn exact_point(view: &View<'_>, f: u32, x: u32, y: u32) -> Option<DVec3> {
+    let (o, d) = view.pixel_ray(x, y);
+    let r = WatertightRay::new(o, d);
+    let tf = view.scene().triangle_faces();
+    let mut best: Option<f64> = None;
+    for t in (0..tf.len()).filter(|&t| tf[t] == f) {
+        let v = view.triangle(t as u32);
+        if let Some(h) = r.intersect(v[0], v[1], v[2], 0.0, f64::INFINITY) {
+            best = Some(best.map_or(h.t, |b: f64| b.min(h.t)));
+        }
+    }
+    best.map(|t| view.camera().eye() + view.camera().dir_to_world(o + d * t))
+}
+
+#[test]
+fn phong_with_face_normals_is_the_model_at_every_visible_point() {
+    for (name, shot) in scenes() {
+        let view = shot.view().unwrap();
+        let vis = ZBuffer::default().render(&view).visible;
+        let shader = Shader::new(
+            &shot.scene,
+            ShadeOptions {
+                shading: Shading::Phong,
+                normals: NormalSource::Face,
+                ..ShadeOptions::default()
+            },
+        )
+        .unwrap();
+        let img = shader.shade(&view, &vis).image;
+        let model = shader.model();
+        let normals = face_normals(&shot.scene);
+        let facing = view.facing();
+        let eye = view.camera().eye();
+        let mut checked = 0;
+        for y in 0..vis.height() {
+            for x in 0..vis.width() {
+                let f = vis.ids().get(x, y);
+                if f == BACKGROUND {
+                    assert_eq!(img.get(x, y), [0.0; 3]);
+                    continue;
+                }
+                let Some(p) = exact_point(&view, f, x, y) else {
+                    continue; // an edge tie: the centre ray passes beside the face
+                };
+                let mut n = normals[f as usize];
+                if facing[f as usize] == Side::Back {
+                    n = -n;
+                }
+                let v = if view.camera().is_perspective() {
+                    (eye - p).normalize()
+                } else {
+                    view.camera().dir_to_world(DVec3::Z)
+                };
+                let m = shot.scene.faces()[f as usize].material;
+                let want = model.evaluate_rgb(m, p, n, v, &mut Default::default());
+                let got = Vec3::from(img.get(x, y));
+                assert!(
+                    (got - want).abs().max_element() <= 1e-5 * want.max_element().max(1.0),
+                    "{name} ({x}, {y}): {got} vs {want}"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 500, "{name}: {checked}");
+    }
+}
+
+/// The model of CONVENTIONS.md written out in plain RGB, independently of the spectrum type.
+fn rgb_model(scene: &raster_core::Scene, m: u32, p: DVec3, n: DVec3, v: DVec3) -> Vec3 {
+    let mat = &scene.materials()[m as usize];
+    let mut c = mat.ka * scene.ambient() + mat.ke;
+    for l in scene.lights() {
+        let (to_light, ip, att) = match *l {
+            Light::Point {
+                position,
+                intensity,
+                attenuation,
+            } => {
+                let d = position.as_dvec3() - p;
+                let dist = d.length();
+                let a = attenuation.as_dvec3();
+                let den = a.x + a.y * dist + a.z * dist * dist;
+                (
+                    d * (1.0 / dist),
+                    intensity,
+                    if den > 0.0 { (1.0 / den).min(1.0) } else { 1.0 },
+                )
+            }
+            Light::Directional {
+                direction,
+                intensity,
+            } => (-direction.as_dvec3().normalize(), intensity, 1.0),
+        };
+        let ndl = n.dot(to_light);
+        if ndl <= 0.0 {
+            continue;
+        }
+        c += mat.kd * ip * (ndl * att) as f32;
+        if mat.is_specular() {
+            let r = n * (2.0 * ndl) - to_light;
+            let s = r.dot(v);
+            if s > 0.0 {
+                c += mat.ks * ip * (shading_local::specular_power(s as f32, mat.ns) * att as f32);
+            }
+        }
+    }
+    c
+}
+
+#[test]
+fn three_samples_give_the_rgb_formula_bit_for_bit() {
+    for (name, shot) in scenes() {
+        let view = shot.view().unwrap();
+        let vis = ZBuffer::default().render(&view).visible;
+        let shader = Shader::new(&shot.scene, ShadeOptions::default()).unwrap();
+        let img = shader.shade(&view, &vis).image;
+        // Flat shading: the model at each face's centroid.
+        let normals = face_normals(&shot.scene);
+        let facing = view.facing();
+        let eye = view.camera().eye();
+        for y in 0..vis.height() {
+            for x in 0..vis.width() {
+                let f = vis.ids().get(x, y);
+                if f == BACKGROUND {
+                    continue;
+                }
+                let verts = shot.scene.face_vertices(f);
+                let c = verts
+                    .iter()
+                    .map(|&i| shot.scene.positions()[i as usize].as_dvec3())
+                    .sum::<DVec3>()
+                    / verts.len() as f64;
+                let n = if facing[f as usize] == Side::Back {
+                    -normals[f as usize]
+                } else {
+                    normals[f as usize]
+                };
+                let v = if view.camera().is_perspective() {
+                    (eye - c).normalize_or_zero()
+                } else {
+                    view.camera().dir_to_world(DVec3::Z)
+                };
+                let want = rgb_model(
+                    &shot.scene,
+                    shot.scene.faces()[f as usize].material,
+                    c,
+                    n,
+                    v,
+                );
+                assert_eq!(
+                    img.get(x, y).map(f32::to_bits),
+                    want.to_array().map(f32::to_bits),
+                    "{name} ({x}, {y})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn skipping_never_changes_an_image() {
+    // Spot has a specular material and lights; strip the lights and the Ks to make scenes
+    // where the skips apply, and compare with the model that evaluates everything.
+    let spot = testkit::scenes::embedded("spot", 64, 64).unwrap();
+    let mut dark = spot.clone();
+    dark.scene = {
+        let mut b = raster_core::SceneBuilder::new();
+        for p in spot.scene.positions() {
+            b.position(*p);
+        }
+        let m = b.material(spot.scene.materials()[0].clone());
+        for f in 0..spot.scene.face_count() as u32 {
+            b.face(spot.scene.face_vertices(f), m);
+        }
+        b.ambient(Vec3::splat(0.3));
+        b.build().unwrap()
+    };
+    let cornell = testkit::scenes::cornell_box(64, 64);
+    for (name, shot) in [
+        ("spot", &spot),
+        ("spot without lights", &dark),
+        ("cornell box (no Ks)", &cornell),
+    ] {
+        let view = shot.view().unwrap();
+        let vis = ZBuffer::default().render(&view).visible;
+        for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+            let run = |skip: bool| {
+                Shader::new(
+                    &shot.scene,
+                    ShadeOptions {
+                        shading,
+                        model: ModelOptions {
+                            skip_unneeded: skip,
+                            ..ModelOptions::default()
+                        },
+                        ..ShadeOptions::default()
+                    },
+                )
+                .unwrap()
+                .shade(&view, &vis)
+            };
+            let (a, b) = (run(true), run(false));
+            let bits = |s: &shading_local::Shaded| -> Vec<u32> {
+                s.image
+                    .as_slice()
+                    .iter()
+                    .flatten()
+                    .map(|v| v.to_bits())
+                    .collect()
+            };
+            assert_eq!(bits(&a), bits(&b), "{name} {shading:?}");
+            if name.contains("without") {
+                assert_eq!(a.report.get("diffuse_terms"), Some(0));
+                assert_eq!(a.report.get("specular_evaluated"), Some(0));
+            }
+            if name.contains("no Ks") {
+                // The counters prove the skip: no specular term with it, some without.
+                assert_eq!(a.report.get("specular_terms"), Some(0));
+                assert!(
+                    b.report.get("specular_terms").unwrap() > 0,
+                    "{name} {shading:?}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_method_is_shaded_alike() {
+    for (name, shot) in scenes() {
+        let view = shot.view().unwrap();
+        let z = ZBuffer::default().render(&view).visible;
+        let r = RayCast.render(&view).visible;
+        for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+            for interpolation in [Interpolation::Screen, Interpolation::Perspective] {
+                let shader = Shader::new(
+                    &shot.scene,
+                    ShadeOptions {
+                        shading,
+                        interpolation,
+                        ..ShadeOptions::default()
+                    },
+                )
+                .unwrap();
+                let (a, b) = (shader.shade(&view, &z).image, shader.shade(&view, &r).image);
+                // A visible set without triangle ids is shaded the same too.
+                let bare = raster_core::VisibleSet::from_parts(z.ids().clone(), z.depth().clone())
+                    .unwrap();
+                let c = shader.shade(&view, &bare).image;
+                for y in 0..z.height() {
+                    for x in 0..z.width() {
+                        if z.ids().get(x, y) != r.ids().get(x, y) {
+                            continue;
+                        }
+                        for other in [b.get(x, y), c.get(x, y)] {
+                            let d = (Vec3::from(a.get(x, y)) - Vec3::from(other))
+                                .abs()
+                                .max_element();
+                            assert!(
+                                d < 1e-4,
+                                "{name} {shading:?} {interpolation:?} ({x}, {y}): {d}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn screen_interpolation_over_a_triangle_is_the_seed_scanline_rule() {
+    let tri = [
+        DVec2::new(1.5, 2.0),
+        DVec2::new(40.0, 10.5),
+        DVec2::new(12.0, 33.0),
+    ];
+    let vals = [[1.0f32, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for (px, py) in [(10.0, 10.0), (20.5, 15.25), (13.0, 28.0), (5.0, 5.0)] {
+        let p = DVec2::new(px, py);
+        let got = scanline_interpolate(&tri, &vals, p);
+        // Barycentrics in the image, independently.
+        let (e1, e2) = (tri[1] - tri[0], tri[2] - tri[0]);
+        let d = e1.perp_dot(e2);
+        let b1 = (p - tri[0]).perp_dot(e2) / d;
+        let b2 = e1.perp_dot(p - tri[0]) / d;
+        let want = [1.0 - b1 - b2, b1, b2];
+        for k in 0..3 {
+            assert!(
+                (f64::from(got[k]) - want[k]).abs() < 1e-5,
+                "{p}: {got:?} vs {want:?}"
+            );
+        }
+    }
+    // Over a quad it depends on the quad's orientation in the image: the seed's weakness.
+    let quad = [
+        DVec2::new(0.0, 0.0),
+        DVec2::new(10.0, 0.0),
+        DVec2::new(10.0, 10.0),
+        DVec2::new(0.0, 10.0),
+    ];
+    let vals = [[1.0f32, 0.0, 0.0], [0.0; 3], [1.0, 0.0, 0.0], [0.0; 3]];
+    let centre = scanline_interpolate(&quad, &vals, DVec2::new(5.0, 5.0))[0];
+    let turn = |p: DVec2| {
+        let a = 0.6f64;
+        DVec2::new(p.x * a.cos() - p.y * a.sin(), p.x * a.sin() + p.y * a.cos())
+    };
+    let rotated = quad.map(turn);
+    let centre_rotated = scanline_interpolate(&rotated, &vals, turn(DVec2::new(5.0, 5.0)))[0];
+    assert!((centre - 0.5).abs() < 1e-6);
+    let off = DVec2::new(2.0, 7.0);
+    let a = scanline_interpolate(&quad, &vals, off)[0];
+    let b = scanline_interpolate(&rotated, &vals, turn(off))[0];
+    assert!(
+        (a - b).abs() > 1e-3,
+        "{a} {b}: a rotated quad interpolates differently"
+    );
+    let _ = centre_rotated;
+}
