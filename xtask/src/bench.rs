@@ -17,14 +17,57 @@ use plotters::prelude::*;
 use crate::curves::{Ctx, Curve};
 use crate::methods::Method;
 
+/// A group of curves: a method's quality knobs, or the shading curves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    /// A registered hidden-surface method.
+    Method(Method),
+    /// shading-local: tessellation, highlights, quads, wavelength samples.
+    Shading,
+}
+
+/// Every target: the registry's methods, then the shading curves.
+static ALL: std::sync::LazyLock<Vec<Target>> = std::sync::LazyLock::new(|| {
+    Method::ALL
+        .iter()
+        .map(|&m| Target::Method(m))
+        .chain([Target::Shading])
+        .collect()
+});
+
+impl Target {
+    fn name(self) -> &'static str {
+        match self {
+            Target::Method(m) => m.name(),
+            Target::Shading => "shading",
+        }
+    }
+    fn curves(self, ctx: &Ctx) -> Result<Vec<Curve>> {
+        match self {
+            Target::Method(m) => m.curves(ctx),
+            Target::Shading => crate::curves::shading_curves(ctx),
+        }
+    }
+}
+
+impl clap::ValueEnum for Target {
+    fn value_variants<'a>() -> &'a [Self] {
+        &ALL
+    }
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()))
+    }
+}
+
 /// Arguments of `bench`.
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
     /// Fewer points, smaller images, fewer repeats (a minute or so).
     #[arg(long)]
     quick: bool,
-    /// Only the curves of these methods.
-    methods: Vec<Method>,
+    /// Only these curves: method names (their quality knobs) or `shading` (the shading
+    /// curves of shading-local). Default: all.
+    targets: Vec<Target>,
     /// Also run every crate's criterion benches (`cargo bench --workspace --bench '*'`).
     #[arg(long)]
     criterion: bool,
@@ -61,7 +104,21 @@ fn register_font() -> Result<()> {
     Ok(())
 }
 
-/// Draws a curve as a PNG: y on a log axis, one line per variant.
+/// A tick label with three significant digits.
+fn tick(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    if v.abs() >= 1e5 || v.abs() < 1e-3 {
+        format!("{v:.1e}")
+    } else {
+        format!("{v:.digits$}")
+    }
+}
+
+/// Draws a curve as a PNG: y on a log axis, one line per variant, its points joined in the
+/// order they were measured.
 pub fn chart(curve: &Curve, path: &Path) -> Result<()> {
     register_font()?;
     let (w, h) = (900u32, 560u32);
@@ -92,17 +149,19 @@ pub fn chart(curve: &Curve, path: &Path) -> Result<()> {
                     .configure_mesh()
                     .x_desc(curve.x_label)
                     .y_desc(curve.y_label)
+                    .x_label_formatter(&|v| tick(*v))
+                    .y_label_formatter(&|v| tick(*v))
                     .draw()
                     .map_err(|e| anyhow::anyhow!("{e}"))?;
                 for (i, v) in variants.iter().enumerate() {
                     let color = Palette99::pick(i).to_rgba();
-                    let mut pts: Vec<(f64, f64)> = curve
+                    let pts: Vec<(f64, f64)> = curve
                         .points
                         .iter()
                         .filter(|p| &p.variant == v)
                         .map(|p| (pos(p.x), pos(p.y)))
                         .collect();
-                    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    // Points are joined in the order of their knob setting, as measured.
                     chart
                         .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
                         .map_err(|e| anyhow::anyhow!("{e}"))?
@@ -175,7 +234,12 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
     );
     let mut csv = String::from("curve,variant,setting,time_ms,error,x,y\n");
     let mut written = Vec::new();
-    for m in crate::chosen(&a.methods) {
+    let targets = if a.targets.is_empty() {
+        ALL.clone()
+    } else {
+        a.targets.clone()
+    };
+    for m in targets {
         for curve in m.curves(&ctx)? {
             let _ = writeln!(
                 md,

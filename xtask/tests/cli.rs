@@ -139,3 +139,75 @@ fn verify_passes_on_an_embedded_scene() {
     );
     assert!(dir.path().join("report.md").exists());
 }
+
+#[test]
+fn render_shades_three_ways_and_writes_exr_unclamped() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = dir.path().join("c.exr");
+    let o = xtask(&[
+        "render",
+        "cornell_box",
+        "--width",
+        "48",
+        "--height",
+        "48",
+        "--shading",
+        "phong",
+        "--normals",
+        "area",
+        "--crease",
+        "30",
+        "--spectral",
+        "5",
+        "-o",
+        exr.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("shaded Phong") && stdout.contains("samples 5"), "{stdout}");
+    // EXR holds the linear values unchanged: the light quad's emission is far above 1.
+    let img = raster_io::read_exr(&exr).unwrap();
+    let brightest = img.as_slice().iter().flatten().copied().fold(0.0f32, f32::max);
+    assert!(brightest > 2.0, "{brightest}");
+    for shading in ["flat", "gouraud"] {
+        let png = dir.path().join(format!("{shading}.png"));
+        let o = xtask(&[
+            "render",
+            "spot",
+            "--width",
+            "32",
+            "--height",
+            "32",
+            "--shading",
+            shading,
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(png.exists());
+    }
+}
+
+#[test]
+fn bad_shading_arguments_are_clear_errors_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c.png");
+    for (args, want) in [
+        (vec!["--spectral", "12"], "--spectral: spectral samples: 12 is not in 3..=9"),
+        (vec!["--crease", "200"], "--crease must be an angle in degrees, 0 to 180, not 200"),
+    ] {
+        let mut all = vec!["render", "cornell_box", "-o", out.to_str().unwrap()];
+        all.extend(args);
+        let o = xtask(&all);
+        assert!(!o.status.success());
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(stderr.contains(want), "{stderr}");
+        assert!(!out.exists());
+    }
+    let bad = dir.path().join("c.jpg");
+    let o = xtask(&["render", "cornell_box", "-o", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("unsupported image type"), "{stderr}");
+    assert!(!bad.exists());
+}
