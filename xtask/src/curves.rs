@@ -38,7 +38,7 @@ pub struct Point {
 #[derive(Debug, Clone)]
 pub struct Curve {
     /// File-name id.
-    pub id: &'static str,
+    pub id: String,
     /// Title.
     pub title: String,
     /// What the error is measured against.
@@ -98,7 +98,7 @@ pub fn depth_storage_curve(ctx: &Ctx) -> Result<Curve> {
         }
     }
     Ok(Curve {
-        id: "zbuffer-depth",
+        id: "zbuffer-depth".into(),
         title: format!("z-buffer depth storage x far/near ratio ({size}x{size}, boxes)"),
         reference: "raycast (f64)",
         x_label: "far/near ratio",
@@ -152,7 +152,7 @@ pub fn bvh_preset_curve(ctx: &Ctx) -> Result<Curve> {
         }
     }
     Ok(Curve {
-        id: "bvh-presets",
+        id: "bvh-presets".into(),
         title: "BVH build preset: build time against traversal time (raycast)".into(),
         reference: "raycast with the default (fast) preset",
         x_label: "build time (ms)",
@@ -189,7 +189,7 @@ pub fn brute_curve(ctx: &Ctx) -> Result<Curve> {
         }
     }
     Ok(Curve {
-        id: "raycast-brute",
+        id: "raycast-brute".into(),
         title: format!("ray casting: BVH against brute force ({size}x{size}, random triangles)"),
         reference: "each other (must be 0)",
         x_label: "triangles",
@@ -197,6 +197,110 @@ pub fn brute_curve(ctx: &Ctx) -> Result<Curve> {
         x_log: true,
         points,
     })
+}
+
+/// How a method's time grows with face count (the decimated bunnies, the bunny, the dragon
+/// at 512x512; Spot and the Cornell box without ../shared/models) and with resolution (Spot,
+/// 256x256 to 4096x2160), beside the z-buffer's.
+pub fn growth_curves(ctx: &Ctx, method: crate::methods::Method) -> Result<Vec<Curve>> {
+    use crate::methods::Method;
+    let m = method.instance();
+    let z = Method::ZBuffer.instance();
+    let mut scenes: Vec<(String, Shot)> = Vec::new();
+    match crate::scenes::shared_models() {
+        Some(dir) => {
+            let names: &[&str] = if ctx.quick {
+                &["bunny_res4", "bunny_res2", "bunny"]
+            } else {
+                &["bunny_res4", "bunny_res3", "bunny_res2", "bunny", "dragon"]
+            };
+            for n in names {
+                let mut s = raster_io::load_scene(&dir.join(format!("{n}.toml")))?.shot;
+                s.width = 512;
+                s.height = 512;
+                scenes.push(((*n).to_owned(), s));
+            }
+        }
+        None => {
+            scenes.push(("cornell_box".into(), testkit::scenes::cornell_box(512, 512)));
+            scenes.push((
+                "spot".into(),
+                testkit::scenes::embedded("spot", 512, 512).expect("embedded"),
+            ));
+        }
+    }
+    let mut faces = Vec::new();
+    for (name, shot) in &scenes {
+        let view = shot.view()?;
+        let reference = z.render(&view).visible;
+        for (variant, method) in [(m.name(), &m), ("zbuffer", &z)] {
+            let (ms, r) = time_median(ctx.repeats, || method.render(&view));
+            let err = r.visible.compare(&reference, &view).mismatches as f64;
+            faces.push(Point {
+                variant: variant.into(),
+                setting: format!("{name} ({} triangles)", shot.scene.triangles().len()),
+                x: shot.scene.triangles().len() as f64,
+                y: ms,
+                time_ms: ms,
+                error: err,
+            });
+        }
+    }
+    let sizes: &[(u32, u32)] = if ctx.quick {
+        &[(256, 256), (512, 512), (1920, 1080)]
+    } else {
+        &[
+            (256, 256),
+            (512, 512),
+            (1024, 1024),
+            (1920, 1080),
+            (4096, 2160),
+        ]
+    };
+    let mut res = Vec::new();
+    for &(w, h) in sizes {
+        let shot = testkit::scenes::embedded("spot", w, h).expect("embedded");
+        let view = shot.view()?;
+        let reference = z.render(&view).visible;
+        for (variant, method) in [(m.name(), &m), ("zbuffer", &z)] {
+            let (ms, r) = time_median(ctx.repeats, || method.render(&view));
+            let err = r.visible.compare(&reference, &view).mismatches as f64;
+            res.push(Point {
+                variant: variant.into(),
+                setting: format!("spot {w}x{h}"),
+                x: f64::from(w) * f64::from(h),
+                y: ms,
+                time_ms: ms,
+                error: err,
+            });
+        }
+    }
+    Ok(vec![
+        Curve {
+            id: format!("{}-faces", m.name()),
+            title: format!(
+                "{}: time against face count (512x512), beside the z-buffer",
+                m.name()
+            ),
+            reference: "the z-buffer (error: mismatched pixels against it)",
+            x_label: "triangles",
+            y_label: "time (ms)",
+            x_log: true,
+            points: faces,
+        },
+        Curve {
+            id: format!("{}-resolution", m.name()),
+            title: format!(
+                "{}: time against resolution (Spot), beside the z-buffer",
+                m.name()
+            ),
+            reference: "the z-buffer (error: mismatched pixels against it)",
+            x_label: "pixels",
+            y_label: "time (ms)",
+            x_log: true,
+            points: res,
+        },
+    ])
 }
 
 // The shading curves (shading-local): error against time per shading and tessellation, and
@@ -278,7 +382,13 @@ fn exact_sphere(shot: &Shot, shader: &Shader) -> raster_core::Buffer<Option<[f32
         Some(
             shader
                 .model()
-                .evaluate_rgb(0, p, p.normalize(), (cam.eye() - p).normalize(), &mut Default::default())
+                .evaluate_rgb(
+                    0,
+                    p,
+                    p.normalize(),
+                    (cam.eye() - p).normalize(),
+                    &mut Default::default(),
+                )
                 .to_array(),
         )
     })
@@ -288,7 +398,11 @@ fn exact_sphere(shot: &Shot, shader: &Shader) -> raster_core::Buffer<Option<[f32
 /// pixels both cover, against time; and the silhouette pixels where coverage differs.
 pub fn sphere_curves(ctx: &Ctx) -> Result<Vec<Curve>> {
     let size = if ctx.quick { 160 } else { 384 };
-    let levels: Vec<u32> = if ctx.quick { vec![0, 1, 2, 3] } else { (0..=5).collect() };
+    let levels: Vec<u32> = if ctx.quick {
+        vec![0, 1, 2, 3]
+    } else {
+        (0..=5).collect()
+    };
     let (mut rmse, mut max, mut silhouette) = (Vec::new(), Vec::new(), Vec::new());
     for &level in &levels {
         let shot = sphere_shot(level, size);
@@ -358,8 +472,10 @@ pub fn sphere_curves(ctx: &Ctx) -> Result<Vec<Curve>> {
     }
     Ok(vec![
         Curve {
-            id: "shading-sphere-rmse",
-            title: format!("shading a tessellated sphere: RMSE against the exact sphere ({size}x{size})"),
+            id: "shading-sphere-rmse".into(),
+            title: format!(
+                "shading a tessellated sphere: RMSE against the exact sphere ({size}x{size})"
+            ),
             reference: "the exact sphere, shaded per pixel from its analytic normal",
             x_label: "shading time (ms)",
             y_label: "RMSE (linear RGB)",
@@ -367,7 +483,7 @@ pub fn sphere_curves(ctx: &Ctx) -> Result<Vec<Curve>> {
             points: rmse,
         },
         Curve {
-            id: "shading-sphere-max",
+            id: "shading-sphere-max".into(),
             title: format!("shading a tessellated sphere: largest error ({size}x{size})"),
             reference: "the exact sphere, shaded per pixel from its analytic normal",
             x_label: "shading time (ms)",
@@ -376,8 +492,10 @@ pub fn sphere_curves(ctx: &Ctx) -> Result<Vec<Curve>> {
             points: max,
         },
         Curve {
-            id: "shading-silhouette",
-            title: format!("the polygonal silhouette: pixels covered by only one of the tessellated and the exact sphere ({size}x{size})"),
+            id: "shading-silhouette".into(),
+            title: format!(
+                "the polygonal silhouette: pixels covered by only one of the tessellated and the exact sphere ({size}x{size})"
+            ),
             reference: "the exact sphere's coverage",
             x_label: "faces",
             y_label: "silhouette pixels + 1",
@@ -459,7 +577,7 @@ pub fn highlight_curve(ctx: &Ctx) -> Result<Curve> {
         }
     }
     Ok(Curve {
-        id: "shading-highlight",
+        id: "shading-highlight".into(),
         title: format!("a highlight inside a large face: largest error ({size}x{size})"),
         reference: "the model evaluated exactly at every pixel (Phong with the face normal)",
         x_label: "light height above the face",
@@ -481,7 +599,12 @@ pub fn quad_orientation_curve(_ctx: &Ctx) -> Result<Curve> {
         DVec2::new(100.0, 90.0),
         DVec2::new(15.0, 70.0),
     ];
-    let vals = [[1.0f32, 0.0, 0.0], [0.2, 0.0, 0.0], [0.9, 0.0, 0.0], [0.0, 0.0, 0.0]];
+    let vals = [
+        [1.0f32, 0.0, 0.0],
+        [0.2, 0.0, 0.0],
+        [0.9, 0.0, 0.0],
+        [0.0, 0.0, 0.0],
+    ];
     // Sample points by bilinear coordinates, mapped into the quad.
     let samples: Vec<DVec2> = (1..8)
         .flat_map(|i| (1..8).map(move |j| (f64::from(i) / 8.0, f64::from(j) / 8.0)))
@@ -523,7 +646,9 @@ pub fn quad_orientation_curve(_ctx: &Ctx) -> Result<Curve> {
         let scan = samples
             .iter()
             .zip(&base_scan)
-            .map(|(&p, &b)| (shading_local::scanline_interpolate(&q, &vals, turn(p, a))[0] - b).abs())
+            .map(|(&p, &b)| {
+                (shading_local::scanline_interpolate(&q, &vals, turn(p, a))[0] - b).abs()
+            })
             .fold(0.0f32, f32::max);
         let tri = samples
             .iter()
@@ -542,7 +667,7 @@ pub fn quad_orientation_curve(_ctx: &Ctx) -> Result<Curve> {
         }
     }
     Ok(Curve {
-        id: "shading-quad-orientation",
+        id: "shading-quad-orientation".into(),
         title: "interpolating over a quad: change of the value at fixed points of the quad when it turns in the image".into(),
         reference: "the same quad unturned",
         x_label: "turn (degrees; 0 drawn at 1)",
@@ -559,7 +684,10 @@ pub fn spectral_curve(ctx: &Ctx) -> Result<Curve> {
     let mut points = Vec::new();
     for (name, shot) in [
         ("cornell_box", testkit::scenes::cornell_box(size, size)),
-        ("spot", testkit::scenes::embedded("spot", size, size).expect("embedded")),
+        (
+            "spot",
+            testkit::scenes::embedded("spot", size, size).expect("embedded"),
+        ),
     ] {
         let view = shot.view()?;
         let vis = ZBuffer::default().render(&view).visible;
@@ -596,8 +724,10 @@ pub fn spectral_curve(ctx: &Ctx) -> Result<Curve> {
         }
     }
     Ok(Curve {
-        id: "shading-spectral",
-        title: format!("wavelength samples: time against the difference from 9 samples (Phong, {size}x{size})"),
+        id: "shading-spectral".into(),
+        title: format!(
+            "wavelength samples: time against the difference from 9 samples (Phong, {size}x{size})"
+        ),
         reference: "the same scene with 9 samples",
         x_label: "shading time (ms)",
         y_label: "largest difference + 1e-6",

@@ -4,7 +4,7 @@
 //! command line, the tables and the file names all read it from there.
 
 use raster_core::{HiddenSurface, Shot};
-use visibility_image::{DepthStorage, RayCast, RayCastBrute, ZBuffer};
+use visibility_image::{DepthStorage, RayCast, RayCastBrute, Scanline, ZBuffer};
 
 /// Every registered hidden-surface method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -15,6 +15,8 @@ pub enum Method {
     RayCast,
     /// Ray casting against every triangle (visibility-image), the reference loop.
     RayCastBrute,
+    /// The scanline algorithm (visibility-image).
+    Scanline,
 }
 
 impl clap::ValueEnum for Method {
@@ -28,7 +30,12 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 3] = [Method::ZBuffer, Method::RayCast, Method::RayCastBrute];
+    pub const ALL: [Method; 4] = [
+        Method::ZBuffer,
+        Method::RayCast,
+        Method::RayCastBrute,
+        Method::Scanline,
+    ];
 
     /// The method object.
     pub fn instance(self) -> Box<dyn HiddenSurface> {
@@ -36,6 +43,7 @@ impl Method {
             Method::ZBuffer => Box::new(ZBuffer::default()),
             Method::RayCast => Box::new(RayCast),
             Method::RayCastBrute => Box::new(RayCastBrute),
+            Method::Scanline => Box::new(Scanline),
         }
     }
 
@@ -59,7 +67,7 @@ impl Method {
                     (format!("{} ({})", self.name(), s.name()), m)
                 })
                 .collect(),
-            Method::RayCast | Method::RayCastBrute => Vec::new(),
+            Method::RayCast | Method::RayCastBrute | Method::Scanline => Vec::new(),
         }
     }
 
@@ -70,6 +78,7 @@ impl Method {
             Method::ZBuffer => vec![crate::curves::depth_storage_curve(ctx)?],
             Method::RayCast => vec![crate::curves::bvh_preset_curve(ctx)?],
             Method::RayCastBrute => vec![crate::curves::brute_curve(ctx)?],
+            Method::Scanline => crate::curves::growth_curves(ctx, self)?,
         })
     }
 

@@ -164,10 +164,18 @@ fn render_shades_three_ways_and_writes_exr_unclamped() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("shaded Phong") && stdout.contains("samples 5"), "{stdout}");
+    assert!(
+        stdout.contains("shaded Phong") && stdout.contains("samples 5"),
+        "{stdout}"
+    );
     // EXR holds the linear values unchanged: the light quad's emission is far above 1.
     let img = raster_io::read_exr(&exr).unwrap();
-    let brightest = img.as_slice().iter().flatten().copied().fold(0.0f32, f32::max);
+    let brightest = img
+        .as_slice()
+        .iter()
+        .flatten()
+        .copied()
+        .fold(0.0f32, f32::max);
     assert!(brightest > 2.0, "{brightest}");
     for shading in ["flat", "gouraud"] {
         let png = dir.path().join(format!("{shading}.png"));
@@ -193,8 +201,14 @@ fn bad_shading_arguments_are_clear_errors_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("c.png");
     for (args, want) in [
-        (vec!["--spectral", "12"], "--spectral: spectral samples: 12 is not in 3..=9"),
-        (vec!["--crease", "200"], "--crease must be an angle in degrees, 0 to 180, not 200"),
+        (
+            vec!["--spectral", "12"],
+            "--spectral: spectral samples: 12 is not in 3..=9",
+        ),
+        (
+            vec!["--crease", "200"],
+            "--crease must be an angle in degrees, 0 to 180, not 200",
+        ),
     ] {
         let mut all = vec!["render", "cornell_box", "-o", out.to_str().unwrap()];
         all.extend(args);

@@ -59,7 +59,7 @@ pub use method::{Domain, DomainError, HiddenSurface, Rendered, Report, Requireme
 pub use normals::{CornerNormals, NormalSource, NormalWeighting, face_normals};
 pub use polygon::{ClipScratch, Plane, Polygon, ScreenPolygon, Split};
 pub use predicates::Side;
-pub use raster::{FillRule, RasterPolygon, RasterTriangle, SUBPIXEL_BITS, ScreenPlane};
+pub use raster::{FillRule, RasterPolygon, RasterTriangle, RectCover, SUBPIXEL_BITS, ScreenPlane};
 pub use ray::{SurfacePoint, TriangleHit, WatertightRay};
 pub use scene::{BACKGROUND, Face, Light, Material, Object, Scene, SceneBuilder, SceneError};
 pub use topology::{Edge, EdgeClass, EdgeFace, EdgeList};

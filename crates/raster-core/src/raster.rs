@@ -146,7 +146,102 @@ pub fn setup_triangle(
     })
 }
 
+/// How a triangle covers a rectangle of pixel centres ([`RasterTriangle::cover_rect`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RectCover {
+    /// Every centre of the rectangle is inside.
+    All,
+    /// No centre is inside (shown by one edge, or the bounding box).
+    None,
+    /// Perhaps some: neither of the above could be shown.
+    Some,
+}
+
 impl RasterTriangle {
+    /// Edge function `i` at the centre of pixel `(x, y)` (inside when every one is `>= 0`).
+    #[inline]
+    fn edge_at(&self, i: usize, x: u32, y: u32) -> i64 {
+        self.e0[i]
+            + self.dy[i] * (i64::from(y) - i64::from(self.bbox[1]))
+            + self.dx[i] * (i64::from(x) - i64::from(self.bbox[0]))
+    }
+
+    /// The pixels of row `y` whose centres are inside: one run `x0..=x1` (a triangle is
+    /// convex), exactly those [`RasterTriangle::for_each_pixel`] visits; None when there are
+    /// none.
+    #[must_use]
+    #[inline]
+    pub fn row_span(&self, y: u32) -> Option<(u32, u32)> {
+        let [bx0, by0, bx1, by1] = self.bbox;
+        if y < by0 || y > by1 {
+            return None;
+        }
+        let k = i64::from(y - by0);
+        let e = [
+            self.e0[0] + self.dy[0] * k,
+            self.e0[1] + self.dy[1] * k,
+            self.e0[2] + self.dy[2] * k,
+        ];
+        if bx1 - bx0 < 16 {
+            // Narrow: walk the centres, as the pixel loop does (cheaper than dividing).
+            let mut v = e;
+            let mut first = None;
+            for x in bx0..=bx1 {
+                if (v[0] | v[1] | v[2]) >= 0 {
+                    first.get_or_insert(x);
+                } else if let Some(f) = first {
+                    return Some((f, x - 1));
+                }
+                v[0] += self.dx[0];
+                v[1] += self.dx[1];
+                v[2] += self.dx[2];
+            }
+            return first.map(|f| (f, bx1));
+        }
+        let (mut lo, mut hi) = (i64::from(bx0), i64::from(bx1));
+        for i in 0..3 {
+            // Value at x: e + dx (x - bx0) >= 0.
+            let (e, dx) = (e[i], self.dx[i]);
+            if dx == 0 {
+                if e < 0 {
+                    return None;
+                }
+            } else if dx > 0 {
+                lo = lo.max(
+                    i64::from(bx0) + (-e).div_euclid(dx) + i64::from((-e).rem_euclid(dx) != 0),
+                );
+            } else {
+                hi = hi.min(i64::from(bx0) + e.div_euclid(-dx));
+            }
+        }
+        (lo <= hi).then_some((lo as u32, hi as u32))
+    }
+
+    /// How the triangle covers the centres of pixels `x0..=x1` x `y0..=y1`: decided exactly
+    /// from the edge functions at the four corner centres (each is affine, so its extremes
+    /// over the rectangle are at corners).
+    #[must_use]
+    pub fn cover_rect(&self, x0: u32, y0: u32, x1: u32, y1: u32) -> RectCover {
+        let [bx0, by0, bx1, by1] = self.bbox;
+        if x1 < bx0 || x0 > bx1 || y1 < by0 || y0 > by1 {
+            return RectCover::None;
+        }
+        let mut all = true;
+        for i in 0..3 {
+            let c = [
+                self.edge_at(i, x0, y0),
+                self.edge_at(i, x1, y0),
+                self.edge_at(i, x0, y1),
+                self.edge_at(i, x1, y1),
+            ];
+            if c.iter().all(|&v| v < 0) {
+                return RectCover::None;
+            }
+            all &= c.iter().all(|&v| v >= 0);
+        }
+        if all { RectCover::All } else { RectCover::Some }
+    }
+
     /// Calls `f(x, y)` for every pixel whose centre is inside, for rows `y_lo..y_hi` only,
     /// in row order then x order.
     #[inline]
@@ -521,6 +616,51 @@ mod tests {
         w.sort_unstable();
         assert_eq!(pieces, w);
         assert_eq!(whole.len(), 64);
+    }
+
+    #[test]
+    fn row_spans_and_rect_covers_agree_with_the_pixels() {
+        let mut seed = 99u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) as f64 / f64::from(1u32 << 31)
+        };
+        for case in 0..300 {
+            let v: [DVec2; 3] = std::array::from_fn(|_| {
+                let (x, y) = (next() * 60.0 - 10.0, next() * 24.0 - 4.0);
+                if case % 3 == 0 {
+                    DVec2::new(x.round() + 0.5, y.round() + 0.5)
+                } else {
+                    DVec2::new(x, y)
+                }
+            });
+            let Some(t) = setup_triangle(v, FLAT, 0, 0, 40, 16) else {
+                continue;
+            };
+            let mut inside = [[false; 40]; 16];
+            t.for_each_pixel(0, 16, |x, y| inside[y as usize][x as usize] = true);
+            for y in 0..16u32 {
+                let want: Vec<u32> = (0..40)
+                    .filter(|&x| inside[y as usize][x as usize])
+                    .collect();
+                let got: Vec<u32> = t.row_span(y).map_or(Vec::new(), |(a, b)| (a..=b).collect());
+                assert_eq!(got, want, "case {case} row {y}");
+            }
+            for (x0, y0, x1, y1) in [(0, 0, 15, 15), (2, 3, 5, 9), (7, 7, 7, 7), (0, 8, 15, 15)] {
+                let n = (y0..=y1)
+                    .flat_map(|y| (x0..=x1).map(move |x| (x, y)))
+                    .filter(|&(x, y)| inside[y as usize][x as usize])
+                    .count();
+                let total = ((x1 - x0 + 1) * (y1 - y0 + 1)) as usize;
+                match t.cover_rect(x0, y0, x1, y1) {
+                    RectCover::All => assert_eq!(n, total, "case {case}"),
+                    RectCover::None => assert_eq!(n, 0, "case {case}"),
+                    RectCover::Some => {}
+                }
+            }
+        }
     }
 
     #[test]

@@ -1,4 +1,5 @@
-//! Image-space hidden-surface methods: the z-buffer and visible-surface ray casting.
+//! Image-space hidden-surface methods: the z-buffer, the scanline algorithm and
+//! visible-surface ray casting.
 //!
 //! Each method is a plain struct implementing [`raster_core::HiddenSurface`]; all compute
 //! the visible set of CONVENTIONS.md, in parallel with rayon and bitwise identical for any
@@ -17,8 +18,11 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod bands;
 pub mod raycast;
+pub mod scanline;
 pub mod zbuffer;
 
 pub use raycast::{RayCast, RayCastBrute};
+pub use scanline::Scanline;
 pub use zbuffer::{DepthStorage, ZBuffer};

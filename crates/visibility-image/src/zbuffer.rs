@@ -14,12 +14,9 @@
 //! exact (closed, outward-oriented objects wholly beyond the near plane), decided once per
 //! view from the scene's traits and counted (`backfaces_culled`).
 
-use rayon::prelude::*;
+use raster_core::{Domain, HiddenSurface, Rendered, Report, Requirement, View};
 
-use raster_core::visible::NO_TRIANGLE;
-use raster_core::{
-    BACKGROUND, Buffer, Domain, HiddenSurface, Rendered, Report, Requirement, View, VisibleSet,
-};
+use crate::bands::{BAND, Bins, render_bands};
 
 /// How depth is stored in the buffer (the z-buffer's quality knob).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -110,9 +107,6 @@ impl Default for ZBuffer {
     }
 }
 
-/// Rows per band of the parallel rasterization.
-const BAND: u32 = 8;
-
 impl HiddenSurface for ZBuffer {
     fn name(&self) -> &'static str {
         "zbuffer"
@@ -152,74 +146,37 @@ fn render_with(
     cull: &[bool],
     quantize: impl Fn(f64) -> f64 + Sync + Send + Copy,
 ) -> Rendered {
-    let (w, h) = (view.width(), view.height());
+    let h = view.height();
     let (tris, prep) = view.raster_triangles_culled(cull);
-    // Bin triangles into bands of rows (counting sort, keeps scene order within a band).
-    let bands = h.div_ceil(BAND) as usize;
-    let mut start = vec![0u32; bands + 1];
-    for t in &tris {
-        for b in (t.bbox[1] / BAND)..=(t.bbox[3] / BAND) {
-            start[b as usize + 1] += 1;
-        }
-    }
-    for b in 0..bands {
-        start[b + 1] += start[b];
-    }
-    let mut fill = start.clone();
-    let mut binned = vec![0u32; start[bands] as usize];
-    for (i, t) in tris.iter().enumerate() {
-        for b in (t.bbox[1] / BAND)..=(t.bbox[3] / BAND) {
-            binned[fill[b as usize] as usize] = i as u32;
-            fill[b as usize] += 1;
-        }
-    }
+    let bins = Bins::new(&tris, h);
     let (kmin, kmax) = view.nearness_range();
-    let tri_faces = view.scene().triangle_faces();
-    let mut ids = Buffer::new(w, h, BACKGROUND);
-    let mut depth = Buffer::new(w, h, f32::INFINITY);
-    let mut triangles = Buffer::new(w, h, NO_TRIANGLE);
-    let band_px = (BAND * w) as usize;
-    let fragments: u64 = ids
-        .as_mut_slice()
-        .par_chunks_mut(band_px)
-        .zip(depth.as_mut_slice().par_chunks_mut(band_px))
-        .zip(triangles.as_mut_slice().par_chunks_mut(band_px))
-        .enumerate()
-        .map(|(b, ((id_band, depth_band), tri_band))| {
-            let y_lo = b as u32 * BAND;
-            let y_hi = (y_lo + BAND).min(h);
-            let mut near = vec![f64::NEG_INFINITY; id_band.len()];
-            let mut exact = vec![0.0f64; id_band.len()];
-            let mut frags = 0u64;
-            for &i in &binned[start[b] as usize..start[b + 1] as usize] {
-                let t = &tris[i as usize];
-                let plane = t.nearness;
-                t.for_each_pixel(y_lo, y_hi, |x, y| {
-                    frags += 1;
-                    let k = plane.at_centre(x, y);
-                    if !(k >= kmin && k <= kmax) {
-                        return;
-                    }
-                    let s = quantize(k);
-                    let p = ((y - y_lo) * w + x) as usize;
-                    // Ties: the smaller triangle index, so the smaller face id (triangles
-                    // are in face order).
-                    if s > near[p] || (s == near[p] && t.triangle < tri_band[p]) {
-                        near[p] = s;
-                        exact[p] = k;
-                        tri_band[p] = t.triangle;
-                    }
-                });
-            }
-            for p in 0..id_band.len() {
-                if tri_band[p] != NO_TRIANGLE {
-                    id_band[p] = tri_faces[tri_band[p] as usize];
-                    depth_band[p] = clamp_depth(view.nearness_to_depth(exact[p]));
+    let (visible, fragments) = render_bands(view, |b, out| {
+        let y_lo = out.y0;
+        let y_hi = (y_lo + BAND).min(h);
+        let w = out.width;
+        let mut near = vec![f64::NEG_INFINITY; out.triangle.len()];
+        let mut frags = 0u64;
+        for &i in bins.band(b) {
+            let t = &tris[i as usize];
+            let plane = t.nearness;
+            t.for_each_pixel(y_lo, y_hi, |x, y| {
+                frags += 1;
+                let k = plane.at_centre(x, y);
+                if !(k >= kmin && k <= kmax) {
+                    return;
                 }
-            }
-            frags
-        })
-        .sum();
+                let s = quantize(k);
+                let p = ((y - y_lo) * w + x) as usize;
+                // Ties: the smaller triangle index, so the smaller face id (triangles are in
+                // face order).
+                if s > near[p] || (s == near[p] && t.triangle < out.triangle[p]) {
+                    near[p] = s;
+                    out.put(x, y, t.triangle, k);
+                }
+            });
+        }
+        frags
+    });
     let mut report = Report::default();
     report.add("triangles", prep.triangles);
     report.add("culled", prep.culled);
@@ -229,10 +186,5 @@ fn render_with(
     report.add("empty", prep.empty);
     report.add("raster_triangles", prep.raster_triangles);
     report.add("fragments", fragments);
-    Rendered {
-        visible: VisibleSet::from_parts(ids, depth)
-            .and_then(|v| v.with_triangles(triangles))
-            .expect("same size"),
-        report,
-    }
+    Rendered { visible, report }
 }
