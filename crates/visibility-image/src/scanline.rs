@@ -184,7 +184,7 @@ fn resolve_span(
             }
             let t = &tris[i as usize];
             let slope = t.nearness.a - tb.nearness.a;
-            if !(slope > 0.0) {
+            if slope.is_nan() || slope <= 0.0 {
                 continue; // never gains on b to the right
             }
             let at = |x: u32| t.nearness.at_centre(x, y) - tb.nearness.at_centre(x, y);
