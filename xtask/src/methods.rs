@@ -4,7 +4,7 @@
 //! command line, the tables and the file names all read it from there.
 
 use raster_core::{HiddenSurface, Shot};
-use visibility_image::{DepthStorage, RayCast, RayCastBrute, Scanline, ZBuffer};
+use visibility_image::{DepthStorage, RayCast, RayCastBrute, Scanline, Warnock, ZBuffer};
 
 /// Every registered hidden-surface method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -17,6 +17,8 @@ pub enum Method {
     RayCastBrute,
     /// The scanline algorithm (visibility-image).
     Scanline,
+    /// Warnock's area subdivision (visibility-image).
+    Warnock,
 }
 
 impl clap::ValueEnum for Method {
@@ -30,11 +32,12 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 4] = [
+    pub const ALL: [Method; 5] = [
         Method::ZBuffer,
         Method::RayCast,
         Method::RayCastBrute,
         Method::Scanline,
+        Method::Warnock,
     ];
 
     /// The method object.
@@ -44,6 +47,7 @@ impl Method {
             Method::RayCast => Box::new(RayCast),
             Method::RayCastBrute => Box::new(RayCastBrute),
             Method::Scanline => Box::new(Scanline),
+            Method::Warnock => Box::new(Warnock::default()),
         }
     }
 
@@ -67,7 +71,9 @@ impl Method {
                     (format!("{} ({})", self.name(), s.name()), m)
                 })
                 .collect(),
-            Method::RayCast | Method::RayCastBrute | Method::Scanline => Vec::new(),
+            Method::RayCast | Method::RayCastBrute | Method::Scanline | Method::Warnock => {
+                Vec::new()
+            }
         }
     }
 
@@ -79,6 +85,7 @@ impl Method {
             Method::RayCast => vec![crate::curves::bvh_preset_curve(ctx)?],
             Method::RayCastBrute => vec![crate::curves::brute_curve(ctx)?],
             Method::Scanline => crate::curves::growth_curves(ctx, self)?,
+            Method::Warnock => crate::curves::growth_curves(ctx, self)?,
         })
     }
 

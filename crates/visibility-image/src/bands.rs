@@ -76,11 +76,20 @@ impl BandOut<'_> {
     }
 }
 
-/// Runs `fill(band index, output)` on every band in parallel and assembles the visible set:
-/// face ids from the triangles, depths from the nearness. Returns the visible set and the
-/// sum of what `fill` returned.
+/// Runs `fill(band index, output)` on every band of [`BAND`] rows in parallel and assembles
+/// the visible set: face ids from the triangles, depths from the nearness. Returns the
+/// visible set and the sum of what `fill` returned.
 pub fn render_bands<C: Send + Default + std::ops::AddAssign>(
     view: &View<'_>,
+    fill: impl Fn(usize, &mut BandOut<'_>) -> C + Sync,
+) -> (VisibleSet, C) {
+    render_bands_of(view, BAND, fill)
+}
+
+/// [`render_bands`] with bands of `rows` rows.
+pub fn render_bands_of<C: Send + Default + std::ops::AddAssign>(
+    view: &View<'_>,
+    rows: u32,
     fill: impl Fn(usize, &mut BandOut<'_>) -> C + Sync,
 ) -> (VisibleSet, C) {
     let (w, h) = (view.width(), view.height());
@@ -88,7 +97,7 @@ pub fn render_bands<C: Send + Default + std::ops::AddAssign>(
     let mut ids = Buffer::new(w, h, BACKGROUND);
     let mut depth = Buffer::new(w, h, f32::INFINITY);
     let mut triangles = Buffer::new(w, h, NO_TRIANGLE);
-    let band_px = (BAND * w) as usize;
+    let band_px = (rows * w) as usize;
     let total = ids
         .as_mut_slice()
         .par_chunks_mut(band_px)
@@ -98,7 +107,7 @@ pub fn render_bands<C: Send + Default + std::ops::AddAssign>(
         .map(|(b, ((id_band, depth_band), tri_band))| {
             let n = tri_band.len();
             let mut out = BandOut {
-                y0: b as u32 * BAND,
+                y0: b as u32 * rows,
                 width: w,
                 triangle: tri_band,
                 nearness: vec![0.0; n],

@@ -21,8 +21,10 @@
 pub mod bands;
 pub mod raycast;
 pub mod scanline;
+pub mod warnock;
 pub mod zbuffer;
 
 pub use raycast::{RayCast, RayCastBrute};
 pub use scanline::Scanline;
+pub use warnock::Warnock;
 pub use zbuffer::{DepthStorage, ZBuffer};

@@ -1,0 +1,374 @@
+//! Warnock's area subdivision (Warnock 1969; the classification of Sutherland, Sproull and
+//! Schumacker 1974): a quadtree over the image, each area examined against the polygons that
+//! reach it, split into four until it is simple enough to draw.
+//!
+//! The polygons are the view's clipped, set-up screen triangles ([`View::raster_triangles`]),
+//! and every test is made on pixel centres, exactly, with their edge functions: against an
+//! area (a rectangle of pixel centres) a triangle is surrounding (it covers every centre),
+//! disjoint (an edge leaves all four corner centres outside, or its box misses), or
+//! intersecting or contained (anything else). The seed's cases: no polygon left — background;
+//! one polygon, intersecting or contained — background, then that polygon's centres; one
+//! polygon, surrounding — the area is that polygon; a surrounding polygon in front of every
+//! other one over the whole area — the area is that polygon. "In front" is decided robustly:
+//! nearness is affine over the image, so the other plane is behind over the whole rectangle
+//! when it is behind at its four corner centres by more than the rounding bound of the two
+//! evaluations; when planes cross inside the area, or come too close to tell, the area is
+//! split. Otherwise the area is split down to one pixel, where the pixel centre decides: the
+//! nearest triangle there, ties to the smaller triangle index, nearness outside `[near,
+//! far]` rejected, exactly as the z-buffer decides, so the two give the same visible set bit
+//! for bit. The image is cut into 64 x 64 tiles done in parallel. Cost O(p log A) expected
+//! for p polygons over an area A of pixels (each polygon is examined in the areas it
+//! reaches, a few per level), O(p A) worst case; the counters give the areas visited at each
+//! level. Degenerate input: triangles with no centre inside are disjoint from every area.
+//!
+//! With `subpixel` levels, [`Warnock::coverage`] also runs the subdivision on a grid
+//! `2^subpixel` times finer and reports, per pixel, the fraction of the finer centres that
+//! see the pixel's own face: the coverage an antialiased image would weight it by.
+
+use raster_core::{
+    BACKGROUND, Buffer, Framebuffer, HiddenSurface, RasterTriangle, RectCover, Rendered, Report,
+    View,
+};
+
+use crate::bands::{BandOut, render_bands_of};
+
+/// Side of the square tiles done in parallel (a power of two).
+const TILE: u32 = 64;
+/// Deepest quadtree level counted separately.
+const LEVELS: usize = 16;
+
+/// Warnock's area subdivision.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Warnock {
+    /// Sub-pixel levels of [`Warnock::coverage`] (0: none).
+    pub subpixel: u32,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Counts {
+    areas: [u64; LEVELS],
+    filled: u64,
+    pixel_leaves: u64,
+}
+
+impl std::ops::AddAssign for Counts {
+    fn add_assign(&mut self, o: Counts) {
+        for i in 0..LEVELS {
+            self.areas[i] += o.areas[i];
+        }
+        self.filled += o.filled;
+        self.pixel_leaves += o.pixel_leaves;
+    }
+}
+
+/// The recursion's fixed inputs.
+struct Ctx<'a> {
+    tris: &'a [RasterTriangle],
+    range: (f64, f64),
+}
+
+impl Ctx<'_> {
+    #[inline]
+    fn in_range(&self, k: f64) -> bool {
+        k >= self.range.0 && k <= self.range.1
+    }
+
+    /// The nearest of `list` at the centre of `(x, y)`, as the z-buffer decides it.
+    fn nearest_at(&self, list: &[u32], x: u32, y: u32) -> Option<(u32, f64)> {
+        let mut best: Option<(u32, f64)> = None;
+        for &i in list {
+            let t = &self.tris[i as usize];
+            if t.cover_rect(x, y, x, y) != RectCover::All {
+                continue;
+            }
+            let k = t.nearness.at_centre(x, y);
+            if self.in_range(k)
+                && best.is_none_or(|(b, kb)| {
+                    k > kb || (k == kb && t.triangle < self.tris[b as usize].triangle)
+                })
+            {
+                best = Some((i, k));
+            }
+        }
+        best
+    }
+
+    /// Writes triangle `i` at every centre of the area it covers (its nearness checked per
+    /// pixel; where out of range, the nearest of `list` there instead).
+    #[allow(clippy::too_many_arguments)]
+    fn draw(&self, i: u32, list: &[u32], area: [u32; 4], out: &mut BandOut<'_>) {
+        let t = &self.tris[i as usize];
+        let [x0, y0, x1, y1] = area;
+        for y in y0..=y1 {
+            let Some((a, b)) = t.row_span(y) else {
+                continue;
+            };
+            for x in a.max(x0)..=b.min(x1) {
+                let k = t.nearness.at_centre(x, y);
+                if self.in_range(k) {
+                    out.put(x, y, t.triangle, k);
+                } else if let Some((j, k)) = self.nearest_at(list, x, y) {
+                    out.put(x, y, self.tris[j as usize].triangle, k);
+                }
+            }
+        }
+    }
+
+    /// True when `s` (surrounding the area) is nearer than `t` at every centre of it,
+    /// with the rounding of both evaluations to spare.
+    fn in_front(&self, s: &RasterTriangle, t: &RasterTriangle, area: [u32; 4]) -> bool {
+        let [x0, y0, x1, y1] = area;
+        [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
+            .iter()
+            .all(|&(x, y)| {
+                let (ks, kt) = (s.nearness.at_centre(x, y), t.nearness.at_centre(x, y));
+                ks - kt > raster_core::polygon::gamma(8) * (ks.abs() + kt.abs())
+            })
+    }
+
+    fn subdivide(
+        &self,
+        parent: &[u32],
+        area: [u32; 4],
+        level: usize,
+        arena: &mut Vec<u32>,
+        out: &mut BandOut<'_>,
+        c: &mut Counts,
+    ) {
+        c.areas[level.min(LEVELS - 1)] += 1;
+        let [x0, y0, x1, y1] = area;
+        // Classify: keep what reaches the area, note what surrounds it.
+        let base = arena.len();
+        let mut surrounding: Option<u32> = None;
+        let mut n_surround = 0;
+        for &i in parent {
+            match self.tris[i as usize].cover_rect(x0, y0, x1, y1) {
+                RectCover::None => {}
+                cover => {
+                    if cover == RectCover::All {
+                        n_surround += 1;
+                        // The candidate: the nearest surrounding one at the area's first centre.
+                        let t = &self.tris[i as usize];
+                        let k = t.nearness.at_centre(x0, y0);
+                        if surrounding.is_none_or(|s| {
+                            let ts = &self.tris[s as usize];
+                            let ks = ts.nearness.at_centre(x0, y0);
+                            k > ks || (k == ks && t.triangle < ts.triangle)
+                        }) {
+                            surrounding = Some(i);
+                        }
+                    }
+                    arena.push(i);
+                }
+            }
+        }
+        let list_len = arena.len() - base;
+        let done = match list_len {
+            0 => true,
+            1 => {
+                let i = arena[base];
+                self.draw(i, &arena[base..], area, out);
+                true
+            }
+            _ => match surrounding {
+                Some(s) if n_surround >= 1 => {
+                    let ts = &self.tris[s as usize];
+                    let front = arena[base..]
+                        .iter()
+                        .all(|&i| i == s || self.in_front(ts, &self.tris[i as usize], area));
+                    if front {
+                        self.draw(s, &arena[base..], area, out);
+                    }
+                    front
+                }
+                _ => false,
+            },
+        };
+        if done {
+            if list_len > 0 {
+                c.filled += 1;
+            }
+            arena.truncate(base);
+            return;
+        }
+        if x0 == x1 && y0 == y1 {
+            // One pixel: its centre decides.
+            c.pixel_leaves += 1;
+            if let Some((i, k)) = self.nearest_at(&arena[base..], x0, y0) {
+                out.put(x0, y0, self.tris[i as usize].triangle, k);
+            }
+            arena.truncate(base);
+            return;
+        }
+        let (mx, my) = ((x0 + x1) / 2, (y0 + y1) / 2);
+        let mut children = Vec::with_capacity(4);
+        for (a, b) in [(y0, my), (my + 1, y1)] {
+            if a > b {
+                continue;
+            }
+            for (l, r) in [(x0, mx), (mx + 1, x1)] {
+                if l > r {
+                    continue;
+                }
+                children.push([l, a, r, b]);
+            }
+        }
+        let list: Vec<u32> = arena[base..].to_vec();
+        arena.truncate(base);
+        for child in children {
+            self.subdivide(&list, child, level + 1, arena, out, c);
+        }
+    }
+}
+
+impl Warnock {
+    fn run(view: &View<'_>) -> (raster_core::VisibleSet, Counts, raster_core::PrepareReport) {
+        let (w, h) = (view.width(), view.height());
+        let (tris, prep) = view.raster_triangles();
+        let ctx = Ctx {
+            tris: &tris,
+            range: view.nearness_range(),
+        };
+        // Triangles by tile row, in scene order.
+        let rows = h.div_ceil(TILE) as usize;
+        let mut by_row: Vec<Vec<u32>> = vec![Vec::new(); rows];
+        for (i, t) in tris.iter().enumerate() {
+            for r in (t.bbox[1] / TILE)..=(t.bbox[3] / TILE) {
+                by_row[r as usize].push(i as u32);
+            }
+        }
+        let (visible, c) = render_bands_of(view, TILE, |b, out| {
+            let mut c = Counts::default();
+            let mut arena = Vec::new();
+            let y0 = b as u32 * TILE;
+            let y1 = (y0 + TILE).min(h) - 1;
+            for x0 in (0..w).step_by(TILE as usize) {
+                let x1 = (x0 + TILE).min(w) - 1;
+                let list: Vec<u32> = by_row[b]
+                    .iter()
+                    .copied()
+                    .filter(|&i| {
+                        let bb = tris[i as usize].bbox;
+                        bb[0] <= x1 && bb[2] >= x0
+                    })
+                    .collect();
+                ctx.subdivide(&list, [x0, y0, x1, y1], 0, &mut arena, out, &mut c);
+            }
+            c
+        });
+        (visible, c, prep)
+    }
+
+    /// Per pixel, the fraction of the centres of a grid `2^subpixel` times finer, over the
+    /// pixel, that see the face `visible` has at the pixel (0 where it is BACKGROUND): the
+    /// area coverage of the pixel's face, estimated by Warnock's subdivision at the finer
+    /// level. None when the finer image would exceed the size caps.
+    #[must_use]
+    pub fn coverage(
+        &self,
+        view: &View<'_>,
+        visible: &raster_core::VisibleSet,
+    ) -> Option<Buffer<f32>> {
+        let s = 1u32 << self.subpixel;
+        let (w, h) = (view.width(), view.height());
+        let fine_view = View::new(
+            view.scene(),
+            view.camera(),
+            w.checked_mul(s)?,
+            h.checked_mul(s)?,
+        )
+        .ok()?;
+        let (fine, _, _) = Self::run(&fine_view);
+        Some(Buffer::par_from_fn(w, h, |x, y| {
+            let id = visible.ids().get(x, y);
+            if id == BACKGROUND {
+                return 0.0;
+            }
+            let mut n = 0u32;
+            for fy in 0..s {
+                for fx in 0..s {
+                    n += u32::from(fine.ids().get(x * s + fx, y * s + fy) == id);
+                }
+            }
+            n as f32 / (s * s) as f32
+        }))
+    }
+}
+
+impl HiddenSurface for Warnock {
+    fn name(&self) -> &'static str {
+        "warnock"
+    }
+
+    fn render(&self, view: &View<'_>) -> Rendered {
+        let (visible, c, prep) = Self::run(view);
+        let mut report = Report::default();
+        report.add("raster_triangles", prep.raster_triangles);
+        const NAMES: [&str; LEVELS] = [
+            "areas_level_0",
+            "areas_level_1",
+            "areas_level_2",
+            "areas_level_3",
+            "areas_level_4",
+            "areas_level_5",
+            "areas_level_6",
+            "areas_level_7",
+            "areas_level_8",
+            "areas_level_9",
+            "areas_level_10",
+            "areas_level_11",
+            "areas_level_12",
+            "areas_level_13",
+            "areas_level_14",
+            "areas_level_15_and_deeper",
+        ];
+        for (i, &n) in c.areas.iter().enumerate() {
+            if n > 0 {
+                report.add(NAMES[i], n);
+            }
+        }
+        report.add("areas_drawn_whole", c.filled);
+        report.add("pixel_leaves", c.pixel_leaves);
+        Rendered { visible, report }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ZBuffer;
+
+    #[test]
+    fn equals_the_zbuffer_bit_for_bit() {
+        for case in testkit::scenes::suite(90, 70) {
+            let view = case.shot.view().unwrap();
+            let z = ZBuffer {
+                cull_backfaces: false,
+                ..ZBuffer::default()
+            }
+            .render(&view);
+            let r = Warnock::default().render(&view);
+            assert_eq!(r.visible, z.visible, "{}", case.name);
+            assert!(r.report.get("areas_level_0").unwrap() > 0);
+        }
+    }
+
+    #[test]
+    fn coverage_is_one_inside_faces_and_fractional_at_their_edges() {
+        let shot = testkit::scenes::cornell_box(48, 48);
+        let view = shot.view().unwrap();
+        let w = Warnock { subpixel: 2 };
+        let vis = w.render(&view).visible;
+        let cov = w.coverage(&view, &vis).unwrap();
+        let (mut ones, mut partial) = (0, 0);
+        for &c in cov.as_slice() {
+            assert!((0.0..=1.0).contains(&c));
+            if c == 1.0 {
+                ones += 1;
+            } else if c > 0.0 {
+                partial += 1;
+            }
+        }
+        assert!(ones > 1000 && partial > 50, "{ones} {partial}");
+    }
+}
