@@ -126,3 +126,39 @@ fn the_extreme_scene_file_of_the_corpus_verifies() {
     let shot = raster_io::load_scene(&path).unwrap().shot;
     assert!(all_agree("extreme_coordinates.toml", &shot) > 1000);
 }
+
+/// Depths beyond the f32 range (eye and triangle near opposite ends of it, no far plane):
+/// every method sees the triangle, and the depth map stores `f32::MAX` there, not the
+/// background's infinity.
+#[test]
+fn depths_beyond_the_f32_range_saturate() {
+    use glam::{DVec3, Vec3};
+    let mut b = raster_core::SceneBuilder::new();
+    let v = [
+        Vec3::new(-1e38, -1e38, 3e38),
+        Vec3::new(1e38, -1e38, 3e38),
+        Vec3::new(0.0, 1e38, 3e38),
+    ]
+    .map(|p| b.position(p));
+    b.face(&v, 0);
+    let shot = Shot {
+        scene: b.build().unwrap(),
+        camera: raster_core::Camera::new(
+            DVec3::new(0.0, 0.0, -3e38),
+            DVec3::new(0.0, 0.0, 3e38),
+            DVec3::Y,
+            Projection::Perspective { fovy_deg: 40.0 },
+            1.0,
+            f64::INFINITY,
+        )
+        .unwrap(),
+        width: 32,
+        height: 32,
+    };
+    let covered = all_agree("depth 6e38", &shot);
+    assert!(covered > 50, "{covered}");
+    let view = shot.view().unwrap();
+    let z = ZBuffer::default().render(&view).visible;
+    let centre = z.depth().as_slice()[16 * 32 + 16];
+    assert_eq!(centre, f32::MAX);
+}

@@ -590,7 +590,8 @@ pub fn highlight_curve(ctx: &Ctx) -> Result<Curve> {
 /// The orientation dependence of interpolating over a quad in screen space (the seed's
 /// scanline interpolation): the corner values of a quad interpolated at fixed points of the
 /// quad, with the quad turned in the image; the change from the unturned quad's values.
-/// Perspective-correct (triangle) interpolation does not depend on the turn.
+/// Interpolation over the quad's triangles (linear in the image per triangle) does not
+/// depend on the turn.
 pub fn quad_orientation_curve(_ctx: &Ctx) -> Result<Curve> {
     // A trapezoid with different intensities at its corners, in pixels.
     let quad = [

@@ -172,6 +172,8 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                 row.mismatches = cmp.mismatches;
                 row.status = if cmp.mismatches == 0 {
                     "ok".into()
+                } else if !method.exact() {
+                    "approximate (reported, not failed)".into()
                 } else {
                     "MISMATCH".into()
                 };
@@ -206,10 +208,14 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         format!("# cargo xtask verify\n\n{}\n\n{table}", notes.join("\n")).as_bytes(),
     )?;
     written.push(report);
-    let bad: u64 = rows.iter().map(|r| r.mismatches).sum();
+    let bad: u64 = rows
+        .iter()
+        .filter(|r| r.status == "MISMATCH")
+        .map(|r| r.mismatches)
+        .sum();
     let ran = rows
         .iter()
-        .filter(|r| r.status == "ok" || r.status == "MISMATCH")
+        .filter(|r| !r.status.starts_with("skipped"))
         .count();
     out!(
         "{ran} runs, {} skipped, {bad} mismatched pixels (reference: raycast; raycast against raycast-brute, or zbuffer where brute force is too slow)",

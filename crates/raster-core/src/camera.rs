@@ -59,8 +59,8 @@ pub enum CameraError {
 
 /// The largest coordinate magnitude of a camera's eye and target: the f32 range, which
 /// every scene position lies in. Inside it all the arithmetic that follows (f64, relative to
-/// the eye) stays far from overflow: view-space coordinates stay below 1e39, their cubes below
-/// 1e117.
+/// the eye) stays far from overflow: view-space coordinates stay below about 1.2e39, their
+/// cubes below about 2e117.
 pub const MAX_COORDINATE: f64 = f32::MAX as f64;
 
 /// A look-at camera with near and far planes (`far` may be infinite).

@@ -124,9 +124,16 @@ pub trait HiddenSurface: Send + Sync {
     fn name(&self) -> &'static str;
     /// Computes the visible set of `view`. Only exact inside [`HiddenSurface::domain`].
     fn render(&self, view: &View<'_>) -> Rendered;
-    /// Where the method is exact (default: everywhere).
+    /// Where the method can run and, if it is [`HiddenSurface::exact`], is exact (default:
+    /// everywhere).
     fn domain(&self) -> Domain {
         Domain::ANY
+    }
+    /// True when the method computes the visible set exactly inside its domain (the default);
+    /// false for approximations (a depth sort without splitting, reduced depth precision),
+    /// whose mismatches verify reports without failing.
+    fn exact(&self) -> bool {
+        true
     }
     /// [`HiddenSurface::render`] after checking the domain (scene and view).
     fn render_checked(&self, view: &View<'_>) -> Result<Rendered, DomainError> {

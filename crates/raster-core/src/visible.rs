@@ -322,12 +322,14 @@ fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
 }
 
 /// Depth of face `face` along the ray through image point `p` (nearest of its triangles,
-/// any positive depth), or infinity where the face does not cover the point.
+/// within `[near, far]` as compare_ids.py takes it), or infinity where the face does not
+/// cover the point there.
 #[must_use]
 pub fn face_depth(view: &View<'_>, face: u32, p: DVec2) -> f64 {
     let (o, d) = view.ray_through(p.x, p.y);
     let r = WatertightRay::new(o, d);
     let scene = view.scene();
+    let (near, far) = (view.camera().near(), view.camera().far());
     // Triangles of a face are consecutive in the shared triangulation.
     let tf = scene.triangle_faces();
     let first = tf.partition_point(|&f| f < face);
@@ -337,7 +339,7 @@ pub fn face_depth(view: &View<'_>, face: u32, p: DVec2) -> f64 {
             break;
         }
         let v = view.triangle(t as u32);
-        if let Some(h) = r.intersect(v[0], v[1], v[2], f64::MIN_POSITIVE, f64::INFINITY) {
+        if let Some(h) = r.intersect(v[0], v[1], v[2], near, far) {
             best = best.min(h.t);
         }
     }

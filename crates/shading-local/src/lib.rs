@@ -1,8 +1,8 @@
-//! The local illumination model and flat, Gouraud and Phong shading, shared by `render`,
-//! `raytrace` and `radiosity`.
+//! The local illumination model and flat, Gouraud and Phong shading: the model `render`
+//! uses, written as one function for `raytrace` and `radiosity` to call as well.
 //!
 //! - [`model`]: the model, one function of material, point, normal, eye and lights
-//!   ([`LocalModel::evaluate`]): ambient, Lambert diffuse, Phong or Blinn-Phong specular,
+//!   ([`LocalModel::evaluate`], with a hook for shadow rays): ambient, Lambert diffuse, Phong or Blinn-Phong specular,
 //!   attenuation, emission, any number of point and directional lights, skipping what a scene
 //!   does not need.
 //! - [`spectrum`]: colour as 3 to 9 wavelength samples ([`Spectrum`], [`SpectralBasis`]);

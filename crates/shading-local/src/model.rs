@@ -67,7 +67,8 @@ pub struct SpectralMaterial {
 }
 
 /// `s^n` for the specular term: by repeated squaring when `n` is a whole number up to 1024
-/// (MTL exponents usually are: faster, and within a few ulps of `powf`), `powf` otherwise.
+/// (MTL exponents usually are: faster, and within about `n / 2` ulps of `powf`), `powf`
+/// otherwise.
 #[must_use]
 #[inline]
 pub fn specular_power(s: f32, n: f32) -> f32 {
@@ -183,7 +184,8 @@ impl LocalModel {
                         Spectrum::zero(basis.samples())
                     },
                     ke: basis.from_rgb(m.ke),
-                    ns: m.ns,
+                    // A negative exponent is meaningless (and would overflow): 0.
+                    ns: m.ns.max(0.0),
                     specular,
                 }
             })
@@ -369,6 +371,9 @@ impl LocalModel {
                         normal.dot(h)
                     }
                 };
+                // R.V and N.H are cosines: at most 1 but for rounding, which a large exponent
+                // would blow up.
+                let s = s.min(1.0);
                 if s > 0.0 {
                     counts.specular += 1;
                     let k = specular_power(s as f32, m.ns) * att as f32;

@@ -11,8 +11,8 @@
 //! crossings around the pixel ([`scanline_interpolate`], which depends on how the polygon
 //! lies in the image: the seed's known weakness), or, as an option, perspective-correct
 //! over the triangles of the shared triangulation. Faces that cross the plane of the eye
-//! are interpolated perspective-correctly whatever the option (their vertices have no
-//! projection). The shaded point of a pixel is the exact point of its face under the pixel
+//! (in a perspective view) are interpolated perspective-correctly whatever the option, on
+//! all their triangles alike (their vertices have no projection). The shaded point of a pixel is the exact point of its face under the pixel
 //! centre (the intersection of the centre ray with the triangle's plane, in f64), never an
 //! interpolated depth; so Phong shading with face normals is the model evaluated exactly at
 //! every visible point. Faces are two-sided: a face seen from behind ([`View::facing`]) is
@@ -122,6 +122,8 @@ struct Tri {
     colours: [Vec3; 3],
     // The face has more than three vertices and is interpolated by scanlines.
     polygon: Option<u32>,
+    // Set when the triangle has no usable plane: the point to shade instead.
+    edge_on: Option<DVec3>,
 }
 
 /// Per visible polygon face (more than three vertices) under screen interpolation.
@@ -266,10 +268,10 @@ impl Shader {
                                 (f64::from(x) + 0.5) * ax - hx,
                                 (f64::from(y) + 0.5) * ay + hy,
                             );
-                            let p = if persp {
-                                DVec3::new(q.x * depth, q.y * depth, -depth)
-                            } else {
-                                DVec3::new(q.x, q.y, -depth)
+                            let p = match td.edge_on {
+                                Some(v0) => v0,
+                                None if persp => DVec3::new(q.x * depth, q.y * depth, -depth),
+                                None => DVec3::new(q.x, q.y, -depth),
                             };
                             let poly = td.polygon.map(|i| &polys[i as usize]);
                             let interp = |corners: &[Vec3; 3], vertices: Option<&Vec<[f32; 3]>>| {
@@ -349,7 +351,12 @@ impl Shader {
         let gouraud = self.options.shading == Shading::Gouraud;
         let screen = self.options.interpolation == Interpolation::Screen;
         let vp = view.view_positions();
-        let in_front = |i: u32| -vp[i as usize].z > 0.0;
+        // A vertex projects when it lies in front of the eye (any vertex does in an
+        // orthographic view); a face is interpolated in screen space only when all of its
+        // vertices do, and then on every one of its triangles alike.
+        let persp = view.camera().is_perspective();
+        let in_front = |i: u32| !persp || -vp[i as usize].z > 0.0;
+        let projects = |f: u32| scene.face_vertices(f).iter().all(|&i| in_front(i));
         let tf = scene.triangle_faces();
         // The faces of the visible triangles, in order.
         let mut faces: Vec<u32> = list.iter().map(|&t| tf[t as usize]).collect();
@@ -379,7 +386,7 @@ impl Shader {
                 .copied()
                 .filter(|&f| {
                     let verts = scene.face_vertices(f);
-                    verts.len() > 3 && verts.iter().all(|&i| in_front(i))
+                    verts.len() > 3 && projects(f)
                 })
                 .collect()
         } else {
@@ -430,28 +437,34 @@ impl Shader {
                 }
                 let n = (v[1] - v[0]).cross(v[2] - v[0]);
                 let area2 = n.length_squared();
-                let g1 = (v[2] - v[0]).cross(n) / area2;
-                let g2 = n.cross(v[1] - v[0]) / area2;
-                let screen_planes = (screen && idx.iter().all(|&i| in_front(i))).then(|| {
-                    let s = v.map(|p| view.project(p));
-                    // The screen barycentrics as planes over the image: with e1 = s1 - s0,
-                    // e2 = s2 - s0 and d = e1 x e2, b1 = ((q - s0) x e2) / d and
-                    // b2 = (e1 x (q - s0)) / d.
-                    let (e1, e2) = (s[1] - s[0], s[2] - s[0]);
-                    let d = e1.perp_dot(e2);
-                    [
-                        ScreenPlane {
-                            a: e2.y / d,
-                            b: -e2.x / d,
-                            c: (-s[0].x * e2.y + s[0].y * e2.x) / d,
-                        },
-                        ScreenPlane {
-                            a: -e1.y / d,
-                            b: e1.x / d,
-                            c: (-e1.x * s[0].y + e1.y * s[0].x) / d,
-                        },
-                    ]
-                });
+                let (g1, g2) = if area2 > 0.0 && area2.is_finite() {
+                    ((v[2] - v[0]).cross(n) / area2, n.cross(v[1] - v[0]) / area2)
+                } else {
+                    (DVec3::ZERO, DVec3::ZERO)
+                };
+                let degenerate = area2 == 0.0 || !area2.is_finite();
+                let screen_planes = (screen && projects(f) && !degenerate)
+                    .then(|| {
+                        let s = v.map(|p| view.project(p));
+                        // The screen barycentrics as planes over the image: with e1 = s1 - s0,
+                        // e2 = s2 - s0 and d = e1 x e2, b1 = ((q - s0) x e2) / d and
+                        // b2 = (e1 x (q - s0)) / d.
+                        let (e1, e2) = (s[1] - s[0], s[2] - s[0]);
+                        let d = e1.perp_dot(e2);
+                        (d != 0.0 && d.is_finite()).then_some([
+                            ScreenPlane {
+                                a: e2.y / d,
+                                b: -e2.x / d,
+                                c: (-s[0].x * e2.y + s[0].y * e2.x) / d,
+                            },
+                            ScreenPlane {
+                                a: -e1.y / d,
+                                b: e1.x / d,
+                                c: (-e1.x * s[0].y + e1.y * s[0].x) / d,
+                            },
+                        ])
+                    })
+                    .flatten();
                 (
                     Tri {
                         material: scene.faces()[f as usize].material,
@@ -460,6 +473,9 @@ impl Shader {
                             b: 0.0,
                             c: 0.0,
                         }),
+                        // Edge-on or degenerate: no plane to intersect; its pixels (only
+                        // ever a tie) are shaded at its first vertex.
+                        edge_on: (view.nearness_plane(v).is_none() || degenerate).then_some(v[0]),
                         g1,
                         h1: -v[0].dot(g1),
                         g2,

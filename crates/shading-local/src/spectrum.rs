@@ -10,7 +10,7 @@
 //! becomes RGB through the CIE 1931 2-degree colour matching functions (in the analytic
 //! multi-lobe Gaussian fit of Wyman, Sloan and Shirley 2013) to XYZ, then linear sRGB (the
 //! IEC 61966-2-1 matrix, D65), scaled per channel so that the constant spectrum 1 is RGB
-//! (1, 1, 1) exactly. Light intensities are converted with the same basis as reflectances;
+//! (1, 1, 1) (to f32 rounding). Light intensities are converted with the same basis as reflectances;
 //! products are taken per sample, so coloured lights on coloured surfaces differ (a little)
 //! from the RGB product: that is what the samples are for. O(N) per conversion.
 
@@ -36,14 +36,24 @@ const LANES: usize = 12;
 
 impl Spectrum {
     /// All samples `v`.
+    ///
+    /// # Panics
+    /// When `n` is not in 3..=9.
     #[must_use]
     #[inline]
     pub fn splat(n: usize, v: f32) -> Self {
+        assert!(
+            (MIN_SAMPLES..=MAX_SAMPLES).contains(&n),
+            "a spectrum has 3 to 9 samples"
+        );
         let mut s = [0.0; LANES];
         s[..n].fill(v);
         Self { n: n as u8, s }
     }
     /// All samples zero.
+    ///
+    /// # Panics
+    /// When `n` is not in 3..=9.
     #[must_use]
     #[inline]
     pub fn zero(n: usize) -> Self {

@@ -138,15 +138,68 @@ fn rgb_model(scene: &raster_core::Scene, m: u32, p: DVec3, n: DVec3, v: DVec3) -
 
 #[test]
 fn three_samples_give_the_rgb_formula_bit_for_bit() {
+    // The model with 3 samples against the RGB formula, at every visible point of each
+    // scene (exact point, face normal turned to the eye), bit for bit.
     for (name, shot) in scenes() {
         let view = shot.view().unwrap();
         let vis = ZBuffer::default().render(&view).visible;
         let shader = Shader::new(&shot.scene, ShadeOptions::default()).unwrap();
-        let img = shader.shade(&view, &vis).image;
-        // Flat shading: the model at each face's centroid.
+        let model = shader.model();
         let normals = face_normals(&shot.scene);
         let facing = view.facing();
         let eye = view.camera().eye();
+        let mut checked = 0;
+        for y in 0..vis.height() {
+            for x in 0..vis.width() {
+                let f = vis.ids().get(x, y);
+                if f == BACKGROUND {
+                    continue;
+                }
+                let Some(p) = exact_point(&view, f, x, y) else {
+                    continue;
+                };
+                let n = if facing[f as usize] == Side::Back {
+                    -normals[f as usize]
+                } else {
+                    normals[f as usize]
+                };
+                let v = if view.camera().is_perspective() {
+                    (eye - p).normalize_or_zero()
+                } else {
+                    view.camera().dir_to_world(DVec3::Z)
+                };
+                let m = shot.scene.faces()[f as usize].material;
+                let got = model.evaluate_rgb(m, p, n, v, &mut Default::default());
+                let want = rgb_model(&shot.scene, m, p, n, v);
+                assert_eq!(
+                    got.to_array().map(f32::to_bits),
+                    want.to_array().map(f32::to_bits),
+                    "{name} ({x}, {y})"
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 500, "{name}");
+    }
+}
+
+#[test]
+fn gouraud_is_the_corner_intensities_interpolated_in_the_image() {
+    for (name, shot) in scenes() {
+        let view = shot.view().unwrap();
+        let vis = ZBuffer::default().render(&view).visible;
+        let opts = ShadeOptions {
+            shading: Shading::Gouraud,
+            ..ShadeOptions::default()
+        };
+        let shader = Shader::new(&shot.scene, opts).unwrap();
+        let img = shader.shade(&view, &vis).image;
+        let model = shader.model();
+        let corners = raster_core::CornerNormals::compute(&shot.scene, opts.normals, None);
+        let facing = view.facing();
+        let eye = view.camera().eye();
+        let vp = view.view_positions();
+        let mut checked = 0;
         for y in 0..vis.height() {
             for x in 0..vis.width() {
                 let f = vis.ids().get(x, y);
@@ -154,36 +207,136 @@ fn three_samples_give_the_rgb_formula_bit_for_bit() {
                     continue;
                 }
                 let verts = shot.scene.face_vertices(f);
-                let c = verts
+                if verts.iter().any(|&i| vp[i as usize].z >= 0.0) {
+                    continue; // crosses the eye plane: perspective-correct instead
+                }
+                // Corner intensities by the model, independently of the shader.
+                let vals: Vec<[f32; 3]> = verts
                     .iter()
-                    .map(|&i| shot.scene.positions()[i as usize].as_dvec3())
-                    .sum::<DVec3>()
-                    / verts.len() as f64;
-                let n = if facing[f as usize] == Side::Back {
-                    -normals[f as usize]
+                    .zip(corners.face(&shot.scene, f))
+                    .map(|(&i, n)| {
+                        let p = shot.scene.positions()[i as usize].as_dvec3();
+                        let mut n = n.as_dvec3().normalize_or_zero();
+                        if facing[f as usize] == Side::Back {
+                            n = -n;
+                        }
+                        let v = if view.camera().is_perspective() {
+                            (eye - p).normalize()
+                        } else {
+                            view.camera().dir_to_world(DVec3::Z)
+                        };
+                        let m = shot.scene.faces()[f as usize].material;
+                        model
+                            .evaluate_rgb(m, p, n, v, &mut Default::default())
+                            .to_array()
+                    })
+                    .collect();
+                let pts: Vec<DVec2> = verts
+                    .iter()
+                    .map(|&i| view.project(vp[i as usize]))
+                    .collect();
+                let c = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                let want = if pts.len() == 3 {
+                    let (e1, e2) = (pts[1] - pts[0], pts[2] - pts[0]);
+                    let d = e1.perp_dot(e2);
+                    let b1 = ((c - pts[0]).perp_dot(e2) / d) as f32;
+                    let b2 = (e1.perp_dot(c - pts[0]) / d) as f32;
+                    let b0 = 1.0 - b1 - b2;
+                    [0, 1, 2].map(|k| vals[0][k] * b0 + vals[1][k] * b1 + vals[2][k] * b2)
                 } else {
-                    normals[f as usize]
+                    scanline_interpolate(&pts, &vals, c)
                 };
-                let v = if view.camera().is_perspective() {
-                    (eye - c).normalize_or_zero()
-                } else {
-                    view.camera().dir_to_world(DVec3::Z)
-                };
-                let want = rgb_model(
-                    &shot.scene,
-                    shot.scene.faces()[f as usize].material,
-                    c,
-                    n,
-                    v,
-                );
-                assert_eq!(
-                    img.get(x, y).map(f32::to_bits),
-                    want.to_array().map(f32::to_bits),
-                    "{name} ({x}, {y})"
-                );
+                let got = img.get(x, y);
+                for k in 0..3 {
+                    assert!(
+                        (got[k] - want[k]).abs() <= 1e-4 * want[k].abs().max(1.0),
+                        "{name} ({x}, {y}): {got:?} vs {want:?}"
+                    );
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 500, "{name}: {checked}");
+    }
+}
+
+#[test]
+fn faces_are_two_sided_and_faces_across_the_eye_plane_have_no_seam() {
+    // One triangle seen from behind, a light on the viewer's side: lit in every shading.
+    let mut b = raster_core::SceneBuilder::new();
+    let v = [
+        Vec3::new(-1.0, -1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(1.0, -1.0, 0.0),
+    ]
+    .map(|p| b.position(p)); // clockwise from +z: its normal points to -z
+    b.face(&v, 0);
+    b.light(Light::Point {
+        position: Vec3::new(0.0, 0.0, 3.0),
+        intensity: Vec3::ONE,
+        attenuation: Vec3::new(1.0, 0.0, 0.0),
+    });
+    let shot = raster_core::Shot {
+        scene: b.build().unwrap(),
+        camera: raster_core::Camera::new(
+            DVec3::new(0.0, 0.0, 4.0),
+            DVec3::ZERO,
+            DVec3::Y,
+            raster_core::Projection::Perspective { fovy_deg: 50.0 },
+            0.5,
+            10.0,
+        )
+        .unwrap(),
+        width: 32,
+        height: 32,
+    };
+    let view = shot.view().unwrap();
+    assert_eq!(view.facing(), vec![Side::Back]);
+    let vis = ZBuffer::default().render(&view).visible;
+    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        let img = Shader::new(
+            &shot.scene,
+            ShadeOptions {
+                shading,
+                ..ShadeOptions::default()
+            },
+        )
+        .unwrap()
+        .shade(&view, &vis)
+        .image;
+        let c = img.get(16, 18);
+        assert!(c[0] > 0.5, "{shading:?}: {c:?}");
+    }
+    // A floor from behind the eye: screen-space interpolation falls back to
+    // perspective-correct on the whole face, so both options agree on it.
+    let shot = testkit::stress::floor_through_eye_plane(0.4, 0.5, 100.0, 80, 60);
+    let view = shot.view().unwrap();
+    let vis = ZBuffer::default().render(&view).visible;
+    let floor = shot.scene.face_count() as u32 - 1;
+    let run = |interpolation| {
+        Shader::new(
+            &shot.scene,
+            ShadeOptions {
+                shading: Shading::Gouraud,
+                interpolation,
+                ..ShadeOptions::default()
+            },
+        )
+        .unwrap()
+        .shade(&view, &vis)
+        .image
+    };
+    let (a, b) = (run(Interpolation::Screen), run(Interpolation::Perspective));
+    let mut n = 0;
+    for y in 0..60 {
+        for x in 0..80 {
+            if vis.ids().get(x, y) == floor {
+                assert_eq!(a.get(x, y), b.get(x, y), "({x}, {y})");
+                n += 1;
             }
         }
     }
+    assert!(n > 100, "{n}");
 }
 
 #[test]
@@ -335,7 +488,6 @@ fn screen_interpolation_over_a_triangle_is_the_seed_scanline_rule() {
         DVec2::new(p.x * a.cos() - p.y * a.sin(), p.x * a.sin() + p.y * a.cos())
     };
     let rotated = quad.map(turn);
-    let centre_rotated = scanline_interpolate(&rotated, &vals, turn(DVec2::new(5.0, 5.0)))[0];
     assert!((centre - 0.5).abs() < 1e-6);
     let off = DVec2::new(2.0, 7.0);
     let a = scanline_interpolate(&quad, &vals, off)[0];
@@ -344,5 +496,4 @@ fn screen_interpolation_over_a_triangle_is_the_seed_scanline_rule() {
         (a - b).abs() > 1e-3,
         "{a} {b}: a rotated quad interpolates differently"
     );
-    let _ = centre_rotated;
 }

@@ -160,13 +160,19 @@ pub fn extreme_triangles(huge: f32, far: f64, w: u32, h: u32) -> Shot {
 /// (`far` may be infinite).
 #[must_use]
 pub fn grazing_near(near: f64, far: f64, w: u32, h: u32) -> Shot {
+    floor_through_eye_plane(1e-3, near, far, w, h)
+}
+
+/// [`grazing_near`] with the floor's plane `below` under the eye.
+#[must_use]
+pub fn floor_through_eye_plane(below: f64, near: f64, far: f64, w: u32, h: u32) -> Shot {
     let mut s = crate::scenes::interpenetrating_boxes(2, w, h);
     let eye = s.camera.eye();
     let dir = (s.camera.target() - eye).normalize();
     // A floor through a point 1e-3 below the eye, spanning from 10 units behind it to 1e3
     // ahead, nearly parallel to the view direction.
     let side = dir.cross(DVec3::Y).normalize();
-    let down = side.cross(dir).normalize() * -1e-3;
+    let down = side.cross(dir).normalize() * -below;
     let p = |along: f64, across: f64| (eye + down + dir * along + side * across).as_vec3();
     let mut b = SceneBuilder::new();
     for f in 0..s.scene.face_count() as u32 {

@@ -78,7 +78,7 @@ impl DepthStorage {
                 DepthStorage::F64 => k,
                 DepthStorage::F32Linear => {
                     let d = if persp { 1.0 / k } else { -k };
-                    -f64::from(d as f32)
+                    -f64::from(clamp_depth(d))
                 }
                 DepthStorage::F32Reversed => f64::from((1.0 - window(k)) as f32),
                 DepthStorage::Fixed24 => -(window(k) * f64::from((1u32 << 24) - 1)).round(),
@@ -112,9 +112,14 @@ impl HiddenSurface for ZBuffer {
         "zbuffer"
     }
 
-    /// Exact everywhere with the default f64 storage (and with linear f32 depth); the
-    /// window-depth storages need a finite depth range, which an orthographic view with an
-    /// infinite far plane lacks (perspective views use the window depth's limit).
+    /// Exact with the default f64 storage; the other storages are the precision knob.
+    fn exact(&self) -> bool {
+        self.depth == DepthStorage::F64
+    }
+
+    /// Runs everywhere; the window-depth storages need a finite depth range, which an
+    /// orthographic view with an infinite far plane lacks (perspective views use the window
+    /// depth's limit).
     fn domain(&self) -> Domain {
         match self.depth {
             DepthStorage::F64 | DepthStorage::F32Linear => Domain::ANY,
@@ -134,11 +139,13 @@ impl HiddenSurface for ZBuffer {
 }
 
 /// A view depth stored as f32: beyond f32's range (possible only with a far plane beyond
-/// it) it saturates at `f32::MAX` rather than reading as the background's infinity.
+/// it) it saturates at `f32::MAX` rather than reading as the background's infinity; NaN
+/// stays NaN (so a bug shows).
 #[must_use]
 #[inline]
 pub fn clamp_depth(d: f64) -> f32 {
-    (d as f32).min(f32::MAX)
+    let f = d as f32;
+    if f > f32::MAX { f32::MAX } else { f }
 }
 
 fn render_with(
