@@ -3,7 +3,7 @@
 # and CI never need it). Set-up once, as ../shared/peers/README.md says:
 #   python3 -m venv .venv-peers && .venv-peers/bin/pip install -r ../shared/peers/requirements.txt
 #   apt-get install -y libgl1-mesa-dri libegl-mesa0 libegl1
-# Usage: scripts/compare-peers.sh [WIDTHxHEIGHT] [SCENE.toml ...]
+# Usage: [METHODS="zbuffer raycast"] scripts/compare-peers.sh [WIDTHxHEIGHT] [SCENE.toml ...]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 peers=$root/../shared/peers
@@ -13,13 +13,15 @@ w=${size%x*}; h=${size#*x}
 scenes=("$@"); [ ${#scenes[@]} -gt 0 ] || scenes=("$root"/../shared/models/*.toml)
 out=$root/out/peers; mkdir -p "$out"
 cargo build -q --release -p xtask
+# Every registered method but brute force (the same hits as raycast, far slower), or $METHODS.
+methods=${METHODS:-$("$root/target/release/xtask" methods | grep -v '^raycast-brute$')}
 for s in "${scenes[@]}"; do
   n=$(basename "$s" .toml)
   "$py" "$peers/ref_ids.py" "$s" --backend gl --width "$w" --height "$h" --out "$out/$n.$size.gl.png" >/dev/null
-  for m in zbuffer raycast; do
+  for m in $methods; do
     "$root/target/release/xtask" render "$s" --method "$m" --width "$w" --height "$h" \
       -o "$out/$n.$size.$m.png" --ids "$out/$n.$size.$m.ids.png" >/dev/null
-    printf '%-16s %-8s ' "$n" "$m"
+    printf '%-16s %-16s ' "$n" "$m"
     "$py" "$peers/compare_ids.py" "$out/$n.$size.$m.ids.png" "$out/$n.$size.gl.png" "$s" \
       --diff "$out/$n.$size.$m.diff.png" | head -1
   done

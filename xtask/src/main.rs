@@ -53,6 +53,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// The numerical stability suite (scale, translation, degenerate input, ...).
     Stress(stress::StressArgs),
+    /// The registered hidden-surface methods, one name per line.
+    Methods,
 }
 
 fn main() -> ExitCode {
@@ -70,6 +72,12 @@ fn main() -> ExitCode {
         Command::Verify(a) => verify::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Stress(a) => stress::run(&a),
+        Command::Methods => {
+            for m in Method::ALL {
+                out!("{}", m.name());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
     };
     match result {
         Ok(code) => code,

@@ -4,7 +4,9 @@
 //! command line, the tables and the file names all read it from there.
 
 use raster_core::{HiddenSurface, Shot};
-use visibility_image::{DepthStorage, RayCast, RayCastBrute, Scanline, Warnock, ZBuffer};
+use visibility_image::{
+    DepthStorage, RayCast, RayCastBrute, Scanline, Warnock, WeilerAtherton, ZBuffer,
+};
 
 /// Every registered hidden-surface method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -19,6 +21,8 @@ pub enum Method {
     Scanline,
     /// Warnock's area subdivision (visibility-image).
     Warnock,
+    /// Weiler–Atherton polygon clipping (visibility-image).
+    WeilerAtherton,
 }
 
 impl clap::ValueEnum for Method {
@@ -32,12 +36,13 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 5] = [
+    pub const ALL: [Method; 6] = [
         Method::ZBuffer,
         Method::RayCast,
         Method::RayCastBrute,
         Method::Scanline,
         Method::Warnock,
+        Method::WeilerAtherton,
     ];
 
     /// The method object.
@@ -48,6 +53,7 @@ impl Method {
             Method::RayCastBrute => Box::new(RayCastBrute),
             Method::Scanline => Box::new(Scanline),
             Method::Warnock => Box::new(Warnock::default()),
+            Method::WeilerAtherton => Box::new(WeilerAtherton),
         }
     }
 
@@ -71,9 +77,11 @@ impl Method {
                     (format!("{} ({})", self.name(), s.name()), m)
                 })
                 .collect(),
-            Method::RayCast | Method::RayCastBrute | Method::Scanline | Method::Warnock => {
-                Vec::new()
-            }
+            Method::RayCast
+            | Method::RayCastBrute
+            | Method::Scanline
+            | Method::Warnock
+            | Method::WeilerAtherton => Vec::new(),
         }
     }
 
@@ -86,6 +94,7 @@ impl Method {
             Method::RayCastBrute => vec![crate::curves::brute_curve(ctx)?],
             Method::Scanline => crate::curves::growth_curves(ctx, self)?,
             Method::Warnock => crate::curves::growth_curves(ctx, self)?,
+            Method::WeilerAtherton => crate::curves::growth_curves(ctx, self)?,
         })
     }
 
@@ -98,6 +107,10 @@ impl Method {
                     * f64::from(shot.width)
                     * f64::from(shot.height);
                 (work > 1e9).then(|| format!("{work:.1e} ray-triangle tests"))
+            }
+            Method::WeilerAtherton => {
+                let n = shot.scene.triangles().len();
+                (n > 100_000).then(|| format!("{n} triangles: about 40 us of clipping each"))
             }
             _ => None,
         }

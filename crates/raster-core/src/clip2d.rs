@@ -81,6 +81,46 @@ impl Region {
         self.area2() as f64 / 2.0 / (one * one)
     }
 
+    /// The box of every vertex, `(min, max)`; None when there is none.
+    #[must_use]
+    pub fn bounds(&self) -> Option<(I64Vec2, I64Vec2)> {
+        let mut it = self.contours.iter().flatten();
+        let first = *it.next()?;
+        Some(it.fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))))
+    }
+
+    /// The part of the rectangle `lo..hi` (fixed point) where `a x + b y + c >= 0`, with
+    /// `(x, y)` in pixels: a convex polygon (the rectangle cut by the line, in f64, its
+    /// crossings snapped to the grid), for splitting regions along a line.
+    #[must_use]
+    pub fn half_plane(a: f64, b: f64, c: f64, lo: I64Vec2, hi: I64Vec2) -> Region {
+        let f = |p: glam::DVec2| a * p.x + b * p.y + c;
+        let corners = [
+            I64Vec2::new(lo.x, lo.y),
+            I64Vec2::new(hi.x, lo.y),
+            I64Vec2::new(hi.x, hi.y),
+            I64Vec2::new(lo.x, hi.y),
+        ];
+        let mut out = Vec::with_capacity(6);
+        for i in 0..4 {
+            let (p, q) = (corners[i], corners[(i + 1) % 4]);
+            let (pp, qq) = (crate::raster::unsnap(p), crate::raster::unsnap(q));
+            let (fp, fq) = (f(pp), f(qq));
+            if fp >= 0.0 {
+                out.push(p);
+            }
+            if (fp >= 0.0) != (fq >= 0.0) {
+                let t = fp / (fp - fq);
+                out.push(crate::raster::snap_point(pp + (qq - pp) * t));
+            }
+        }
+        out.dedup();
+        if out.len() >= 2 && out.first() == out.last() {
+            out.pop();
+        }
+        Region::from_contour(out)
+    }
+
     /// This region normalised (self-intersections resolved by the even-odd rule).
     pub fn normalized(&self) -> Result<Region, RangeError> {
         overlay(self, &Region::default(), OverlayRule::Subject)

@@ -22,9 +22,11 @@ pub mod bands;
 pub mod raycast;
 pub mod scanline;
 pub mod warnock;
+pub mod weiler_atherton;
 pub mod zbuffer;
 
 pub use raycast::{RayCast, RayCastBrute};
 pub use scanline::Scanline;
 pub use warnock::Warnock;
+pub use weiler_atherton::WeilerAtherton;
 pub use zbuffer::{DepthStorage, ZBuffer};
