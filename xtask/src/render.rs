@@ -55,6 +55,10 @@ pub struct RenderArgs {
     /// The specular term: Phong's (R.V)^n or Blinn's (N.H)^n.
     #[arg(long, value_enum, default_value = "phong")]
     specular: SpecularArg,
+    /// Also write the visible fragments as SVG, one element per fragment with its face id
+    /// (`--method weiler-atherton` only).
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
 }
 
 /// `--shading`.
@@ -154,6 +158,12 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
             o.display()
         );
     }
+    if a.svg.is_some() {
+        anyhow::ensure!(
+            a.method == Method::WeilerAtherton,
+            "--svg writes Weiler-Atherton's visible fragments: use --method weiler-atherton"
+        );
+    }
     let mut s = resolve(&a.scene)?;
     let shader = shading_local::Shader::new(&s.shot.scene, a.shade_options())
         .map_err(|e| anyhow::anyhow!("--spectral: {e}"))?;
@@ -233,6 +243,18 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     if let Some(p) = &a.ids {
         raster_io::write_ids_png(p, rendered.visible.ids())?;
         out!("wrote {} (id map)", p.display());
+    }
+    if let Some(p) = &a.svg {
+        let (frags, _) = visibility_image::WeilerAtherton::fragments(&view);
+        let regions: Vec<raster_io::SvgRegion> = frags
+            .iter()
+            .map(|f| raster_io::SvgRegion {
+                face: f.face,
+                contours: f.contours_px(),
+            })
+            .collect();
+        raster_io::write_svg_polygons(p, view.width(), view.height(), &regions)?;
+        out!("wrote {} ({} fragments)", p.display(), regions.len());
     }
     if let Some(p) = &a.depth {
         raster_io::write_depth(p, rendered.visible.depth())?;

@@ -312,12 +312,11 @@ impl View<'_> {
     }
 
     /// The polygons of the scene that a polygon method can work on exactly, in face order:
-    /// each face as one polygon where it is convex and planar to within `1e-9` of its size
-    /// (every triangle is), its triangles of the shared triangulation otherwise, so that the
-    /// polygons cover what the triangles cover and carry the same depths to within far less
-    /// than the depth tie band (1e-5 relative; [`crate::SceneTraits::non_planar_faces`]
-    /// reports faces non-planar by more than 1e-6, a coarser count). Zero-area faces and
-    /// triangles are left out.
+    /// each face as one polygon where it is convex and planar to within `1e-7` of the depth
+    /// of its nearest vertex (perspective; `1e-9` of its size in an orthographic view; every
+    /// triangle is), its triangles of the shared triangulation otherwise, so that the polygons
+    /// cover what the triangles cover and carry the same depths to within a hundredth of the
+    /// depth tie band (1e-5 relative). Zero-area faces and triangles are left out.
     #[must_use]
     pub fn polygons(&self) -> Vec<Polygon> {
         let scene = self.scene();
@@ -331,12 +330,31 @@ impl View<'_> {
             }
             let poly = self.face_polygon(face);
             if let Some(plane) = poly.plane() {
-                let size = poly
+                // Whole when its plane is within 1e-7 of the nearest vertex's depth of every
+                // vertex: depths then differ from its triangles' by less than 1e-7 relative,
+                // a hundredth of the depth tie band (and no face crossing the eye's plane).
+                let min_depth = poly
                     .points
                     .iter()
-                    .map(|&p| (p - poly.points[0]).length())
-                    .fold(0.0, f64::max);
-                if plane.thickness <= 1e-9 * size && is_convex(&poly.points, plane.normal) {
+                    .map(|p| {
+                        if self.camera().is_perspective() {
+                            -p.z
+                        } else {
+                            f64::INFINITY
+                        }
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                let flat = if self.camera().is_perspective() {
+                    min_depth > 0.0 && plane.thickness <= 1e-7 * min_depth
+                } else {
+                    let size = poly
+                        .points
+                        .iter()
+                        .map(|&p| (p - poly.points[0]).length())
+                        .fold(0.0, f64::max);
+                    plane.thickness <= 1e-9 * size
+                };
+                if flat && is_convex(&poly.points, plane.normal) {
                     out.push(poly);
                     continue;
                 }

@@ -1,5 +1,5 @@
 //! File formats of the realism renderers: scene TOML, OBJ/MTL (through tobj), colour PNG,
-//! id-map PNG, raw f32 depth maps and OpenEXR.
+//! id-map PNG, raw f32 depth maps, OpenEXR and SVG.
 //!
 //! This is the only crate that knows file formats. Every malformed input is an [`IoError`]
 //! naming the file and, where known, the line; nothing here panics on bad input, and every
@@ -41,6 +41,7 @@ pub mod images;
 pub mod obj;
 pub mod scene_toml;
 pub mod source;
+pub mod svg;
 
 pub use error::IoError;
 pub use images::{
@@ -50,3 +51,4 @@ pub use images::{
 pub use obj::load_obj;
 pub use scene_toml::{LoadedScene, load_scene, load_scene_from};
 pub use source::{FileSystem, MAX_INPUT_BYTES, Memory, Source};
+pub use svg::{SvgRegion, write_svg_lines, write_svg_polygons};

@@ -241,14 +241,22 @@ impl WeilerAtherton {
         let cull = view.backface_cullable();
         let scene = view.scene();
         let mut pieces: Vec<Option<Piece>> = Vec::new();
-        for (rank, sp) in view.screen_polygons().into_iter().enumerate() {
-            let obj = scene.faces()[sp.face as usize].object as usize;
+        let mut scratch = raster_core::ClipScratch::default();
+        for (rank, poly) in view.polygons().into_iter().enumerate() {
+            let obj = scene.faces()[poly.face as usize].object as usize;
+            // Back faces, where that is exact: by the polygon's own plane, as the z-buffer
+            // decides it for each triangle.
             if cull.get(obj).copied().unwrap_or(false)
-                && view.face_facing(sp.face) == raster_core::Side::Back
+                && poly
+                    .plane()
+                    .is_some_and(|pl| view.is_back_facing(&pl.anchor))
             {
                 c.backfaces_culled += 1;
                 continue;
             }
+            let Some(sp) = view.screen_polygon(&poly, &mut scratch) else {
+                continue;
+            };
             let contour: Vec<I64Vec2> = sp
                 .screen
                 .iter()
@@ -482,6 +490,18 @@ mod tests {
                 r.report
             );
         }
+    }
+
+    /// Regression: back faces of a closed mesh of non-planar quads are culled per triangle
+    /// (the quads are split into their triangles), never by the face's own plane.
+    #[test]
+    fn non_planar_quads_of_a_closed_mesh_are_culled_per_triangle() {
+        let shot = testkit::scenes::embedded("spot", 256, 256).unwrap();
+        let view = shot.view().unwrap();
+        let z = ZBuffer::default().render(&view).visible;
+        let r = WeilerAtherton.render(&view);
+        assert!(r.report.get("backfaces_culled").unwrap() > 0);
+        assert_eq!(r.visible.compare(&z, &view).mismatches, 0);
     }
 
     #[test]
