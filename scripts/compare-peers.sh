@@ -13,8 +13,9 @@ w=${size%x*}; h=${size#*x}
 scenes=("$@"); [ ${#scenes[@]} -gt 0 ] || scenes=("$root"/../shared/models/*.toml)
 out=$root/out/peers; mkdir -p "$out"
 cargo build -q --release -p xtask
-# Every registered method but brute force (the same hits as raycast, far slower), or $METHODS.
-methods=${METHODS:-$("$root/target/release/xtask" methods | grep -v '^raycast-brute$')}
+# Every registered method but brute force (the same hits as raycast, far slower) and the
+# boolean operations (no scene of ../shared/models has one), or $METHODS.
+methods=${METHODS:-$("$root/target/release/xtask" methods | grep -v -e '^raycast-brute$' -e '-csg$')}
 for s in "${scenes[@]}"; do
   n=$(basename "$s" .toml)
   "$py" "$peers/ref_ids.py" "$s" --backend gl --width "$w" --height "$h" --out "$out/$n.$size.gl.png" >/dev/null

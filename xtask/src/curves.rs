@@ -303,6 +303,155 @@ pub fn growth_curves(ctx: &Ctx, method: crate::methods::Method) -> Result<Vec<Cu
     ])
 }
 
+/// Warnock's sub-pixel levels against coverage error: per pixel, the fraction of the pixel's
+/// area covered by its own face, estimated by Warnock at `2^level` x `2^level` sub-pixel
+/// centres, against the exact area of the Weiler–Atherton fragments of that face inside the
+/// pixel (Cornell box and the Platonic solids).
+pub fn warnock_coverage_curve(ctx: &Ctx) -> Result<Curve> {
+    use raster_core::{Framebuffer, Region};
+    use visibility_image::{Warnock, WeilerAtherton};
+    let size = if ctx.quick { 48 } else { 96 };
+    let one = 1i64 << raster_core::SUBPIXEL_BITS;
+    let mut points = Vec::new();
+    for (name, shot) in [
+        ("cornell_box", testkit::scenes::cornell_box(size, size)),
+        (
+            "platonic_solids",
+            testkit::scenes::embedded("platonic_solids", size, size).expect("embedded"),
+        ),
+    ] {
+        let view = shot.view()?;
+        let vis = Warnock::default().render(&view).visible;
+        // Exact coverage: each fragment against each pixel square its box reaches.
+        let (frags, _) = WeilerAtherton::fragments(&view);
+        let mut exact = raster_core::Buffer::new(size, size, 0.0f64);
+        for f in &frags {
+            let Some((lo, hi)) = f.region.bounds() else {
+                continue;
+            };
+            let px = |v: i64, n: u32| v.div_euclid(one).clamp(0, i64::from(n) - 1) as u32;
+            for y in px(lo.y, size)..=px(hi.y, size) {
+                for x in px(lo.x, size)..=px(hi.x, size) {
+                    if vis.ids().get(x, y) != f.face {
+                        continue;
+                    }
+                    let (x0, y0) = (i64::from(x) * one, i64::from(y) * one);
+                    let square = Region::from_contour(vec![
+                        glam::I64Vec2::new(x0, y0),
+                        glam::I64Vec2::new(x0 + one, y0),
+                        glam::I64Vec2::new(x0 + one, y0 + one),
+                        glam::I64Vec2::new(x0, y0 + one),
+                    ]);
+                    if let Ok(r) = f.region.intersection(&square) {
+                        let a = exact.get(x, y) + r.area_px();
+                        exact.set(x, y, a);
+                    }
+                }
+            }
+        }
+        for level in 0..=if ctx.quick { 2 } else { 3 } {
+            let w = Warnock { subpixel: level };
+            let (ms, cov) = time_median(ctx.repeats.min(3), || w.coverage(&view, &vis));
+            let cov = anyhow::Context::context(cov, "coverage within the size caps")?;
+            let (mut sum, mut n) = (0.0, 0u64);
+            for y in 0..size {
+                for x in 0..size {
+                    if vis.ids().get(x, y) != raster_core::BACKGROUND {
+                        sum += (f64::from(cov.get(x, y)) - exact.get(x, y)).abs();
+                        n += 1;
+                    }
+                }
+            }
+            let err = sum / n.max(1) as f64;
+            points.push(Point {
+                variant: name.into(),
+                setting: format!("{0}x{0} samples per pixel", 1 << level),
+                x: ms,
+                y: err + 1e-9,
+                time_ms: ms,
+                error: err,
+            });
+        }
+    }
+    Ok(Curve {
+        id: "warnock-coverage".into(),
+        title: format!("Warnock: sub-pixel level against coverage error ({size}x{size})"),
+        reference: "the exact area of the Weiler-Atherton fragments inside each pixel",
+        x_label: "time (ms)",
+        y_label: "mean coverage error per pixel",
+        x_log: true,
+        points,
+    })
+}
+
+/// The saved background z-buffer: 100 frames of Spot flying round the Cornell box, rendered
+/// in full and over the saved static part (the time per frame of each).
+pub fn saved_background_curve(ctx: &Ctx) -> Result<Curve> {
+    use visibility_image::SavedBackground;
+    let size = if ctx.quick { 256 } else { 512 };
+    let frames = if ctx.quick { 20 } else { 100 };
+    let z = ZBuffer {
+        cull_backfaces: false,
+        ..ZBuffer::default()
+    };
+    let shots: Vec<Shot> = (0..frames)
+        .map(|k| testkit::scenes::spot_in_cornell_box(f64::from(k) / f64::from(frames), size, size))
+        .collect();
+    let statics = testkit::scenes::cornell_box_objects();
+    let first = shots[0].view()?;
+    let (save_ms, saved) = time_median(ctx.repeats.min(3), || {
+        SavedBackground::new(&first, &statics)
+    });
+    let views: Vec<raster_core::View<'_>> =
+        shots.iter().map(Shot::view).collect::<Result<_, _>>()?;
+    let (full_ms, _) = time_median(ctx.repeats.min(3), || {
+        views
+            .iter()
+            .map(|v| z.render(v).visible.covered())
+            .sum::<u64>()
+    });
+    let mut errors = 0u64;
+    let (saved_ms, _) = time_median(ctx.repeats.min(3), || {
+        views
+            .iter()
+            .map(|v| saved.frame(v).map(|f| f.0.covered()).unwrap_or(0))
+            .sum::<u64>()
+    });
+    for v in &views {
+        let (a, _) = saved.frame(v)?;
+        errors += a.compare(&z.render(v).visible, v).mismatches;
+    }
+    let per = |ms: f64| ms / f64::from(frames);
+    Ok(Curve {
+        id: "saved-background".into(),
+        title: format!(
+            "saved background z-buffer: {frames} frames of Spot round the Cornell box ({size}x{size})"
+        ),
+        reference: "the full z-buffer render of each frame (error: mismatched pixels, summed)",
+        x_label: "frame",
+        y_label: "time per frame (ms)",
+        x_log: false,
+        points: vec![
+            Point {
+                variant: "full z-buffer".into(),
+                setting: "every frame from scratch".into(),
+                x: 1.0,
+                y: per(full_ms),
+                time_ms: per(full_ms),
+                error: 0.0,
+            },
+            Point {
+                variant: "saved background".into(),
+                setting: format!("static part saved once ({save_ms:.2} ms)"),
+                x: 1.0,
+                y: per(saved_ms),
+                time_ms: per(saved_ms),
+                error: errors as f64,
+            },
+        ],
+    })
+}
+
 // The shading curves (shading-local): error against time per shading and tessellation, and
 // the seed's known weaknesses, measured.
 

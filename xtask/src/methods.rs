@@ -5,7 +5,8 @@
 
 use raster_core::{HiddenSurface, Shot};
 use visibility_image::{
-    DepthStorage, RayCast, RayCastBrute, Scanline, Warnock, WeilerAtherton, ZBuffer,
+    DepthStorage, OBuffer, OBufferCsg, RayCast, RayCastBrute, RayCastCsg, Scanline, Warnock,
+    WeilerAtherton, ZBuffer,
 };
 
 /// Every registered hidden-surface method.
@@ -23,6 +24,12 @@ pub enum Method {
     Warnock,
     /// Weiler–Atherton polygon clipping (visibility-image).
     WeilerAtherton,
+    /// The O-buffer's nearest surfaces (visibility-image).
+    OBuffer,
+    /// The scene's boolean operation from the O-buffer's intervals (visibility-image).
+    OBufferCsg,
+    /// The scene's boolean operation from ray casting's hit lists (visibility-image).
+    RayCastCsg,
 }
 
 impl clap::ValueEnum for Method {
@@ -36,13 +43,16 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 9] = [
         Method::ZBuffer,
         Method::RayCast,
         Method::RayCastBrute,
         Method::Scanline,
         Method::Warnock,
         Method::WeilerAtherton,
+        Method::OBuffer,
+        Method::OBufferCsg,
+        Method::RayCastCsg,
     ];
 
     /// The method object.
@@ -54,6 +64,9 @@ impl Method {
             Method::Scanline => Box::new(Scanline),
             Method::Warnock => Box::new(Warnock::default()),
             Method::WeilerAtherton => Box::new(WeilerAtherton),
+            Method::OBuffer => Box::new(OBuffer),
+            Method::OBufferCsg => Box::new(OBufferCsg),
+            Method::RayCastCsg => Box::new(RayCastCsg),
         }
     }
 
@@ -81,7 +94,10 @@ impl Method {
             | Method::RayCastBrute
             | Method::Scanline
             | Method::Warnock
-            | Method::WeilerAtherton => Vec::new(),
+            | Method::WeilerAtherton
+            | Method::OBuffer
+            | Method::OBufferCsg
+            | Method::RayCastCsg => Vec::new(),
         }
     }
 
@@ -89,12 +105,20 @@ impl Method {
     /// bench`): register a new method's curves here.
     pub fn curves(self, ctx: &crate::curves::Ctx) -> anyhow::Result<Vec<crate::curves::Curve>> {
         Ok(match self {
-            Method::ZBuffer => vec![crate::curves::depth_storage_curve(ctx)?],
+            Method::ZBuffer => vec![
+                crate::curves::depth_storage_curve(ctx)?,
+                crate::curves::saved_background_curve(ctx)?,
+            ],
             Method::RayCast => vec![crate::curves::bvh_preset_curve(ctx)?],
             Method::RayCastBrute => vec![crate::curves::brute_curve(ctx)?],
             Method::Scanline => crate::curves::growth_curves(ctx, self)?,
-            Method::Warnock => crate::curves::growth_curves(ctx, self)?,
-            Method::WeilerAtherton => crate::curves::growth_curves(ctx, self)?,
+            Method::Warnock => {
+                let mut v = crate::curves::growth_curves(ctx, self)?;
+                v.push(crate::curves::warnock_coverage_curve(ctx)?);
+                v
+            }
+            Method::WeilerAtherton | Method::OBuffer => crate::curves::growth_curves(ctx, self)?,
+            Method::OBufferCsg | Method::RayCastCsg => Vec::new(),
         })
     }
 
@@ -121,6 +145,9 @@ impl Method {
     /// the z-buffer elsewhere (never with itself).
     pub fn verify_reference(self, shot: &Shot) -> Method {
         match self {
+            // The boolean operation is checked between its two independent evaluations.
+            Method::OBufferCsg => Method::RayCastCsg,
+            Method::RayCastCsg => Method::OBufferCsg,
             Method::RayCast if Method::RayCastBrute.too_costly(shot).is_none() => {
                 Method::RayCastBrute
             }

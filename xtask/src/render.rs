@@ -55,6 +55,10 @@ pub struct RenderArgs {
     /// The specular term: Phong's (R.V)^n or Blinn's (N.H)^n.
     #[arg(long, value_enum, default_value = "phong")]
     specular: SpecularArg,
+    /// Composite the surfaces behind by their materials' opacity (MTL `d`), front to back
+    /// (`--method obuffer` only: its lists hold every surface along each ray).
+    #[arg(long)]
+    transparency: bool,
     /// Also write the visible fragments as SVG, one element per fragment with its face id
     /// (`--method weiler-atherton` only).
     #[arg(long, value_name = "FILE")]
@@ -158,6 +162,12 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
             o.display()
         );
     }
+    if a.transparency {
+        anyhow::ensure!(
+            a.method == Method::OBuffer,
+            "--transparency composites the O-buffer's lists: use --method obuffer"
+        );
+    }
     if a.svg.is_some() {
         anyhow::ensure!(
             a.method == Method::WeilerAtherton,
@@ -222,7 +232,16 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     let shade_start = Instant::now();
-    let shaded = shader.shade(&view, &rendered.visible);
+    let shaded = if a.transparency {
+        let lists =
+            visibility_image::OBufferLists::build(&view, visibility_image::obuffer::DEFAULT_CAP)?;
+        let layers: Vec<raster_core::VisibleSet> = (0..lists.depth_complexity())
+            .map(|k| lists.layer(&view, k))
+            .collect();
+        shader.shade_layers(&view, &layers)
+    } else {
+        shader.shade(&view, &rendered.visible)
+    };
     let shade_ms = shade_start.elapsed().as_secs_f64() * 1e3;
     raster_io::write_image(&out, &shaded.image)?;
     out!(

@@ -28,7 +28,8 @@ pub struct NamedShot {
     pub shot: Shot,
 }
 
-/// Loads `arg`: a TOML path, or the name of an embedded model (`cornell_box`, `cornell-box`).
+/// Loads `arg`: a TOML path, the name of an embedded model (`cornell_box`, `cornell-box`), or
+/// of a generated case of the verify suite (`csg-difference`, 512x512).
 pub fn resolve(arg: &str) -> Result<NamedShot> {
     let key = arg.replace('-', "_");
     if let Some(l) = testkit::embedded::load(&key) {
@@ -39,10 +40,25 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
     }
     let path = Path::new(arg);
     if !path.exists() {
+        // The generated cases of the verify suite, by name.
+        if let Some(c) = testkit::scenes::generated(512, 512)
+            .into_iter()
+            .find(|c| c.name == arg)
+        {
+            return Ok(NamedShot {
+                name: c.name,
+                shot: c.shot,
+            });
+        }
         let names: Vec<&str> = testkit::embedded::MODELS.iter().map(|m| m.0).collect();
+        let generated: Vec<String> = testkit::scenes::generated(1, 1)
+            .into_iter()
+            .map(|c| c.name)
+            .collect();
         anyhow::bail!(
-            "{arg}: no such scene file, nor an embedded model (embedded: {})",
-            names.join(", ")
+            "{arg}: no such scene file, nor an embedded model (embedded: {}; generated: {})",
+            names.join(", "),
+            generated.join(", ")
         );
     }
     let l = raster_io::load_scene(path)?;

@@ -488,6 +488,27 @@ impl Bvh {
         hit
     }
 
+    /// Every hit with `t` in `[tmin, tmax]`, in no particular order: `f` is called once for
+    /// each triangle the ray meets (a ray through a shared edge may meet both triangles).
+    pub fn all_hits(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+        mut f: impl FnMut(Hit),
+    ) {
+        let wr = WatertightRay::new(origin, dir);
+        self.traverse(origin, dir, tmin, tmax, |slots, _| {
+            for slot in slots {
+                if let Some(h) = self.test(&wr, slot as usize, tmin, tmax) {
+                    f(h);
+                }
+            }
+            false
+        });
+    }
+
     /// The surface point of a hit found in this BVH: the point from its barycentrics, its
     /// error bound and the geometric normal, for spawning rays ([`SurfacePoint`]).
     #[must_use]

@@ -61,7 +61,9 @@ pub use polygon::{ClipScratch, Plane, Polygon, ScreenPolygon, Split};
 pub use predicates::Side;
 pub use raster::{FillRule, RasterPolygon, RasterTriangle, RectCover, SUBPIXEL_BITS, ScreenPlane};
 pub use ray::{SurfacePoint, TriangleHit, WatertightRay};
-pub use scene::{BACKGROUND, Face, Light, Material, Object, Scene, SceneBuilder, SceneError};
+pub use scene::{
+    BACKGROUND, Csg, CsgOp, Face, Light, Material, Object, Scene, SceneBuilder, SceneError,
+};
 pub use topology::{Edge, EdgeClass, EdgeFace, EdgeList};
 pub use traits::{Intersections, SceneTraits};
 pub use view::{Fragment, MAX_DIMENSION, MAX_PIXELS, PrepareReport, View, ViewError};

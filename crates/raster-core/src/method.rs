@@ -19,6 +19,8 @@ pub enum Requirement {
     /// The view has a finite far plane, or is a perspective view (an orthographic view with
     /// an infinite far plane has no finite depth range to quantise).
     FiniteOrthographicRange,
+    /// The scene has a boolean operation ([`crate::Csg`]) of two closed, outward objects.
+    CsgOfClosedObjects,
 }
 
 impl fmt::Display for Requirement {
@@ -28,6 +30,7 @@ impl fmt::Display for Requirement {
             Requirement::ClosedOrientedObjects => "closed, consistently oriented objects",
             Requirement::PlanarFaces => "planar faces",
             Requirement::FiniteOrthographicRange => "a finite far plane (in an orthographic view)",
+            Requirement::CsgOfClosedObjects => "a boolean operation of two closed, outward objects",
         })
     }
 }
@@ -49,6 +52,10 @@ impl Domain {
             Requirement::ClosedOrientedObjects => !scene.traits().closed_objects.iter().all(|&c| c),
             Requirement::PlanarFaces => scene.traits().non_planar_faces > 0,
             Requirement::FiniteOrthographicRange => false,
+            Requirement::CsgOfClosedObjects => scene.csg().is_none_or(|c| {
+                let t = scene.traits();
+                !(t.outward_objects[c.a as usize] && t.outward_objects[c.b as usize])
+            }),
         })
     }
 

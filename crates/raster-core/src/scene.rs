@@ -100,6 +100,42 @@ pub enum Light {
     },
 }
 
+/// A boolean operation on two closed objects (constructive solid geometry).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum CsgOp {
+    /// Inside either.
+    Union,
+    /// Inside both.
+    Intersection,
+    /// Inside the first, outside the second.
+    Difference,
+}
+
+impl CsgOp {
+    /// The result for a point inside `a` and/or `b`.
+    #[must_use]
+    #[inline]
+    pub fn apply(self, a: bool, b: bool) -> bool {
+        match self {
+            CsgOp::Union => a || b,
+            CsgOp::Intersection => a && b,
+            CsgOp::Difference => a && !b,
+        }
+    }
+}
+
+/// A boolean operation of the scene: `a op b` of two of its objects (indices into
+/// [`Scene::objects`]); the other objects are drawn as they are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Csg {
+    /// The operation.
+    pub op: CsgOp,
+    /// First operand.
+    pub a: u32,
+    /// Second operand.
+    pub b: u32,
+}
+
 /// One polygon of the scene: an OBJ `f` record.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Face {
@@ -179,6 +215,16 @@ pub enum SceneError {
         /// Number of materials.
         count: usize,
     },
+    /// A boolean operation names objects that do not exist, or one object twice.
+    #[error("csg: objects {a} and {b} must be two different objects of the {count}")]
+    BadCsg {
+        /// First operand.
+        a: u32,
+        /// Second operand.
+        b: u32,
+        /// Number of objects.
+        count: usize,
+    },
     /// Too many faces or vertices for 32-bit ids.
     #[error("too many faces or vertices for 32-bit ids")]
     TooLarge,
@@ -195,6 +241,7 @@ pub struct SceneBuilder {
     objects: Vec<Object>,
     lights: Vec<Light>,
     ambient: Vec3,
+    csg: Option<Csg>,
 }
 
 impl SceneBuilder {
@@ -252,6 +299,15 @@ impl SceneBuilder {
     pub fn face_count(&self) -> usize {
         self.faces.len()
     }
+    /// The objects started so far.
+    #[must_use]
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+    /// Sets the scene's boolean operation.
+    pub fn csg(&mut self, csg: Csg) {
+        self.csg = Some(csg);
+    }
 
     /// Validates, welds positions exactly and triangulates every face.
     pub fn build(self) -> Result<Scene, SceneError> {
@@ -260,6 +316,16 @@ impl SceneBuilder {
         }
         if self.faces.len() >= BACKGROUND as usize || self.positions.len() >= u32::MAX as usize {
             return Err(SceneError::TooLarge);
+        }
+        if let Some(c) = self.csg {
+            let count = self.objects.len();
+            if c.a == c.b || c.a as usize >= count || c.b as usize >= count {
+                return Err(SceneError::BadCsg {
+                    a: c.a,
+                    b: c.b,
+                    count,
+                });
+            }
         }
         let mut materials = self.materials;
         if materials.is_empty() {
@@ -343,6 +409,7 @@ impl SceneBuilder {
             lights: self.lights,
             ambient: self.ambient,
             corner_normals,
+            csg: self.csg,
             triangles: Vec::new(),
             triangle_face: Vec::new(),
             triangle_corners: Vec::new(),
@@ -369,6 +436,7 @@ pub struct Scene {
     // OBJ normals per face corner (parallel to face_indices), zero where none; empty when
     // the scene has none at all.
     corner_normals: Vec<Vec3>,
+    csg: Option<Csg>,
     triangles: Vec<[u32; 3]>,
     triangle_face: Vec<u32>,
     triangle_corners: Vec<[u32; 3]>,
@@ -389,6 +457,7 @@ impl Clone for Scene {
             lights: self.lights.clone(),
             ambient: self.ambient,
             corner_normals: self.corner_normals.clone(),
+            csg: self.csg,
             triangles: self.triangles.clone(),
             triangle_face: self.triangle_face.clone(),
             triangle_corners: self.triangle_corners.clone(),
@@ -498,6 +567,11 @@ impl Scene {
     pub fn traits(&self) -> &SceneTraits {
         self.traits.get_or_init(|| SceneTraits::compute(self))
     }
+    /// The scene's boolean operation, if it has one.
+    #[must_use]
+    pub fn csg(&self) -> Option<Csg> {
+        self.csg
+    }
     /// The edge list of the welded mesh, computed on first use and then kept.
     pub fn edges(&self) -> &EdgeList {
         self.edges.get_or_init(|| EdgeList::compute(self))
@@ -545,6 +619,7 @@ impl Scene {
         b.materials = self.materials.clone();
         b.lights = self.lights.clone();
         b.ambient = self.ambient;
+        b.csg = self.csg;
         for (id, face) in self.faces.iter().enumerate() {
             if b.objects.len() <= face.object as usize {
                 b.object(self.objects[face.object as usize].name.clone());

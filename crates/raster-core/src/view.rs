@@ -355,6 +355,29 @@ impl<'s> View<'s> {
     /// `cull` (by object index, as [`View::backface_cullable`] decides; missing means no).
     #[must_use]
     pub fn raster_triangles_culled(&self, cull: &[bool]) -> (Vec<RasterTriangle>, PrepareReport) {
+        self.raster_triangles_filtered(cull, None)
+    }
+
+    /// [`View::raster_triangles`] of the objects marked in `objects` only (by object index;
+    /// missing means no): for re-rendering the moving part of a scene over a saved static
+    /// part.
+    #[must_use]
+    pub fn raster_triangles_of(&self, objects: &[bool]) -> (Vec<RasterTriangle>, PrepareReport) {
+        self.raster_triangles_filtered(&[], Some(objects))
+    }
+
+    fn raster_triangles_filtered(
+        &self,
+        cull: &[bool],
+        only: Option<&[bool]>,
+    ) -> (Vec<RasterTriangle>, PrepareReport) {
+        let included: Vec<bool> = only.map_or_else(Vec::new, |o| {
+            self.scene
+                .faces()
+                .iter()
+                .map(|f| o.get(f.object as usize).copied().unwrap_or(false))
+                .collect()
+        });
         let face_objects: Vec<bool> = if cull.iter().any(|&c| c) {
             self.scene
                 .faces()
@@ -379,6 +402,9 @@ impl<'s> View<'s> {
                 let mut rep = PrepareReport::default();
                 let mut scratch = ClipScratch::default();
                 for t in ci * CHUNK..((ci + 1) * CHUNK).min(n) {
+                    if !included.is_empty() && !included[faces[t] as usize] {
+                        continue;
+                    }
                     rep.triangles += 1;
                     let v = self.triangle(t as u32);
                     if !face_objects.is_empty()

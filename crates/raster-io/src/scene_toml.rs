@@ -1,4 +1,6 @@
-//! The scene TOML of CONVENTIONS.md: camera, image size, meshes, ambient and lights.
+//! The scene TOML of CONVENTIONS.md: camera, image size, meshes, ambient and lights, and
+//! an optional boolean operation (`[csg] op = "union" | "intersection" | "difference"`,
+//! `a` and `b` naming two objects of the meshes).
 //! Unknown keys are errors; every error names the file and the line.
 
 use std::ops::Range;
@@ -24,6 +26,16 @@ struct SceneToml {
     lighting: Option<LightingToml>,
     #[serde(default)]
     light: Vec<Spanned<LightToml>>,
+    #[serde(default)]
+    csg: Option<Spanned<CsgToml>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CsgToml {
+    op: String,
+    a: String,
+    b: String,
 }
 
 #[derive(Deserialize)]
@@ -251,6 +263,51 @@ pub fn load_scene_from(source: &dyn Source, path: &Path) -> Result<LoadedScene, 
             }
         };
         builder.light(light);
+    }
+    if let Some(c) = doc.csg {
+        let span = c.span();
+        let c = c.into_inner();
+        let op = match c.op.as_str() {
+            "union" => raster_core::CsgOp::Union,
+            "intersection" => raster_core::CsgOp::Intersection,
+            "difference" => raster_core::CsgOp::Difference,
+            other => {
+                return Err(at(
+                    span,
+                    format!(
+                        "csg: op must be \"union\", \"intersection\" or \"difference\", not {other:?}"
+                    ),
+                ));
+            }
+        };
+        let find = |name: &str| -> Result<u32, IoError> {
+            let hits: Vec<usize> = builder
+                .objects()
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| o.name == name)
+                .map(|(i, _)| i)
+                .collect();
+            match hits[..] {
+                [i] => Ok(i as u32),
+                [] => Err(at(
+                    span.clone(),
+                    format!("csg: no object named {name:?} in the meshes"),
+                )),
+                _ => Err(at(
+                    span.clone(),
+                    format!("csg: {} objects are named {name:?}", hits.len()),
+                )),
+            }
+        };
+        let (a, b) = (find(&c.a)?, find(&c.b)?);
+        if a == b {
+            return Err(at(
+                span,
+                "csg: `a` and `b` must be two different objects".into(),
+            ));
+        }
+        builder.csg(raster_core::Csg { op, a, b });
     }
     let scene = builder
         .build()

@@ -334,6 +334,57 @@ impl Shader {
         Shaded { image, report }
     }
 
+    /// Transparency (the seed's use of the O-buffer): the layers of surfaces along every
+    /// pixel ray, nearest first (`layers[k]` holds each pixel's `k`-th surface), each shaded
+    /// and composited front to back by its material's opacity `d` (MTL `d`, 1 - `Tr`):
+    /// `C = sum_k T_k d_k C_k`, `T_0 = 1`, `T_{k+1} = T_k (1 - d_k)`. A pixel is done at
+    /// its first opaque surface; layers past every pixel's are not shaded.
+    #[must_use]
+    pub fn shade_layers(&self, view: &View<'_>, layers: &[VisibleSet]) -> Shaded {
+        let Some(first) = layers.first() else {
+            let (w, h) = (view.width(), view.height());
+            return Shaded {
+                image: Buffer::new(w, h, [0.0; 3]),
+                report: Report::default(),
+            };
+        };
+        let (w, h) = (first.width(), first.height());
+        let scene = view.scene();
+        let mut image = vec![Vec3::ZERO; (w * h) as usize];
+        let mut transmit = vec![1.0f32; (w * h) as usize];
+        let mut report = Report::default();
+        let mut shaded_layers = 0u64;
+        for layer in layers {
+            let ids = layer.ids().as_slice();
+            if !ids
+                .iter()
+                .zip(&transmit)
+                .any(|(&id, &t)| id != BACKGROUND && t > 0.0)
+            {
+                break;
+            }
+            shaded_layers += 1;
+            let s = self.shade(view, layer);
+            for (p, &id) in ids.iter().enumerate() {
+                if id == BACKGROUND || transmit[p] == 0.0 {
+                    continue;
+                }
+                let d = scene.face_material(id).dissolve.clamp(0.0, 1.0);
+                image[p] += Vec3::from(s.image.as_slice()[p]) * (transmit[p] * d);
+                transmit[p] *= 1.0 - d;
+            }
+            if shaded_layers == 1 {
+                report = s.report;
+            }
+        }
+        report.add("layers_shaded", shaded_layers);
+        Shaded {
+            image: Buffer::from_vec(w, h, image.iter().map(Vec3::to_array).collect())
+                .expect("size"),
+            report,
+        }
+    }
+
     /// Per visible triangle (and polygon face) the data its pixels need, in view space;
     /// Gouraud's corner colours are evaluated here.
     fn prepare(

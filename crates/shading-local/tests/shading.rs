@@ -497,3 +497,47 @@ fn screen_interpolation_over_a_triangle_is_the_seed_scanline_rule() {
         "{a} {b}: a rotated quad interpolates differently"
     );
 }
+
+#[test]
+fn transparency_composites_the_obuffer_layers_front_to_back() {
+    let shot = testkit::scenes::transparent_panes(64, 48);
+    let view = shot.view().unwrap();
+    let lists = visibility_image::OBufferLists::build(&view, 1 << 30).unwrap();
+    let layers: Vec<_> = (0..lists.depth_complexity())
+        .map(|k| lists.layer(&view, k))
+        .collect();
+    assert_eq!(layers.len(), 2);
+    let shader = Shader::new(&shot.scene, ShadeOptions::default()).unwrap();
+    let out = shader.shade_layers(&view, &layers).image;
+    let (front, back) = (
+        shader.shade(&view, &layers[0]).image,
+        shader.shade(&view, &layers[1]).image,
+    );
+    let (mut both, mut alone) = (0, 0);
+    for y in 0..48 {
+        for x in 0..64 {
+            let ids = [layers[0].ids().get(x, y), layers[1].ids().get(x, y)];
+            let got = Vec3::from(out.get(x, y));
+            let want = match ids {
+                // The glass (face 1, d = 0.5) over the back pane.
+                [1, 0] => {
+                    both += 1;
+                    Vec3::from(front.get(x, y)) * 0.5 + Vec3::from(back.get(x, y)) * 0.5
+                }
+                // The glass alone: half its colour over black.
+                [1, BACKGROUND] => {
+                    alone += 1;
+                    Vec3::from(front.get(x, y)) * 0.5
+                }
+                // The opaque pane alone: itself.
+                [0, _] => Vec3::from(front.get(x, y)),
+                _ => Vec3::ZERO,
+            };
+            assert!(
+                (got - want).abs().max_element() < 1e-6,
+                "({x}, {y}) {ids:?}: {got} vs {want}"
+            );
+        }
+    }
+    assert!(both > 50 && alone > 50, "{both} {alone}");
+}

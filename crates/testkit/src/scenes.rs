@@ -302,6 +302,137 @@ pub fn concave_face(width: u32, height: u32) -> Shot {
     )
 }
 
+/// A boolean operation of two closed objects: a box `a` and an icosphere `b` through it, on a
+/// floor (a third object, drawn as it is).
+#[must_use]
+pub fn csg_pair(op: raster_core::CsgOp, width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let m = materials(&mut b, 3, &mut rng);
+    b.object("a");
+    let q = Quat::from_euler(glam::EulerRot::XYZ, 0.3, 0.5, 0.1);
+    add_transformed_box(&mut b, Vec3::splat(-0.6), Vec3::splat(0.6), m[0], |p| q * p);
+    b.object("b");
+    crate::meshes::add_icosphere(&mut b, 3, m[1], |p| p * 0.75 + Vec3::new(0.35, 0.3, 0.4));
+    b.object("floor");
+    let f = [[-3.0, -3.0], [3.0, -3.0], [3.0, 3.0], [-3.0, 3.0]]
+        .map(|v| b.position(Vec3::new(v[0], -1.2, v[1])));
+    b.face(&[f[0], f[3], f[2], f[1]], m[2]);
+    b.csg(raster_core::Csg { op, a: 0, b: 1 });
+    lit(&mut b);
+    shot(
+        b,
+        persp([1.2, 1.6, 3.6], [0.0, -0.1, 0.0], 45.0, 1.0, 9.0),
+        width,
+        height,
+    )
+}
+
+/// A half-transparent pane (MTL `d` 0.5) in front of an opaque one, partly overlapping, for
+/// transparency through the O-buffer.
+#[must_use]
+pub fn transparent_panes(width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let back = b.material(Material {
+        name: "back".into(),
+        kd: Vec3::new(0.9, 0.2, 0.1),
+        ka: Vec3::new(0.9, 0.2, 0.1),
+        ..Material::default()
+    });
+    let glass = b.material(Material {
+        name: "glass".into(),
+        kd: Vec3::new(0.1, 0.3, 0.9),
+        ka: Vec3::new(0.1, 0.3, 0.9),
+        dissolve: 0.5,
+        ..Material::default()
+    });
+    let quad = |b: &mut SceneBuilder, x0: f32, x1: f32, z: f32, m: u32| {
+        let v = [[x0, -1.0], [x1, -1.0], [x1, 1.0], [x0, 1.0]]
+            .map(|p| b.position(Vec3::new(p[0], p[1], z)));
+        b.face(&v, m);
+    };
+    quad(&mut b, -1.5, 0.5, -1.0, back);
+    quad(&mut b, -0.5, 1.5, 0.0, glass);
+    lit(&mut b);
+    shot(
+        b,
+        persp([0.0, 0.0, 5.0], [0.0, 0.0, 0.0], 45.0, 1.0, 10.0),
+        width,
+        height,
+    )
+}
+
+/// The embedded Cornell box with Spot flying around inside it: `t` in [0, 1) goes once
+/// round a circle under the light. The Cornell box's objects come first (the static part:
+/// [`cornell_box_objects`]), Spot is the last object.
+#[must_use]
+pub fn spot_in_cornell_box(t: f64, width: u32, height: u32) -> Shot {
+    let cb = crate::embedded::load("cornell_box").expect("embedded").shot;
+    let spot = crate::embedded::load("spot").expect("embedded").shot.scene;
+    let mut b = SceneBuilder::new();
+    let mut base = Vec::new();
+    for p in cb.scene.positions() {
+        base.push(b.position(*p));
+    }
+    for m in cb.scene.materials() {
+        b.material(m.clone());
+    }
+    for (i, o) in cb.scene.objects().iter().enumerate() {
+        b.object(o.name.clone());
+        for f in o.first_face..o.first_face + o.face_count {
+            let _ = i;
+            let v: Vec<u32> = cb
+                .scene
+                .face_vertices(f)
+                .iter()
+                .map(|&k| base[k as usize])
+                .collect();
+            b.face(&v, cb.scene.faces()[f as usize].material);
+        }
+    }
+    for l in cb.scene.lights() {
+        b.light(*l);
+    }
+    b.ambient(cb.scene.ambient());
+    let m = b.material(spot.materials()[0].clone());
+    b.object("spot");
+    let a = t * std::f64::consts::TAU;
+    let centre = Vec3::new(
+        278.0 + 120.0 * a.cos() as f32,
+        190.0,
+        280.0 + 120.0 * a.sin() as f32,
+    );
+    let q = Quat::from_rotation_y(a as f32 + 1.0);
+    let ids: Vec<u32> = spot
+        .positions()
+        .iter()
+        .map(|&p| b.position(q * p * 110.0 + centre))
+        .collect();
+    for f in 0..spot.face_count() as u32 {
+        let v: Vec<u32> = spot
+            .face_vertices(f)
+            .iter()
+            .map(|&k| ids[k as usize])
+            .collect();
+        b.face(&v, m);
+    }
+    shot(b, cb.camera, width, height)
+}
+
+/// The static objects of [`spot_in_cornell_box`]: the Cornell box's, not Spot.
+#[must_use]
+pub fn cornell_box_objects() -> Vec<bool> {
+    let n = crate::embedded::load("cornell_box")
+        .expect("embedded")
+        .shot
+        .scene
+        .objects()
+        .len();
+    let mut v = vec![true; n];
+    v.push(false);
+    v
+}
+
 /// The generated part of the verify suite, at one size.
 #[must_use]
 pub fn generated(width: u32, height: u32) -> Vec<Case> {
@@ -322,6 +453,11 @@ pub fn generated(width: u32, height: u32) -> Vec<Case> {
         ),
         case("orthographic", orthographic(width, height)),
         case("concave-face", concave_face(width, height)),
+        case(
+            "csg-difference",
+            csg_pair(raster_core::CsgOp::Difference, width, height),
+        ),
+        case("transparent-panes", transparent_panes(width, height)),
     ]
 }
 

@@ -19,13 +19,17 @@
 //! ```
 
 pub mod bands;
+pub mod obuffer;
 pub mod raycast;
+pub mod saved_background;
 pub mod scanline;
 pub mod warnock;
 pub mod weiler_atherton;
 pub mod zbuffer;
 
+pub use obuffer::{OBuffer, OBufferCsg, OBufferLists, RayCastCsg};
 pub use raycast::{RayCast, RayCastBrute};
+pub use saved_background::SavedBackground;
 pub use scanline::Scanline;
 pub use warnock::Warnock;
 pub use weiler_atherton::WeilerAtherton;
