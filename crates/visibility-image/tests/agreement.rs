@@ -65,11 +65,12 @@ fn backface_culling_is_exact_and_only_where_allowed() {
         let cmp = culled.visible.compare(&full.visible, &view);
         assert_eq!(cmp.mismatches, 0, "{}", case.name);
         let n = culled.report.get("backfaces_culled").unwrap();
-        let closed = case.shot.scene.traits().outward_objects.iter().all(|&o| o);
-        assert_eq!(n > 0, closed, "{}: culled {n}, closed {closed}", case.name);
+        // Culling happens exactly where some object allows it (closed, outward, beyond near).
+        let cullable = view.backface_cullable().iter().any(|&c| c);
+        assert_eq!(n > 0, cullable, "{}: culled {n}, cullable {cullable}", case.name);
         assert_eq!(full.report.get("backfaces_culled"), Some(0));
         assert!(
-            culled.report.get("fragments") < full.report.get("fragments") || !closed,
+            culled.report.get("fragments") < full.report.get("fragments") || !cullable,
             "{}",
             case.name
         );
