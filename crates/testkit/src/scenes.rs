@@ -433,6 +433,37 @@ pub fn cornell_box_objects() -> Vec<bool> {
     v
 }
 
+/// Cyclic overlap without interpenetration: three long thin quads, each passing over the
+/// next and under the one after (the classic three sticks, so no depth order of whole
+/// polygons exists), and a five-stick version of the same cycle behind them.
+#[must_use]
+pub fn cyclic_overlap(width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(33);
+    let m = materials(&mut b, 5, &mut rng);
+    for (n, centre, scale) in [(3usize, Vec3::new(0.0, 0.0, 0.0), 1.0f32), (5, Vec3::new(0.2, 0.1, -2.5), 1.6)] {
+        for i in 0..n {
+            let a = std::f32::consts::TAU * i as f32 / n as f32;
+            let dir = Vec3::new(a.cos(), a.sin(), 0.0);
+            let side = Vec3::new(-dir.y, dir.x, 0.0);
+            // Each stick rises along its length: its far end passes over the next stick's
+            // near end, and under the previous one's.
+            let p0 = centre + (-dir * 1.2 + side * 0.45) * scale + Vec3::new(0.0, 0.0, -0.3);
+            let p1 = centre + (dir * 1.2 + side * 0.45) * scale + Vec3::new(0.0, 0.0, 0.3);
+            let w = side * 0.12 * scale;
+            let v = [p0 - w, p1 - w, p1 + w, p0 + w].map(|p| b.position(p));
+            b.face(&v, m[i % m.len()]);
+        }
+    }
+    lit(&mut b);
+    shot(
+        b,
+        persp([0.0, 0.0, 5.0], [0.0, 0.0, -0.5], 50.0, 1.0, 12.0),
+        width,
+        height,
+    )
+}
+
 /// The generated part of the verify suite, at one size.
 #[must_use]
 pub fn generated(width: u32, height: u32) -> Vec<Case> {
@@ -458,6 +489,7 @@ pub fn generated(width: u32, height: u32) -> Vec<Case> {
             csg_pair(raster_core::CsgOp::Difference, width, height),
         ),
         case("transparent-panes", transparent_panes(width, height)),
+        case("cyclic-overlap", cyclic_overlap(width, height)),
     ]
 }
 
@@ -494,6 +526,34 @@ mod tests {
         let comb = concave_face(16, 16);
         assert_eq!(comb.scene.concave_face_count(), 1);
         assert_eq!(comb.scene.triangles().len(), 9 + 2);
+    }
+
+    /// The three front sticks of [`cyclic_overlap`] form a cycle: each is in front of the
+    /// next where they overlap (checked by ray casting their quads at the crossings), and no
+    /// two interpenetrate.
+    #[test]
+    fn the_three_sticks_overlap_cyclically() {
+        let shot = cyclic_overlap(200, 200);
+        assert!(shot.scene.intersections().none());
+        let view = shot.view().unwrap();
+        let mut front_of = [[false; 3]; 3];
+        for y in 0..200 {
+            for x in 0..200 {
+                let (o, d) = view.pixel_ray(x, y);
+                let mut hits: Vec<(f64, u32)> = Vec::new();
+                view.bvh().all_hits(o, d, 0.0, f64::INFINITY, |h| hits.push((h.t, h.face)));
+                hits.sort_by(|a, b| a.0.total_cmp(&b.0));
+                hits.dedup_by_key(|h| h.1);
+                let front: Vec<u32> = hits.iter().map(|h| h.1).filter(|&f| f < 3).collect();
+                if front.len() >= 2 {
+                    front_of[front[0] as usize][front[1] as usize] = true;
+                }
+            }
+        }
+        // A cycle 0 -> 1 -> 2 -> 0 or the other way round.
+        let fwd = front_of[0][1] && front_of[1][2] && front_of[2][0];
+        let back = front_of[1][0] && front_of[2][1] && front_of[0][2];
+        assert!(fwd || back, "{front_of:?}");
     }
 
     #[test]
