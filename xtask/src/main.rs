@@ -19,6 +19,7 @@ macro_rules! out_raw {
 
 mod bench;
 mod curves;
+mod curves_list;
 mod methods;
 mod render;
 mod scenes;

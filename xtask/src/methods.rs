@@ -30,6 +30,8 @@ pub enum Method {
     OBufferCsg,
     /// The scene's boolean operation from ray casting's hit lists (visibility-image).
     RayCastCsg,
+    /// A BSP tree (visibility-list-priority).
+    Bsp,
 }
 
 impl clap::ValueEnum for Method {
@@ -43,7 +45,7 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 9] = [
+    pub const ALL: [Method; 10] = [
         Method::ZBuffer,
         Method::RayCast,
         Method::RayCastBrute,
@@ -53,6 +55,7 @@ impl Method {
         Method::OBuffer,
         Method::OBufferCsg,
         Method::RayCastCsg,
+        Method::Bsp,
     ];
 
     /// The method object.
@@ -67,6 +70,7 @@ impl Method {
             Method::OBuffer => Box::new(OBuffer),
             Method::OBufferCsg => Box::new(OBufferCsg),
             Method::RayCastCsg => Box::new(RayCastCsg),
+            Method::Bsp => Box::new(visibility_list_priority::Bsp::default()),
         }
     }
 
@@ -97,7 +101,8 @@ impl Method {
             | Method::WeilerAtherton
             | Method::OBuffer
             | Method::OBufferCsg
-            | Method::RayCastCsg => Vec::new(),
+            | Method::RayCastCsg
+            | Method::Bsp => Vec::new(),
         }
     }
 
@@ -119,6 +124,7 @@ impl Method {
             }
             Method::WeilerAtherton | Method::OBuffer => crate::curves::growth_curves(ctx, self)?,
             Method::OBufferCsg | Method::RayCastCsg => Vec::new(),
+            Method::Bsp => vec![crate::curves_list::bsp_split_curve(ctx)?],
         })
     }
 

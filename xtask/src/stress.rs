@@ -276,7 +276,7 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
                 status: String::new(),
                 pass: true,
             };
-            if let Some(req) = method.domain().violation_in(&view) {
+            if let Some(req) = method.violation(&view) {
                 row.status = format!("outside domain ({req})");
             } else if let Some(why) = m.too_costly(&c.shot) {
                 row.status = format!("skipped: too slow ({why})");

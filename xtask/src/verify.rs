@@ -157,7 +157,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                 mismatches: 0,
                 ms: 0.0,
             };
-            if let Some(req) = method.domain().violation_in(&view) {
+            if let Some(req) = method.violation(&view) {
                 row.status = format!("skipped: outside domain ({req})");
             } else if let Some(why) = m.too_costly(&s.shot) {
                 row.status = format!("skipped: too slow ({why})");

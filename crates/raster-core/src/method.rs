@@ -21,6 +21,10 @@ pub enum Requirement {
     FiniteOrthographicRange,
     /// The scene has a boolean operation ([`crate::Csg`]) of two closed, outward objects.
     CsgOfClosedObjects,
+    /// The scene's faces fall into clusters that planes separate (Schumacker's list
+    /// priority). Only the method that needs it can tell, by trying: [`Domain::violation`]
+    /// does not check it, the method's [`HiddenSurface::violation`] does.
+    SeparableClusters,
 }
 
 impl fmt::Display for Requirement {
@@ -31,6 +35,7 @@ impl fmt::Display for Requirement {
             Requirement::PlanarFaces => "planar faces",
             Requirement::FiniteOrthographicRange => "a finite far plane (in an orthographic view)",
             Requirement::CsgOfClosedObjects => "a boolean operation of two closed, outward objects",
+            Requirement::SeparableClusters => "faces in clusters that planes separate",
         })
     }
 }
@@ -51,7 +56,7 @@ impl Domain {
             Requirement::NoIntersectingFaces => !scene.intersections().none(),
             Requirement::ClosedOrientedObjects => !scene.traits().closed_objects.iter().all(|&c| c),
             Requirement::PlanarFaces => scene.traits().non_planar_faces > 0,
-            Requirement::FiniteOrthographicRange => false,
+            Requirement::FiniteOrthographicRange | Requirement::SeparableClusters => false,
             Requirement::CsgOfClosedObjects => scene.csg().is_none_or(|c| {
                 let t = scene.traits();
                 !(t.outward_objects[c.a as usize] && t.outward_objects[c.b as usize])
@@ -142,9 +147,15 @@ pub trait HiddenSurface: Send + Sync {
     fn exact(&self) -> bool {
         true
     }
+    /// The first requirement of the domain that `view` fails, if any: by default
+    /// [`Domain::violation_in`]; a method whose requirement only it can check (by trying)
+    /// adds that check here.
+    fn violation(&self, view: &View<'_>) -> Option<Requirement> {
+        self.domain().violation_in(view)
+    }
     /// [`HiddenSurface::render`] after checking the domain (scene and view).
     fn render_checked(&self, view: &View<'_>) -> Result<Rendered, DomainError> {
-        match self.domain().violation_in(view) {
+        match self.violation(view) {
             Some(requirement) => Err(DomainError {
                 method: self.name(),
                 requirement,

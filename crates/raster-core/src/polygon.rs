@@ -123,6 +123,21 @@ impl Plane {
         gamma(4) * (dot + off) + self.normal_error * (r.x + r.y + r.z) * (1.0 + gamma(4))
     }
 
+    /// An upper bound of [`Plane::distance_error`] over the box `lo..=hi`: one number per
+    /// plane and box, so that a point whose distance exceeds it needs no bound of its own
+    /// (the fast path of classifying many points).
+    #[must_use]
+    pub fn distance_error_bound(&self, lo: DVec3, hi: DVec3) -> f64 {
+        let n = self.normal.abs();
+        let a = self.anchor[0];
+        let p = lo.abs().max(hi.abs());
+        let dot = n.dot(p) + self.offset.abs();
+        let off = n.dot(a.abs());
+        let r = (lo - a).abs().max((hi - a).abs());
+        (gamma(4) * (dot + off) + self.normal_error * (r.x + r.y + r.z) * (1.0 + gamma(4)))
+            * (1.0 + gamma(8))
+    }
+
     /// The exact side of `p` against the plane through the anchor: decided by the
     /// floating-point distance where it exceeds its error bound, by `orient3d` otherwise.
     #[must_use]
@@ -136,6 +151,47 @@ impl Plane {
             Side::Back
         } else {
             Side::of(orient3d(self.anchor[0], self.anchor[1], self.anchor[2], p))
+        }
+    }
+
+    /// The side of `p` with a slack: `On` where the distance is within its error bound plus
+    /// `slack`, the floating-point sign outside that band (where it is exact). For vertices
+    /// made by splitting, whose rounding (a few ulps of the coordinates they were computed
+    /// from) would otherwise put them a hair off the plane that made them, so that a piece
+    /// never spans the plane it was cut by.
+    #[must_use]
+    #[inline]
+    pub fn side_within(&self, p: DVec3, slack: f64) -> Side {
+        let d = self.distance(p);
+        let e = self.distance_error(p) + slack;
+        if d > e {
+            Side::Front
+        } else if d < -e {
+            Side::Back
+        } else {
+            Side::On
+        }
+    }
+
+    /// The plane `p[axis] = value` (axis 0, 1, 2 for x, y, z), its normal along `+axis`;
+    /// exact (its anchor is three representable points on it).
+    #[must_use]
+    pub fn axis(axis: usize, value: f64) -> Plane {
+        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+        let mut a = DVec3::ZERO;
+        a[axis] = value;
+        let mut b = a;
+        b[u] = 1.0;
+        let mut c = a;
+        c[v] = 1.0;
+        let mut normal = DVec3::ZERO;
+        normal[axis] = 1.0;
+        Plane {
+            normal,
+            offset: -value,
+            anchor: [a, b, c],
+            thickness: 0.0,
+            normal_error: 0.0,
         }
     }
 
@@ -182,6 +238,16 @@ pub enum Split {
 }
 
 impl Polygon {
+    /// The largest coordinate magnitude of its vertices: the scale of the rounding of points
+    /// computed from them (crossing points are off by a few ulps of it).
+    #[must_use]
+    pub fn scale(&self) -> f64 {
+        self.points
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(0.0, f64::max)
+    }
+
     /// Its plane (see [`Plane::from_points`]).
     #[must_use]
     pub fn plane(&self) -> Option<Plane> {
@@ -282,6 +348,64 @@ pub struct ScreenPolygon {
 pub struct ClipScratch {
     poly: Vec<DVec4>,
     tmp: Vec<DVec4>,
+}
+
+impl crate::scene::Scene {
+    /// The world-space polygon of face `face`, as in the scene.
+    #[must_use]
+    pub fn face_polygon(&self, face: u32) -> Polygon {
+        let p = self.positions();
+        Polygon {
+            face,
+            split: false,
+            points: self
+                .face_vertices(face)
+                .iter()
+                .map(|&i| p[i as usize].as_dvec3())
+                .collect(),
+        }
+    }
+
+    /// The scene's polygons in world space, for methods that order them once for many views
+    /// (BSP trees, octrees, clusters): each face whole where it is convex and exactly planar
+    /// (every vertex on its anchor's plane, by the exact predicate: then its depths are its
+    /// triangles' in every view), its triangles of the shared triangulation otherwise; in face
+    /// order. Zero-area faces and triangles are left out.
+    #[must_use]
+    pub fn polygons(&self) -> Vec<Polygon> {
+        let tf = self.triangle_faces();
+        let pos = self.positions();
+        let mut out = Vec::with_capacity(self.face_count());
+        let mut t = 0usize;
+        for face in 0..self.face_count() as u32 {
+            let start = t;
+            while t < tf.len() && tf[t] == face {
+                t += 1;
+            }
+            let poly = self.face_polygon(face);
+            if let Some(plane) = poly.plane()
+                && poly.points.iter().all(|&p| plane.side(p) == Side::On)
+                && is_convex(&poly.points, plane.normal)
+            {
+                out.push(poly);
+                continue;
+            }
+            for tri in start..t {
+                let p = Polygon {
+                    face,
+                    split: false,
+                    points: self.triangles()[tri]
+                        .iter()
+                        .map(|&i| pos[i as usize].as_dvec3())
+                        .collect(),
+                };
+                if p.plane().is_some() {
+                    out.push(p);
+                }
+            }
+        }
+        out
+    }
 }
 
 impl View<'_> {
@@ -402,6 +526,14 @@ impl View<'_> {
             };
             pl.anchor
         };
+        self.anchor_facing(anchor)
+    }
+
+    /// Which way the plane through view-space triangle `anchor` (wound as it is) faces the
+    /// eye, exactly: the eye against the plane (perspective), the sign of the projected area
+    /// (orthographic); `On` when edge-on.
+    #[must_use]
+    pub fn anchor_facing(&self, anchor: [DVec3; 3]) -> Side {
         let [a, b, c] = anchor;
         if self.camera().is_perspective() {
             crate::predicates::side_of_plane(a, b, c, DVec3::ZERO)
@@ -411,6 +543,21 @@ impl View<'_> {
                 b.truncate(),
                 c.truncate(),
             ))
+        }
+    }
+
+    /// The view-space polygon of world-space polygon `poly` (same face id and split flag;
+    /// vertices of the scene map to exactly [`View::view_positions`]).
+    #[must_use]
+    pub fn to_view_polygon(&self, poly: &Polygon) -> Polygon {
+        Polygon {
+            face: poly.face,
+            split: poly.split,
+            points: poly
+                .points
+                .iter()
+                .map(|&p| self.camera().to_view(p))
+                .collect(),
         }
     }
 

@@ -441,7 +441,10 @@ pub fn cyclic_overlap(width: u32, height: u32) -> Shot {
     let mut b = SceneBuilder::new();
     let mut rng = ChaCha8Rng::seed_from_u64(33);
     let m = materials(&mut b, 5, &mut rng);
-    for (n, centre, scale) in [(3usize, Vec3::new(0.0, 0.0, 0.0), 1.0f32), (5, Vec3::new(0.2, 0.1, -2.5), 1.6)] {
+    for (n, centre, scale) in [
+        (3usize, Vec3::new(0.0, 0.0, 0.0), 1.0f32),
+        (5, Vec3::new(0.2, 0.1, -2.5), 1.6),
+    ] {
         for i in 0..n {
             let a = std::f32::consts::TAU * i as f32 / n as f32;
             let dir = Vec3::new(a.cos(), a.sin(), 0.0);
@@ -541,7 +544,8 @@ mod tests {
             for x in 0..200 {
                 let (o, d) = view.pixel_ray(x, y);
                 let mut hits: Vec<(f64, u32)> = Vec::new();
-                view.bvh().all_hits(o, d, 0.0, f64::INFINITY, |h| hits.push((h.t, h.face)));
+                view.bvh()
+                    .all_hits(o, d, 0.0, f64::INFINITY, |h| hits.push((h.t, h.face)));
                 hits.sort_by(|a, b| a.0.total_cmp(&b.0));
                 hits.dedup_by_key(|h| h.1);
                 let front: Vec<u32> = hits.iter().map(|h| h.1).filter(|&f| f < 3).collect();

@@ -18,7 +18,6 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod bands;
 pub mod obuffer;
 pub mod raycast;
 pub mod saved_background;

@@ -25,8 +25,8 @@ use raster_core::{
     Scene, View, VisibleSet,
 };
 
-use crate::bands::{BAND, Bins, render_bands};
-use crate::zbuffer::clamp_depth;
+use raster_core::bands::clamp_depth;
+use raster_core::bands::{BAND, Bins, render_bands};
 
 /// One surface along a pixel ray.
 #[derive(Debug, Clone, Copy, PartialEq)]

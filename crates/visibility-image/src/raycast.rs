@@ -44,7 +44,7 @@ impl Band<'_> {
         if let Some(h) = hit {
             let p = ((y - self.y0) * self.width + x) as usize;
             self.ids[p] = h.face;
-            self.depth[p] = crate::zbuffer::clamp_depth(h.t);
+            self.depth[p] = raster_core::bands::clamp_depth(h.t);
             self.triangles[p] = h.triangle;
             self.hits += 1;
         }

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use raster_core::visible::NO_TRIANGLE;
 use raster_core::{Buffer, View, VisibleSet};
 
-use crate::bands::{BAND, Bins, render_bands};
+use raster_core::bands::{BAND, Bins, render_bands};
 
 /// A frame's scene does not hold the saved static part unchanged.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -21,7 +21,7 @@
 
 use raster_core::{HiddenSurface, RasterTriangle, Rendered, Report, View};
 
-use crate::bands::{BAND, BandOut, Bins, render_bands};
+use raster_core::bands::{BAND, BandOut, Bins, render_bands};
 
 /// The scanline method.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

@@ -30,7 +30,7 @@ use raster_core::{
     View,
 };
 
-use crate::bands::{BandOut, render_bands_of};
+use raster_core::bands::{BandOut, render_bands_of};
 
 /// Side of the square tiles done in parallel (a power of two).
 const TILE: u32 = 64;

@@ -34,7 +34,7 @@ use raster_core::{
     FillRule, HiddenSurface, RasterPolygon, Region, Rendered, Report, ScreenPlane, View,
 };
 
-use crate::bands::{BAND, render_bands};
+use raster_core::bands::{BAND, Bins, render_face_bands};
 
 /// Weiler–Atherton hidden-surface removal.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -398,11 +398,9 @@ impl HiddenSurface for WeilerAtherton {
                 .map(|r| (r, i as u32))
             })
             .collect();
-        let bins = FillBins::new(&fills, h);
+        let bins = Bins::from_rows(fills.iter().map(|(r, _)| (r.bbox[1], r.bbox[3])), h);
         let (kmin, kmax) = view.nearness_range();
-        let tf = view.scene().triangle_faces();
-        let first_triangle = |f: u32| tf.partition_point(|&x| x < f) as u32;
-        let (mut visible, _px) = render_bands(view, |b, out| {
+        let (visible, _px) = render_face_bands(view, |b, out| {
             let mut n = 0u64;
             let y_lo = out.y0;
             let y_hi = (y_lo + BAND).min(h);
@@ -416,18 +414,13 @@ impl HiddenSurface for WeilerAtherton {
                     // two meet, the nearer.
                     if k >= kmin && k <= kmax && k > best[p] {
                         best[p] = k;
-                        out.put(x, y, first_triangle(r.face), k);
+                        out.put(x, y, r.face, k);
                         n += 1;
                     }
                 });
             }
             n
         });
-        // The triangles put were stand-ins for the face ids: forget them, so shading
-        // searches the right one.
-        visible =
-            raster_core::VisibleSet::from_parts(visible.ids().clone(), visible.depth().clone())
-                .expect("same size");
         let mut report = Report::default();
         report.add("polygons", c.polygons);
         report.add("backfaces_culled", c.backfaces_culled);
@@ -438,34 +431,6 @@ impl HiddenSurface for WeilerAtherton {
         report.add("plane_splits", c.plane_splits);
         report.add("fragments", c.fragments);
         Rendered { visible, report }
-    }
-}
-
-/// Fragment fills binned by bands of rows.
-struct FillBins {
-    start: Vec<u32>,
-    items: Vec<u32>,
-}
-
-impl FillBins {
-    fn new(fills: &[(RasterPolygon, u32)], height: u32) -> Self {
-        let bands = height.div_ceil(BAND) as usize;
-        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); bands];
-        for (i, (r, _)) in fills.iter().enumerate() {
-            for b in (r.bbox[1] / BAND)..=(r.bbox[3] / BAND) {
-                lists[b as usize].push(i as u32);
-            }
-        }
-        let mut start = vec![0u32];
-        let mut items = Vec::new();
-        for l in lists {
-            items.extend(l);
-            start.push(items.len() as u32);
-        }
-        Self { start, items }
-    }
-    fn band(&self, b: usize) -> &[u32] {
-        &self.items[self.start[b] as usize..self.start[b + 1] as usize]
     }
 }
 

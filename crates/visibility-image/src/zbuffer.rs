@@ -16,7 +16,7 @@
 
 use raster_core::{Domain, HiddenSurface, Rendered, Report, Requirement, View};
 
-use crate::bands::{BAND, Bins, render_bands};
+use raster_core::bands::{BAND, Bins, clamp_depth, render_bands};
 
 /// How depth is stored in the buffer (the z-buffer's quality knob).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -136,16 +136,6 @@ impl HiddenSurface for ZBuffer {
         };
         render_with(view, &cull, q)
     }
-}
-
-/// A view depth stored as f32: beyond f32's range (possible only with a far plane beyond
-/// it) it saturates at `f32::MAX` rather than reading as the background's infinity; NaN
-/// stays NaN (so a bug shows).
-#[must_use]
-#[inline]
-pub fn clamp_depth(d: f64) -> f32 {
-    let f = d as f32;
-    if f > f32::MAX { f32::MAX } else { f }
 }
 
 fn render_with(

@@ -67,7 +67,12 @@ fn backface_culling_is_exact_and_only_where_allowed() {
         let n = culled.report.get("backfaces_culled").unwrap();
         // Culling happens exactly where some object allows it (closed, outward, beyond near).
         let cullable = view.backface_cullable().iter().any(|&c| c);
-        assert_eq!(n > 0, cullable, "{}: culled {n}, cullable {cullable}", case.name);
+        assert_eq!(
+            n > 0,
+            cullable,
+            "{}: culled {n}, cullable {cullable}",
+            case.name
+        );
         assert_eq!(full.report.get("backfaces_culled"), Some(0));
         assert!(
             culled.report.get("fragments") < full.report.get("fragments") || !cullable,

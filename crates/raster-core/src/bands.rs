@@ -1,14 +1,25 @@
-//! Bands of image rows, the unit of parallel work of the rasterizing methods: triangles
-//! binned by the bands their bounding boxes touch (a counting sort that keeps scene order
-//! inside each band), and each band's slice of the output, written by one thread only, so
-//! results never depend on the thread count.
+//! Bands of image rows, the unit of parallel work of every rasterizing method (the image-space
+//! and the list-priority families): triangles binned by the bands their bounding boxes touch
+//! (a counting sort that keeps scene order inside each band), and each band's slice of the
+//! output, written by one thread only, so results never depend on the thread count.
 
 use rayon::prelude::*;
 
-use raster_core::visible::NO_TRIANGLE;
-use raster_core::{BACKGROUND, Buffer, RasterTriangle, View, VisibleSet};
+use crate::framebuffer::Buffer;
+use crate::raster::RasterTriangle;
+use crate::scene::BACKGROUND;
+use crate::view::View;
+use crate::visible::{NO_TRIANGLE, VisibleSet};
 
-use crate::zbuffer::clamp_depth;
+/// A view depth stored as f32: beyond f32's range (possible only with a far plane beyond
+/// it) it saturates at `f32::MAX` rather than reading as the background's infinity; NaN
+/// stays NaN (so a bug shows).
+#[must_use]
+#[inline]
+pub fn clamp_depth(d: f64) -> f32 {
+    let f = d as f32;
+    if f > f32::MAX { f32::MAX } else { f }
+}
 
 /// Rows per band.
 pub const BAND: u32 = 8;
@@ -24,10 +35,17 @@ impl Bins {
     /// Bins `tris` (indices into it) for an image `height` rows high.
     #[must_use]
     pub fn new(tris: &[RasterTriangle], height: u32) -> Self {
+        Self::from_rows(tris.iter().map(|t| (t.bbox[1], t.bbox[3])), height)
+    }
+
+    /// Bins items by their inclusive row ranges `(first, last)` (any shape that knows its
+    /// rows: polygons, fragments), keeping their order inside each band.
+    #[must_use]
+    pub fn from_rows(rows: impl Iterator<Item = (u32, u32)> + Clone, height: u32) -> Self {
         let bands = height.div_ceil(BAND) as usize;
         let mut start = vec![0u32; bands + 1];
-        for t in tris {
-            for b in (t.bbox[1] / BAND)..=(t.bbox[3] / BAND) {
+        for (y0, y1) in rows.clone() {
+            for b in (y0 / BAND)..=(y1 / BAND) {
                 start[b as usize + 1] += 1;
             }
         }
@@ -36,8 +54,8 @@ impl Bins {
         }
         let mut fill = start.clone();
         let mut items = vec![0u32; start[bands] as usize];
-        for (i, t) in tris.iter().enumerate() {
-            for b in (t.bbox[1] / BAND)..=(t.bbox[3] / BAND) {
+        for (i, (y0, y1)) in rows.enumerate() {
+            for b in (y0 / BAND)..=(y1 / BAND) {
                 items[fill[b as usize] as usize] = i as u32;
                 fill[b as usize] += 1;
             }
@@ -45,7 +63,7 @@ impl Bins {
         Self { start, items }
     }
 
-    /// The triangles touching band `b`, in scene order.
+    /// The items touching band `b`, in their order.
     #[must_use]
     pub fn band(&self, b: usize) -> &[u32] {
         &self.items[self.start[b] as usize..self.start[b + 1] as usize]
@@ -67,7 +85,8 @@ pub struct BandOut<'a> {
 }
 
 impl BandOut<'_> {
-    /// Sets pixel `(x, y)` of the band to triangle `t` at nearness `k`.
+    /// Sets pixel `(x, y)` of the band to triangle `t` (a face id under
+    /// [`render_face_bands`]) at nearness `k`.
     #[inline]
     pub fn put(&mut self, x: u32, y: u32, t: u32, k: f64) {
         let p = ((y - self.y0) * self.width + x) as usize;
@@ -90,6 +109,25 @@ pub fn render_bands<C: Send + Default + std::ops::AddAssign>(
 pub fn render_bands_of<C: Send + Default + std::ops::AddAssign>(
     view: &View<'_>,
     rows: u32,
+    fill: impl Fn(usize, &mut BandOut<'_>) -> C + Sync,
+) -> (VisibleSet, C) {
+    assemble(view, rows, true, fill)
+}
+
+/// [`render_bands`] for methods that work on polygons rather than scene triangles: `fill`
+/// puts face ids ([`BandOut::put`] takes a face id here), and the visible set has no
+/// triangle ids ([`VisibleSet::attach_surface`] finds them when shading needs them).
+pub fn render_face_bands<C: Send + Default + std::ops::AddAssign>(
+    view: &View<'_>,
+    fill: impl Fn(usize, &mut BandOut<'_>) -> C + Sync,
+) -> (VisibleSet, C) {
+    assemble(view, BAND, false, fill)
+}
+
+fn assemble<C: Send + Default + std::ops::AddAssign>(
+    view: &View<'_>,
+    rows: u32,
+    triangles_put: bool,
     fill: impl Fn(usize, &mut BandOut<'_>) -> C + Sync,
 ) -> (VisibleSet, C) {
     let (w, h) = (view.width(), view.height());
@@ -116,7 +154,12 @@ pub fn render_bands_of<C: Send + Default + std::ops::AddAssign>(
             for p in 0..n {
                 let t = out.triangle[p];
                 if t != NO_TRIANGLE {
-                    id_band[p] = tri_faces[t as usize];
+                    id_band[p] = if triangles_put {
+                        tri_faces[t as usize]
+                    } else {
+                        out.triangle[p] = NO_TRIANGLE;
+                        t
+                    };
                     depth_band[p] = clamp_depth(view.nearness_to_depth(out.nearness[p]));
                 }
             }
@@ -126,10 +169,11 @@ pub fn render_bands_of<C: Send + Default + std::ops::AddAssign>(
             a += b;
             a
         });
-    (
-        VisibleSet::from_parts(ids, depth)
-            .and_then(|v| v.with_triangles(triangles))
-            .expect("same size"),
-        total,
-    )
+    let visible = VisibleSet::from_parts(ids, depth);
+    let visible = if triangles_put {
+        visible.and_then(|v| v.with_triangles(triangles))
+    } else {
+        visible
+    };
+    (visible.expect("same size"), total)
 }
