@@ -32,6 +32,8 @@ pub enum Method {
     RayCastCsg,
     /// A BSP tree (visibility-list-priority).
     Bsp,
+    /// Newell, Newell and Sancha's depth sort (visibility-list-priority).
+    Newell,
 }
 
 impl clap::ValueEnum for Method {
@@ -45,7 +47,7 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 10] = [
+    pub const ALL: [Method; 11] = [
         Method::ZBuffer,
         Method::RayCast,
         Method::RayCastBrute,
@@ -56,6 +58,7 @@ impl Method {
         Method::OBufferCsg,
         Method::RayCastCsg,
         Method::Bsp,
+        Method::Newell,
     ];
 
     /// The method object.
@@ -71,6 +74,7 @@ impl Method {
             Method::OBufferCsg => Box::new(OBufferCsg),
             Method::RayCastCsg => Box::new(RayCastCsg),
             Method::Bsp => Box::new(visibility_list_priority::Bsp::default()),
+            Method::Newell => Box::new(visibility_list_priority::Newell::default()),
         }
     }
 
@@ -102,7 +106,8 @@ impl Method {
             | Method::OBuffer
             | Method::OBufferCsg
             | Method::RayCastCsg
-            | Method::Bsp => Vec::new(),
+            | Method::Bsp
+            | Method::Newell => Vec::new(),
         }
     }
 
@@ -125,6 +130,7 @@ impl Method {
             Method::WeilerAtherton | Method::OBuffer => crate::curves::growth_curves(ctx, self)?,
             Method::OBufferCsg | Method::RayCastCsg => Vec::new(),
             Method::Bsp => vec![crate::curves_list::bsp_split_curve(ctx)?],
+            Method::Newell => Vec::new(),
         })
     }
 

@@ -320,7 +320,10 @@ impl BuildCtx<'_> {
         };
         let (mut front, mut back, mut on) = (Vec::new(), Vec::new(), Vec::new());
         let mut spanning = Vec::new();
-        for (f, c) in frags.into_iter().zip(classes) {
+        for (i, (f, c)) in frags.into_iter().zip(classes).enumerate() {
+            // The splitter lies in its own plane (its slack covers its thickness); forced,
+            // so that every node takes at least one polygon and the build ends.
+            let c = if i == s { Class::On } else { c };
             match c {
                 Class::Front => front.push(f),
                 Class::Back => back.push(f),

@@ -15,10 +15,12 @@
 //! other two visibility crates (ARCHITECTURE.md).
 
 pub mod bsp;
+pub mod newell;
 pub mod order;
 pub mod paint;
 
 pub use bsp::{Bsp, BspParams, BspStats, BspTree, Splitter};
+pub use newell::Newell;
 pub use order::{Eye, Fragment, Sources};
 pub use paint::{Paint, PaintCounts, paint};
 
@@ -37,6 +39,9 @@ mod tests {
                 ..Bsp::default()
             }));
         }
+        for paint in Paint::ALL {
+            v.push(Box::new(Newell { paint }));
+        }
         v
     }
 
@@ -47,7 +52,7 @@ mod tests {
         for case in testkit::scenes::suite(80, 64) {
             let view = case.shot.view().unwrap();
             let z = ZBuffer::default().render(&view).visible;
-            let mut first: Option<raster_core::VisibleSet> = None;
+            let mut first: Option<(&str, raster_core::VisibleSet)> = None;
             for m in methods() {
                 if m.violation(&view).is_some() {
                     continue;
@@ -63,12 +68,13 @@ mod tests {
                     &cmp.mismatch_positions[..cmp.mismatch_positions.len().min(8)],
                     r.report
                 );
-                if let Some(f) = &first {
-                    if m.name() == "bsp" {
-                        assert_eq!(f.ids(), r.visible.ids(), "{}", case.name);
+                // The two strategies of one order give the same set, bit for bit.
+                match &first {
+                    Some((name, f)) if *name == m.name() => {
+                        assert_eq!(f, &r.visible, "{} on {}", m.name(), case.name);
+                        first = None;
                     }
-                } else {
-                    first = Some(r.visible);
+                    _ => first = Some((m.name(), r.visible)),
                 }
             }
         }

@@ -5,9 +5,11 @@
 //!
 //! Plane sides: a vertex is on a plane when its distance lies within the distance's error
 //! bound plus the rounding of split points (`SLACK_ULPS` units of roundoff of the fragment's
-//! coordinate scale); outside that band the floating-point sign is exact. So a piece never
-//! spans the plane that cut it, and what the band calls "on" is off by less than 1e-14 of
-//! the coordinates: far inside the depth tie band (1e-5 of the depth).
+//! coordinate scale) plus its source's own thickness (zero but for rounding in world space,
+//! where faces are kept whole only when exactly planar; up to 1e-7 of the depth in view
+//! space, [`View::polygons`]); outside that band the floating-point sign is exact. So a piece
+//! never spans the plane that cut it, a polygon never spans its own plane, and what the band
+//! calls "on" is far inside the depth tie band (1e-5 of the depth).
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -72,6 +74,9 @@ pub struct Fragment {
     pub source: u32,
     /// Coordinate scale of the source: split points are off their plane by a few ulps of it.
     pub scale: f64,
+    /// The source's distance from its own plane ([`Plane::thickness`]: rounding for planar
+    /// polygons, the non-planarity a view allows for the rest), part of the slack.
+    pub thickness: f64,
 }
 
 impl Fragment {
@@ -79,7 +84,7 @@ impl Fragment {
     #[must_use]
     #[inline]
     pub fn slack(&self) -> f64 {
-        SLACK_ULPS * f64::EPSILON * self.scale
+        SLACK_ULPS * f64::EPSILON * self.scale + self.thickness
     }
 
     /// Where the fragment lies against `plane`: every vertex within the slack band is on it.
@@ -131,6 +136,7 @@ impl Fragment {
                 poly,
                 source: self.source,
                 scale: self.scale,
+                thickness: self.thickness,
             })
         };
         match self.poly.split(plane) {
@@ -218,6 +224,7 @@ impl Sources {
                 poly: p.clone(),
                 source: i as u32,
                 scale: p.scale(),
+                thickness: self.planes[i].thickness,
             })
             .collect()
     }
