@@ -34,6 +34,12 @@ pub enum Method {
     Bsp,
     /// Newell, Newell and Sancha's depth sort (visibility-list-priority).
     Newell,
+    /// An octree with a BSP tree per leaf (visibility-list-priority).
+    Octree,
+    /// Schumacker's clusters (visibility-list-priority).
+    Schumacker,
+    /// The simple depth-sort painter, approximate (visibility-list-priority).
+    DepthSort,
 }
 
 impl clap::ValueEnum for Method {
@@ -47,7 +53,7 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 11] = [
+    pub const ALL: [Method; 14] = [
         Method::ZBuffer,
         Method::RayCast,
         Method::RayCastBrute,
@@ -59,6 +65,9 @@ impl Method {
         Method::RayCastCsg,
         Method::Bsp,
         Method::Newell,
+        Method::Octree,
+        Method::Schumacker,
+        Method::DepthSort,
     ];
 
     /// The method object.
@@ -75,6 +84,9 @@ impl Method {
             Method::RayCastCsg => Box::new(RayCastCsg),
             Method::Bsp => Box::new(visibility_list_priority::Bsp::default()),
             Method::Newell => Box::new(visibility_list_priority::Newell::default()),
+            Method::Octree => Box::new(visibility_list_priority::Octree::default()),
+            Method::Schumacker => Box::new(visibility_list_priority::Schumacker::default()),
+            Method::DepthSort => Box::new(visibility_list_priority::DepthSort::default()),
         }
     }
 
@@ -107,7 +119,10 @@ impl Method {
             | Method::OBufferCsg
             | Method::RayCastCsg
             | Method::Bsp
-            | Method::Newell => Vec::new(),
+            | Method::Newell
+            | Method::Octree
+            | Method::Schumacker
+            | Method::DepthSort => Vec::new(),
         }
     }
 
@@ -130,7 +145,7 @@ impl Method {
             Method::WeilerAtherton | Method::OBuffer => crate::curves::growth_curves(ctx, self)?,
             Method::OBufferCsg | Method::RayCastCsg => Vec::new(),
             Method::Bsp => vec![crate::curves_list::bsp_split_curve(ctx)?],
-            Method::Newell => Vec::new(),
+            Method::Newell | Method::Octree | Method::Schumacker | Method::DepthSort => Vec::new(),
         })
     }
 

@@ -160,7 +160,7 @@ struct Node {
 #[derive(Debug, Clone)]
 pub struct BspTree {
     nodes: Vec<Node>,
-    fragments: Vec<Fragment>,
+    pub(crate) fragments: Vec<Fragment>,
     stats: BspStats,
 }
 
@@ -349,6 +349,20 @@ impl BspTree {
     /// Builds the tree of `fragments`, whose planes are `planes[fragment.source]`.
     #[must_use]
     pub fn build(fragments: Vec<Fragment>, planes: &[Plane], params: &BspParams) -> BspTree {
+        let mut tree = BspTree::build_open(fragments, planes, params);
+        let start = Instant::now();
+        close_t_junctions(&mut tree.fragments);
+        tree.stats.build_time += start.elapsed();
+        tree
+    }
+
+    /// [`BspTree::build`] without closing the T-junctions between pieces (for trees whose
+    /// fragments are closed together with others', as the octree's leaves).
+    pub(crate) fn build_open(
+        fragments: Vec<Fragment>,
+        planes: &[Plane],
+        params: &BspParams,
+    ) -> BspTree {
         let start = Instant::now();
         let ctx = BuildCtx {
             planes,
@@ -367,7 +381,6 @@ impl BspTree {
                 ..BspStats::default()
             },
         };
-        close_t_junctions(&mut tree.fragments);
         tree.stats.nodes = tree.nodes.len() as u64;
         tree.stats.fragments = tree.fragments.len() as u64;
         tree.stats.build_time = start.elapsed();
@@ -571,8 +584,12 @@ impl Bsp {
     /// Renders `view` with a tree built before (from `sources` of the same scene).
     #[must_use]
     pub fn render_with(&self, view: &View<'_>, sources: &Sources, tree: &BspTree) -> Rendered {
-        let order = tree.order(&Eye::world(view));
-        let (fills, culled) = raster_order(view, tree.fragments(), &order, sources);
+        let order: Vec<&Fragment> = tree
+            .order(&Eye::world(view))
+            .into_iter()
+            .map(|i| &tree.fragments()[i as usize])
+            .collect();
+        let (fills, culled) = raster_order(view, &order, sources);
         let (visible, pc) = paint_raster(view, &fills, self.paint);
         let mut report = Report::default();
         let s = tree.stats();

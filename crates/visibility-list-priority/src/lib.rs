@@ -15,14 +15,20 @@
 //! other two visibility crates (ARCHITECTURE.md).
 
 pub mod bsp;
+pub mod depth_sort;
 pub mod newell;
+pub mod octree;
 pub mod order;
 pub mod paint;
+pub mod schumacker;
 
 pub use bsp::{Bsp, BspParams, BspStats, BspTree, Splitter};
+pub use depth_sort::{DepthKey, DepthSort};
 pub use newell::Newell;
+pub use octree::{Octree, OctreeParams, OctreeStats, OctreeTree};
 pub use order::{Eye, Fragment, Sources};
 pub use paint::{Paint, PaintCounts, paint};
+pub use schumacker::{ClusterError, Clusters, Schumacker};
 
 #[cfg(test)]
 mod tests {
@@ -41,6 +47,15 @@ mod tests {
         }
         for paint in Paint::ALL {
             v.push(Box::new(Newell { paint }));
+        }
+        for paint in Paint::ALL {
+            v.push(Box::new(Schumacker { paint }));
+        }
+        for paint in Paint::ALL {
+            v.push(Box::new(Octree {
+                paint,
+                ..Octree::default()
+            }));
         }
         v
     }

@@ -230,7 +230,7 @@ impl Sources {
     }
 }
 
-/// World-space fragments `order` (back to front) set up for painting in `view`, in order
+/// World-space fragments in `order` (back to front) set up for painting in `view`, in order
 /// (parallel, deterministic): transformed to view space, clipped, snapped, with the nearness
 /// plane of their source's plane (a triangle's own, as in the z-buffer). Back faces of
 /// objects whose culling is exact ([`View::backface_cullable`], decided exactly on the
@@ -239,8 +239,7 @@ impl Sources {
 #[must_use]
 pub fn raster_order(
     view: &View<'_>,
-    fragments: &[Fragment],
-    order: &[u32],
+    order: &[&Fragment],
     sources: &Sources,
 ) -> (Vec<RasterPolygon>, u64) {
     let cull = view.backface_cullable();
@@ -250,8 +249,7 @@ pub fn raster_order(
         .par_iter()
         .map_init(
             || (ClipScratch::default(), Vec::new()),
-            |(scratch, snapped), &i| {
-                let f = &fragments[i as usize];
+            |(scratch, snapped), f| {
                 let src = f.source as usize;
                 let anchor = sources.planes[src].anchor.map(|a| cam.to_view(a));
                 if cull
