@@ -287,10 +287,17 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
                     Ok(r) => {
                         let (e, t, mm, err) = compare(&r.visible, &reference, &ref_view);
                         (row.equal, row.ties, row.mismatches, row.error) = (e, t, mm, err);
-                        row.pass = mm == 0;
+                        // Approximate methods are measured, never failed (as in verify).
+                        row.pass = mm == 0 || !method.exact();
                         let skipped = r.report.get("degenerate").unwrap_or(0)
                             + r.report.get("empty").unwrap_or(0);
-                        row.status = if row.pass { "ok".into() } else { "FAIL".into() };
+                        row.status = if mm == 0 {
+                            "ok".into()
+                        } else if row.pass {
+                            "approximate (reported, not failed)".into()
+                        } else {
+                            "FAIL".into()
+                        };
                         if skipped > 0 {
                             row.status +=
                                 &format!(" ({skipped} degenerate/empty triangles skipped)");
@@ -382,9 +389,9 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
             "| {name} | {} |",
             g.map_or("none".into(), |g| format!("{g:.0e}"))
         );
-        // Only the default configurations of registered methods must resolve every gap
-        // above the tie band; the storage variants are reported.
-        if !ok && !name.contains('(') {
+        // Only the default configurations of registered exact methods must resolve every
+        // gap above the tie band; the storage variants and approximations are reported.
+        if !ok && !name.contains('(') && m.exact() {
             rows.push(Row {
                 case: "coplanar stack".into(),
                 method: name.clone(),
