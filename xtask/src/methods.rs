@@ -144,8 +144,14 @@ impl Method {
             }
             Method::WeilerAtherton | Method::OBuffer => crate::curves::growth_curves(ctx, self)?,
             Method::OBufferCsg | Method::RayCastCsg => Vec::new(),
-            Method::Bsp => vec![crate::curves_list::bsp_split_curve(ctx)?],
-            Method::Newell | Method::Octree | Method::Schumacker | Method::DepthSort => Vec::new(),
+            Method::Bsp => vec![
+                crate::curves_list::bsp_split_curve(ctx)?,
+                crate::curves_list::fly_through_curve(ctx)?,
+            ],
+            Method::Newell => vec![crate::curves_list::list_growth_curve(ctx)?],
+            Method::Octree => vec![crate::curves_list::octree_leaf_curve(ctx)?],
+            Method::Schumacker => vec![crate::curves_list::schumacker_curve(ctx)?],
+            Method::DepthSort => vec![crate::curves_list::painter_curve(ctx)?],
         })
     }
 

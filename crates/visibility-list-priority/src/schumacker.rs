@@ -356,11 +356,17 @@ impl Clusters {
                 } else {
                     None
                 };
+                // A cluster without a fixed priority needs its BSP tree in every view: built
+                // now; one with a fixed priority only in views that cannot cull it.
+                let bsp = OnceLock::new();
+                if fixed.is_none() && l.len() > 1 {
+                    let _ = bsp.set(cluster_bsp(&whole, &sources.planes, l));
+                }
                 Cluster {
                     sources: l.clone(),
                     object,
                     fixed,
-                    bsp: OnceLock::new(),
+                    bsp,
                 }
             })
             .collect();
@@ -447,6 +453,15 @@ impl Clusters {
         }
         (out, fixed, bsp)
     }
+}
+
+/// The BSP tree of one cluster's polygons.
+fn cluster_bsp(whole: &[Fragment], planes: &[Plane], members: &[u32]) -> BspTree {
+    BspTree::build(
+        members.iter().map(|&s| whole[s as usize].clone()).collect(),
+        planes,
+        &BspParams::default(),
+    )
 }
 
 /// The most balanced plane that leaves every cluster of `set` whole on one side, with the
