@@ -81,6 +81,9 @@ pub fn bsp_split_curve(ctx: &Ctx) -> Result<Curve> {
     })
 }
 
+/// A render of a view to its visible set.
+type RenderFn<'a> = dyn Fn(&raster_core::View<'_>) -> raster_core::VisibleSet + 'a;
+
 /// `frames` cameras circling `shot`'s target about the up axis, at the shot's distance.
 fn orbit(shot: &Shot, frames: u32) -> Result<Vec<raster_core::Camera>> {
     let c = &shot.camera;
@@ -142,11 +145,7 @@ pub fn fly_through_curve(ctx: &Ctx) -> Result<Curve> {
         });
         let bsp = Bsp::default();
         let octree = Octree::default();
-        let runs: [(
-            &str,
-            f64,
-            Box<dyn Fn(&raster_core::View<'_>) -> raster_core::VisibleSet>,
-        ); 4] = [
+        let runs: [(&str, f64, Box<RenderFn<'_>>); 4] = [
             (
                 "zbuffer",
                 0.0,
