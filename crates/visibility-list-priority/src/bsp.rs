@@ -405,7 +405,15 @@ impl BspTree {
         &self.fragments
     }
 
-    /// The fragments in back-to-front order from `eye` (reverse it for front to back).
+    /// The fragments in front-to-back order from `eye` (the near side of each plane first).
+    #[must_use]
+    pub fn order_front_to_back(&self, eye: &Eye) -> Vec<u32> {
+        let mut o = self.order(eye);
+        o.reverse();
+        o
+    }
+
+    /// The fragments in back-to-front order from `eye`.
     #[must_use]
     pub fn order(&self, eye: &Eye) -> Vec<u32> {
         let mut out = Vec::with_capacity(self.fragments.len());
