@@ -24,12 +24,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use raster_core::{HiddenSurface, Plane, Rendered, Report, Side, View};
+use raster_core::{HiddenSurface, Plane, Rendered, Side, View};
 
 use crate::order::{
-    Class, Eye, Fragment, Sources, bounds, classify, close_t_junctions, raster_order,
+    Class, Eye, Fragment, Sources, bounds, classify, close_t_junctions, paint_world,
 };
-use crate::paint::{Paint, paint_raster};
+use crate::paint::Paint;
 
 /// How a node's splitting plane is chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -597,19 +597,21 @@ impl Bsp {
             .into_iter()
             .map(|i| &tree.fragments()[i as usize])
             .collect();
-        let (fills, culled) = raster_order(view, &order, sources);
-        let (visible, pc) = paint_raster(view, &fills, self.paint);
-        let mut report = Report::default();
         let s = tree.stats();
-        report.add("polygons", s.polygons);
-        report.add("nodes", s.nodes);
-        report.add("depth", s.depth);
-        report.add("fragments", s.fragments);
-        report.add("splits", s.splits);
-        report.add("build_us", s.build_time.as_micros() as u64);
-        report.add("backfaces_culled", culled);
-        pc.report(&mut report);
-        Rendered { visible, report }
+        paint_world(
+            view,
+            &order,
+            sources,
+            self.paint,
+            &[
+                ("polygons", s.polygons),
+                ("nodes", s.nodes),
+                ("depth", s.depth),
+                ("fragments", s.fragments),
+                ("splits", s.splits),
+                ("build_us", s.build_time.as_micros() as u64),
+            ],
+        )
     }
 }
 

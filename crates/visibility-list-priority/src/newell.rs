@@ -300,28 +300,27 @@ impl<'a> Sort<'a> {
         }
     }
 
-    /// Every vertex of `x` on the far side of `y`'s plane (from the eye) or on it.
-    fn behind(&self, x: u32, y: u32) -> bool {
+    /// No vertex of `x` on side `avoid` of `y`'s plane.
+    fn none_on(&self, x: u32, y: u32, avoid: Side) -> bool {
         let (fx, fy) = (&self.items[x as usize].frag, &self.items[y as usize].frag);
         let plane = &self.planes[fy.source as usize];
-        let eye = self.eye_side[fy.source as usize];
         let slack = fx.slack();
         fx.poly
             .points
             .iter()
-            .all(|&p| plane.side_within(p, slack) != eye)
+            .all(|&p| plane.side_within(p, slack) != avoid)
+    }
+
+    /// Every vertex of `x` on the far side of `y`'s plane (from the eye) or on it.
+    fn behind(&self, x: u32, y: u32) -> bool {
+        let eye = self.eye_side[self.items[y as usize].frag.source as usize];
+        self.none_on(x, y, eye)
     }
 
     /// Every vertex of `x` on the eye's side of `y`'s plane or on it.
     fn in_front(&self, x: u32, y: u32) -> bool {
-        let (fx, fy) = (&self.items[x as usize].frag, &self.items[y as usize].frag);
-        let plane = &self.planes[fy.source as usize];
-        let away = self.eye_side[fy.source as usize].flip();
-        let slack = fx.slack();
-        fx.poly
-            .points
-            .iter()
-            .all(|&p| plane.side_within(p, slack) != away)
+        let eye = self.eye_side[self.items[y as usize].frag.source as usize];
+        self.none_on(x, y, eye.flip())
     }
 
     /// True when `y`'s plane cuts `x`.

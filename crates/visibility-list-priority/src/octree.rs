@@ -22,11 +22,11 @@ use std::time::{Duration, Instant};
 use glam::DVec3;
 use rayon::prelude::*;
 
-use raster_core::{HiddenSurface, Plane, Rendered, Report, View};
+use raster_core::{HiddenSurface, Plane, Rendered, View};
 
 use crate::bsp::{BspParams, BspTree};
-use crate::order::{Class, Eye, Fragment, Sources, bounds, close_t_junctions, raster_order};
-use crate::paint::{Paint, paint_raster};
+use crate::order::{Class, Eye, Fragment, Sources, bounds, close_t_junctions, paint_world};
+use crate::paint::Paint;
 
 /// Parameters of an octree.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -264,21 +264,23 @@ impl Octree {
             .into_iter()
             .map(|i| &tree.fragments()[i as usize])
             .collect();
-        let (fills, culled) = raster_order(view, &order, sources);
-        let (visible, pc) = paint_raster(view, &fills, self.paint);
         let s = tree.stats();
-        let mut report = Report::default();
-        report.add("polygons", s.polygons);
-        report.add("cells", s.cells);
-        report.add("leaves", s.leaves);
-        report.add("depth", s.depth);
-        report.add("cell_splits", s.cell_splits);
-        report.add("leaf_splits", s.leaf_splits);
-        report.add("fragments", s.fragments);
-        report.add("build_us", s.build_time.as_micros() as u64);
-        report.add("backfaces_culled", culled);
-        pc.report(&mut report);
-        Rendered { visible, report }
+        paint_world(
+            view,
+            &order,
+            sources,
+            self.paint,
+            &[
+                ("polygons", s.polygons),
+                ("cells", s.cells),
+                ("leaves", s.leaves),
+                ("depth", s.depth),
+                ("cell_splits", s.cell_splits),
+                ("leaf_splits", s.leaf_splits),
+                ("fragments", s.fragments),
+                ("build_us", s.build_time.as_micros() as u64),
+            ],
+        )
     }
 }
 

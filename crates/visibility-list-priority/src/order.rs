@@ -101,30 +101,16 @@ impl Fragment {
     pub fn classify_filtered(&self, plane: &Plane, bound: f64) -> Class {
         let slack = self.slack();
         let e = bound + slack;
-        let (mut front, mut back) = (false, false);
-        for &p in &self.poly.points {
+        Class::of_sides(self.poly.points.iter().map(|&p| {
             let d = plane.distance(p);
-            let side = if d > e {
+            if d > e {
                 Side::Front
             } else if d < -e {
                 Side::Back
             } else {
                 plane.side_within(p, slack)
-            };
-            match side {
-                Side::Front => front = true,
-                Side::Back => back = true,
-                Side::On => {}
             }
-            if front && back {
-                return Class::Spanning;
-            }
-        }
-        match (front, back) {
-            (true, false) => Class::Front,
-            (false, true) => Class::Back,
-            _ => Class::On,
-        }
+        }))
     }
 
     /// Splits a fragment that [`Fragment::classify`] found spanning `plane` into its front
@@ -161,25 +147,44 @@ pub enum Class {
     Spanning,
 }
 
+impl Class {
+    /// The class of a set of points from their sides (stops at the first pair of opposite
+    /// sides).
+    pub fn of_sides(sides: impl IntoIterator<Item = Side>) -> Class {
+        Class::join(sides.into_iter().map(|s| match s {
+            Side::Front => Class::Front,
+            Side::Back => Class::Back,
+            Side::On => Class::On,
+        }))
+    }
+
+    /// The class of a union of parts from theirs (stops at the first spanning part or pair of
+    /// opposite parts).
+    pub fn join(parts: impl IntoIterator<Item = Class>) -> Class {
+        let (mut front, mut back) = (false, false);
+        for c in parts {
+            match c {
+                Class::Front => front = true,
+                Class::Back => back = true,
+                Class::Spanning => return Class::Spanning,
+                Class::On => {}
+            }
+            if front && back {
+                return Class::Spanning;
+            }
+        }
+        match (front, back) {
+            (true, false) => Class::Front,
+            (false, true) => Class::Back,
+            _ => Class::On,
+        }
+    }
+}
+
 /// Classifies `points` against `plane` with `slack` ([`Plane::side_within`]).
 #[must_use]
 pub fn classify(points: &[DVec3], plane: &Plane, slack: f64) -> Class {
-    let (mut front, mut back) = (false, false);
-    for &p in points {
-        match plane.side_within(p, slack) {
-            Side::Front => front = true,
-            Side::Back => back = true,
-            Side::On => {}
-        }
-        if front && back {
-            return Class::Spanning;
-        }
-    }
-    match (front, back) {
-        (true, false) => Class::Front,
-        (false, true) => Class::Back,
-        _ => Class::On,
-    }
+    Class::of_sides(points.iter().map(|&p| plane.side_within(p, slack)))
 }
 
 /// Source polygons of a scene with their planes: what the view-independent orderings (BSP
@@ -280,6 +285,28 @@ pub fn raster_order(
         .collect();
     let culled = out.iter().filter(|r| matches!(r, Err(true))).count() as u64;
     (out.into_iter().filter_map(Result::ok).collect(), culled)
+}
+
+/// Paints world-space fragments given back to front in `view` ([`raster_order`], then
+/// [`crate::paint::paint_raster`]): the visible set, with a report of `counters` (the
+/// structure's), the back faces left out and the painting counters.
+#[must_use]
+pub fn paint_world(
+    view: &View<'_>,
+    order: &[&Fragment],
+    sources: &Sources,
+    paint: crate::paint::Paint,
+    counters: &[(&'static str, u64)],
+) -> raster_core::Rendered {
+    let (fills, culled) = raster_order(view, order, sources);
+    let (visible, pc) = crate::paint::paint_raster(view, &fills, paint);
+    let mut report = raster_core::Report::default();
+    for &(k, v) in counters {
+        report.add(k, v);
+    }
+    report.add("backfaces_culled", culled);
+    pc.report(&mut report);
+    raster_core::Rendered { visible, report }
 }
 
 /// Closes the cracks between pieces of the same source polygon: where a piece was split

@@ -37,11 +37,11 @@ use std::time::{Duration, Instant};
 use glam::DVec3;
 use rayon::prelude::*;
 
-use raster_core::{Domain, HiddenSurface, Plane, Rendered, Report, Requirement, Scene, Side, View};
+use raster_core::{Domain, HiddenSurface, Plane, Rendered, Requirement, Scene, Side, View};
 
 use crate::bsp::{BspParams, BspTree};
-use crate::order::{Class, Eye, Fragment, Sources, raster_order};
-use crate::paint::{Paint, paint_raster};
+use crate::order::{Class, Eye, Fragment, Sources, paint_world};
+use crate::paint::Paint;
 
 /// Clusters larger than this are not broken into faces in the search for separating planes.
 pub const BREAK_LIMIT: usize = 4096;
@@ -141,23 +141,11 @@ fn cluster_class(
     if neg == 8 {
         return Class::Back;
     }
-    let (mut front, mut back) = (false, false);
-    for &s in members {
-        match whole[s as usize].classify_filtered(plane, bound) {
-            Class::Front => front = true,
-            Class::Back => back = true,
-            Class::Spanning => return Class::Spanning,
-            Class::On => {}
-        }
-        if front && back {
-            return Class::Spanning;
-        }
-    }
-    match (front, back) {
-        (true, false) => Class::Front,
-        (false, true) => Class::Back,
-        _ => Class::On,
-    }
+    Class::join(
+        members
+            .iter()
+            .map(|&s| whole[s as usize].classify_filtered(plane, bound)),
+    )
 }
 
 fn bbox_of(whole: &[Fragment], members: &[u32]) -> (DVec3, DVec3) {
@@ -542,21 +530,23 @@ impl Schumacker {
     #[must_use]
     pub fn render_with(&self, view: &View<'_>, clusters: &Clusters) -> Rendered {
         let (order, fixed, bsp) = clusters.order(view);
-        let (fills, culled) = raster_order(view, &order, clusters.sources());
-        let (visible, pc) = paint_raster(view, &fills, self.paint);
         let s = clusters.stats();
-        let mut report = Report::default();
-        report.add("components", s.components);
-        report.add("clusters", s.clusters);
-        report.add("clusters_broken", s.broken);
-        report.add("separating_planes", s.planes);
-        report.add("fixed_priority_clusters", s.fixed);
-        report.add("clusters_by_fixed_priority", fixed);
-        report.add("clusters_by_bsp", bsp);
-        report.add("build_us", s.build_us);
-        report.add("backfaces_culled", culled);
-        pc.report(&mut report);
-        Rendered { visible, report }
+        paint_world(
+            view,
+            &order,
+            clusters.sources(),
+            self.paint,
+            &[
+                ("components", s.components),
+                ("clusters", s.clusters),
+                ("clusters_broken", s.broken),
+                ("separating_planes", s.planes),
+                ("fixed_priority_clusters", s.fixed),
+                ("clusters_by_fixed_priority", fixed),
+                ("clusters_by_bsp", bsp),
+                ("build_us", s.build_us),
+            ],
+        )
     }
 }
 
