@@ -32,6 +32,7 @@
 //! ```
 
 pub mod bands;
+pub mod bounds;
 pub mod bvh;
 pub mod camera;
 pub mod clip;
@@ -51,11 +52,15 @@ pub mod triangulate;
 pub mod view;
 pub mod visible;
 
+pub use bounds::{Aabb, Dop8, Dop14, Interval, Rect, Sphere};
 pub use bvh::{BuildPreset, Bvh, Frustum, Hit, LeafList, TriangleSet};
 pub use camera::{Camera, CameraError, Projection};
 pub use clip2d::Region;
 pub use framebuffer::{Buffer, Framebuffer, MaskBuffer};
-pub use lines::{HiddenLine, LineKind, LineSegment, RenderedLines, VisibleLines};
+pub use lines::{
+    EdgeSelection, HiddenLine, LineCheck, LineKind, LineSegment, RenderedLines, VisibleLines,
+    check_lines,
+};
 pub use method::{Domain, DomainError, HiddenSurface, Rendered, Report, Requirement};
 pub use normals::{CornerNormals, NormalSource, NormalWeighting, face_normals};
 pub use polygon::{ClipScratch, Plane, Polygon, ScreenPolygon, Split};

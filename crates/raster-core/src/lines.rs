@@ -14,6 +14,46 @@ use glam::DVec2;
 
 use crate::method::{Domain, DomainError, Report};
 use crate::view::View;
+use crate::visible::VisibleSet;
+
+/// Which edges of the welded mesh a line drawing draws (intersection lines are always drawn).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EdgeSelection {
+    /// Every edge but those between coplanar faces.
+    All,
+    /// Silhouettes, boundaries and non-manifold edges, and creases whose dihedral angle
+    /// exceeds `crease_deg`.
+    Feature {
+        /// Crease angle in degrees.
+        crease_deg: f64,
+    },
+}
+
+impl Default for EdgeSelection {
+    fn default() -> Self {
+        EdgeSelection::Feature { crease_deg: 30.0 }
+    }
+}
+
+impl EdgeSelection {
+    /// Per edge of the scene's [`crate::EdgeList`], whether this selection draws it in `view`.
+    #[must_use]
+    pub fn drawn(&self, view: &View<'_>) -> Vec<bool> {
+        let crease = match *self {
+            EdgeSelection::All => 180.0,
+            EdgeSelection::Feature { crease_deg } => crease_deg,
+        };
+        view.scene()
+            .edges()
+            .classify(view, crease)
+            .iter()
+            .map(|c| match self {
+                EdgeSelection::All => !c.coplanar,
+                EdgeSelection::Feature { .. } => c.is_feature(),
+            })
+            .collect()
+    }
+}
 
 /// What a line is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -31,6 +71,9 @@ pub struct LineSegment {
     pub a: DVec2,
     /// End.
     pub b: DVec2,
+    /// View depth at `a` and at `b` (in between, `1 / depth` is affine in the image for a
+    /// perspective view, the depth itself for an orthographic one).
+    pub depth: [f64; 2],
     /// Edge index in [`crate::Scene::edges`] (for [`LineKind::Edge`]), or `u32::MAX`.
     pub edge: u32,
     /// The faces on each side (an edge's first two faces; the two faces of an intersection
@@ -47,6 +90,20 @@ impl LineSegment {
     #[must_use]
     pub fn length(&self) -> f64 {
         (self.b - self.a).length()
+    }
+
+    /// The image point and view depth at fraction `s` of the way from `a` to `b` in the
+    /// image.
+    #[must_use]
+    pub fn at(&self, s: f64, perspective: bool) -> (DVec2, f64) {
+        let p = self.a + (self.b - self.a) * s;
+        let [d0, d1] = self.depth;
+        let d = if perspective {
+            1.0 / ((1.0 - s) / d0 + s / d1)
+        } else {
+            d0 + (d1 - d0) * s
+        };
+        (p, d)
     }
 }
 
@@ -158,6 +215,205 @@ pub trait HiddenLine: Send + Sync {
     }
 }
 
+/// How a line drawing agrees with a visible set of the same view ([`check_lines`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LineCheck {
+    /// Points sampled along visible pieces (every half pixel, inside the image).
+    pub visible_samples: u64,
+    /// Of those, the ones within 1 px of a boundary between two ids of the visible set.
+    pub on_boundary: u64,
+    /// Points sampled along hidden pieces.
+    pub hidden_samples: u64,
+    /// Of those, the ones with a nearer surface within 1 px in the visible set.
+    pub behind: u64,
+    /// Pixel boundaries between two ids that a drawing must draw (not between faces in one
+    /// plane, which no drawn edge separates).
+    pub boundaries: u64,
+    /// Of those, the ones within 1 px of a visible piece.
+    pub covered: u64,
+    /// Boundaries left out because they are depth ties (the other face lies within the depth
+    /// tie band at the pixel: z-fighting of overlapping faces, which no line draws).
+    pub tie_boundaries: u64,
+}
+
+impl LineCheck {
+    /// Fraction of visible samples on an id boundary (1 when there are none).
+    #[must_use]
+    pub fn soundness(&self) -> f64 {
+        ratio(self.on_boundary, self.visible_samples)
+    }
+    /// Fraction of hidden samples behind a nearer surface.
+    #[must_use]
+    pub fn hidden_soundness(&self) -> f64 {
+        ratio(self.behind, self.hidden_samples)
+    }
+    /// Fraction of id boundaries near a visible piece.
+    #[must_use]
+    pub fn completeness(&self) -> f64 {
+        ratio(self.covered, self.boundaries)
+    }
+}
+
+fn ratio(a: u64, b: u64) -> f64 {
+    if b == 0 { 1.0 } else { a as f64 / b as f64 }
+}
+
+/// Checks `lines` against `visible`, both of `view` (independently of how either was made):
+/// soundness (points along visible pieces lie within 1 px of a boundary between two face
+/// ids, or a face and the background; points along hidden pieces have a nearer surface
+/// within 1 px) and completeness (every boundary between two ids in the image lies within
+/// 1 px of a visible piece, except boundaries between faces in one plane, and boundaries
+/// that are depth ties, counted apart). Meaningful for
+/// drawings of every edge ([`EdgeSelection::All`]); a drawing of feature edges is sound but
+/// not complete. O(samples + pixels) with a grid of the visible pieces.
+#[must_use]
+pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) -> LineCheck {
+    let (w, h) = (visible.width(), visible.height());
+    let ids = visible.ids();
+    let depth = visible.depth();
+    let perspective = view.camera().is_perspective();
+    let mut c = LineCheck::default();
+    let inside = |p: DVec2| p.x >= 0.0 && p.y >= 0.0 && p.x < f64::from(w) && p.y < f64::from(h);
+    // Pixels whose centres lie within 1.5 px of p (1 px of tolerance around the pixel a
+    // point falls in).
+    let near = |p: DVec2, f: &mut dyn FnMut(u32, u32)| {
+        let (x0, x1) = (
+            (p.x - 2.0).floor().max(0.0),
+            (p.x + 1.0).ceil().min(f64::from(w) - 1.0),
+        );
+        let (y0, y1) = (
+            (p.y - 2.0).floor().max(0.0),
+            (p.y + 1.0).ceil().min(f64::from(h) - 1.0),
+        );
+        let mut y = y0;
+        while y <= y1 {
+            let mut x = x0;
+            while x <= x1 {
+                let cx = DVec2::new(x + 0.5, y + 0.5);
+                if (cx - p).length() <= 1.5 {
+                    f(x as u32, y as u32);
+                }
+                x += 1.0;
+            }
+            y += 1.0;
+        }
+    };
+    for s in &lines.segments {
+        let n = (s.length() / 0.5).ceil().max(1.0) as u32;
+        for k in 0..n {
+            let (p, d) = s.at((f64::from(k) + 0.5) / f64::from(n), perspective);
+            if !inside(p) {
+                continue;
+            }
+            if s.visible {
+                c.visible_samples += 1;
+                let mut first: Option<u32> = None;
+                let mut boundary = false;
+                near(p, &mut |x, y| {
+                    let id = ids.as_slice()[(y * w + x) as usize];
+                    match first {
+                        None => first = Some(id),
+                        Some(f) if f != id => boundary = true,
+                        Some(_) => {}
+                    }
+                });
+                c.on_boundary += u64::from(boundary);
+            } else {
+                c.hidden_samples += 1;
+                let mut nearer = false;
+                near(p, &mut |x, y| {
+                    let z = f64::from(depth.as_slice()[(y * w + x) as usize]);
+                    nearer |= z < d * (1.0 - 1e-6);
+                });
+                c.behind += u64::from(nearer);
+            }
+        }
+    }
+    // Faces in one plane (neighbours or not, exactly): no drawn edge separates them.
+    let scene = view.scene();
+    let nf = scene.face_count() as u32;
+    let mut coplanar: std::collections::HashMap<(u32, u32), bool> =
+        std::collections::HashMap::new();
+    let mut same_plane = |f: u32, g: u32| -> bool {
+        if f >= nf || g >= nf {
+            return false;
+        }
+        let key = (f.min(g), f.max(g));
+        *coplanar
+            .entry(key)
+            .or_insert_with(|| crate::topology::coplanar_pair(scene, key.0, key.1))
+    };
+    // A grid of visible pieces, cells of 4 px.
+    let cell = 4.0;
+    let (gw, gh) = (w.div_ceil(4) as usize, h.div_ceil(4) as usize);
+    let mut grid: Vec<Vec<u32>> = vec![Vec::new(); gw * gh];
+    for (i, s) in lines.segments.iter().enumerate() {
+        if !s.visible {
+            continue;
+        }
+        let lo = s.a.min(s.b) - DVec2::splat(1.0);
+        let hi = s.a.max(s.b) + DVec2::splat(1.0);
+        let gx = |v: f64| ((v / cell).floor().max(0.0) as usize).min(gw - 1);
+        let gy = |v: f64| ((v / cell).floor().max(0.0) as usize).min(gh - 1);
+        if hi.x < 0.0 || hi.y < 0.0 || lo.x > f64::from(w) || lo.y > f64::from(h) {
+            continue;
+        }
+        for y in gy(lo.y)..=gy(hi.y) {
+            for x in gx(lo.x)..=gx(hi.x) {
+                grid[y * gw + x].push(i as u32);
+            }
+        }
+    }
+    let close = |m: DVec2| {
+        let (x, y) = (
+            ((m.x / cell) as usize).min(gw - 1),
+            ((m.y / cell) as usize).min(gh - 1),
+        );
+        grid[y * gw + x].iter().any(|&i| {
+            let s = &lines.segments[i as usize];
+            let ab = s.b - s.a;
+            let t = ((m - s.a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0);
+            (s.a + ab * t - m).length() <= 1.0
+        })
+    };
+    for y in 0..h {
+        for x in 0..w {
+            let id = ids.as_slice()[(y * w + x) as usize];
+            for (nx, ny) in [(x + 1, y), (x, y + 1)] {
+                if nx >= w || ny >= h {
+                    continue;
+                }
+                let other = ids.as_slice()[(ny * w + nx) as usize];
+                if other == id || same_plane(id, other) {
+                    continue;
+                }
+                let m = DVec2::new(
+                    (f64::from(x) + f64::from(nx)) / 2.0 + 0.5,
+                    (f64::from(y) + f64::from(ny)) / 2.0 + 0.5,
+                );
+                if close(m) {
+                    c.boundaries += 1;
+                    c.covered += 1;
+                    continue;
+                }
+                // A boundary only because two faces tie in depth at one of the pixels?
+                let tie = |px: u32, py: u32, f: u32| {
+                    let d = f64::from(depth.as_slice()[(py * w + px) as usize]);
+                    let centre = DVec2::new(f64::from(px) + 0.5, f64::from(py) + 0.5);
+                    f < nf
+                        && crate::visible::depth_tie(d, crate::visible::face_depth(view, f, centre))
+                };
+                if tie(x, y, other) || tie(nx, ny, id) {
+                    c.tie_boundaries += 1;
+                } else {
+                    c.boundaries += 1;
+                }
+            }
+        }
+    }
+    c
+}
+
 impl fmt::Display for VisibleLines {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
@@ -178,6 +434,7 @@ mod tests {
         LineSegment {
             a: DVec2::new(a.0, a.1),
             b: DVec2::new(b.0, b.1),
+            depth: [1.0, 1.0],
             edge: 0,
             faces: [0, crate::BACKGROUND],
             kind: LineKind::Edge,

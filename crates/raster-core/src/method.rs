@@ -21,6 +21,12 @@ pub enum Requirement {
     FiniteOrthographicRange,
     /// The scene has a boolean operation ([`crate::Csg`]) of two closed, outward objects.
     CsgOfClosedObjects,
+    /// Every object is convex ([`Scene::convex_objects`]: to within 1e-6 of its size).
+    ConvexObjects,
+    /// The scene has exactly one object.
+    SingleObject,
+    /// Every vertex lies at or beyond the near plane (nothing is cut by it).
+    BeyondNearPlane,
     /// The scene's faces fall into clusters that planes separate (Schumacker's list
     /// priority). Only the method that needs it can tell, by trying: [`Domain::violation`]
     /// does not check it, the method's [`HiddenSurface::violation`] does.
@@ -36,6 +42,9 @@ impl fmt::Display for Requirement {
             Requirement::FiniteOrthographicRange => "a finite far plane (in an orthographic view)",
             Requirement::CsgOfClosedObjects => "a boolean operation of two closed, outward objects",
             Requirement::SeparableClusters => "faces in clusters that planes separate",
+            Requirement::ConvexObjects => "convex objects",
+            Requirement::SingleObject => "a single object",
+            Requirement::BeyondNearPlane => "every vertex at or beyond the near plane",
         })
     }
 }
@@ -56,7 +65,11 @@ impl Domain {
             Requirement::NoIntersectingFaces => !scene.intersections().none(),
             Requirement::ClosedOrientedObjects => !scene.traits().closed_objects.iter().all(|&c| c),
             Requirement::PlanarFaces => scene.traits().non_planar_faces > 0,
-            Requirement::FiniteOrthographicRange | Requirement::SeparableClusters => false,
+            Requirement::FiniteOrthographicRange
+            | Requirement::SeparableClusters
+            | Requirement::BeyondNearPlane => false,
+            Requirement::ConvexObjects => !scene.convex_objects().iter().all(|&c| c),
+            Requirement::SingleObject => scene.objects().len() != 1,
             Requirement::CsgOfClosedObjects => scene.csg().is_none_or(|c| {
                 let t = scene.traits();
                 !(t.outward_objects[c.a as usize] && t.outward_objects[c.b as usize])
@@ -71,10 +84,14 @@ impl Domain {
         self.0
             .iter()
             .copied()
-            .find(|r| {
-                *r == Requirement::FiniteOrthographicRange
-                    && !cam.is_perspective()
-                    && !cam.far().is_finite()
+            .find(|r| match r {
+                Requirement::FiniteOrthographicRange => {
+                    !cam.is_perspective() && !cam.far().is_finite()
+                }
+                Requirement::BeyondNearPlane => {
+                    view.view_positions().iter().any(|p| -p.z < cam.near())
+                }
+                _ => false,
             })
             .or_else(|| self.violation(view.scene()))
     }

@@ -417,6 +417,7 @@ impl SceneBuilder {
             traits: OnceLock::new(),
             intersections: OnceLock::new(),
             edges: OnceLock::new(),
+            convex: OnceLock::new(),
         };
         scene.triangulate();
         Ok(scene)
@@ -444,6 +445,7 @@ pub struct Scene {
     traits: OnceLock<SceneTraits>,
     intersections: OnceLock<Intersections>,
     edges: OnceLock<EdgeList>,
+    convex: OnceLock<Vec<bool>>,
 }
 
 impl Clone for Scene {
@@ -465,6 +467,7 @@ impl Clone for Scene {
             traits: OnceLock::new(),
             intersections: OnceLock::new(),
             edges: OnceLock::new(),
+            convex: OnceLock::new(),
         }
     }
 }
@@ -592,7 +595,16 @@ impl Scene {
     pub fn has_obj_normals(&self) -> bool {
         self.corner_normals.iter().any(|v| *v != Vec3::ZERO)
     }
+    /// Per object, whether it is convex ([`crate::traits::convex_objects`]), computed on first
+    /// use and then kept.
+    #[must_use]
+    pub fn convex_objects(&self) -> &[bool] {
+        self.convex
+            .get_or_init(|| crate::traits::convex_objects(self))
+    }
+
     /// Which faces intersect, computed on first use and then kept.
+    #[must_use]
     pub fn intersections(&self) -> &Intersections {
         self.intersections
             .get_or_init(|| Intersections::compute(self))

@@ -294,7 +294,7 @@ fn exactly_planar(scene: &Scene, f: u32) -> bool {
 }
 
 /// Faces `f` and `g` (each exactly planar) lie on one plane and face the same way.
-fn coplanar_pair(scene: &Scene, f: u32, g: u32) -> bool {
+pub(crate) fn coplanar_pair(scene: &Scene, f: u32, g: u32) -> bool {
     let Some(a) = anchor(scene, f) else {
         return false;
     };

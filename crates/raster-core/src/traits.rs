@@ -213,93 +213,213 @@ impl Intersections {
     /// Finds intersecting triangle pairs of `scene` (prefer [`Scene::intersections`]).
     #[must_use]
     pub fn compute(scene: &Scene) -> Self {
-        let pos = scene.positions();
-        let tris = scene.triangles();
         let tf = scene.triangle_faces();
-        let n = tris.len();
-        let boxes: Vec<(Vec3, Vec3)> = tris
-            .iter()
-            .map(|t| {
-                let p = t.map(|i| pos[i as usize]);
-                (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]))
-            })
-            .collect();
-        let (lo, hi) = boxes.iter().fold(
-            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-            |(l, h), b| (l.min(b.0), h.max(b.1)),
-        );
-        let mean = boxes
-            .iter()
-            .map(|b| f64::from((b.1 - b.0).max_element()))
-            .sum::<f64>()
-            / n.max(1) as f64;
-        let diag = f64::from((hi - lo).max_element()).max(1e-30);
-        let mut cell = (2.0 * mean).max(diag / 256.0).max(diag * 1e-9);
-        // Grow cells until insertions stay within 8 per triangle.
-        let mut grid: HashMap<(i64, i64, i64), Vec<u32>>;
-        let cell_of = |p: Vec3, cell: f64| {
-            let q = (p.as_dvec3() - lo.as_dvec3()) / cell;
-            (q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64)
-        };
-        loop {
-            let total: f64 = boxes
-                .iter()
-                .map(|b| {
-                    let (a, c) = (cell_of(b.0, cell), cell_of(b.1, cell));
-                    ((c.0 - a.0 + 1) * (c.1 - a.1 + 1) * (c.2 - a.2 + 1)) as f64
-                })
-                .sum();
-            if total <= 8.0 * n as f64 + 64.0 || cell >= diag {
-                break;
-            }
-            cell *= 2.0;
-        }
-        grid = HashMap::new();
-        for (i, b) in boxes.iter().enumerate() {
-            let (a, c) = (cell_of(b.0, cell), cell_of(b.1, cell));
-            for x in a.0..=c.0 {
-                for y in a.1..=c.1 {
-                    for z in a.2..=c.2 {
-                        grid.entry((x, y, z)).or_default().push(i as u32);
-                    }
-                }
-            }
-        }
-        let mut pairs = 0;
         let mut example: Option<(u32, u32)> = None;
-        let mut keys: Vec<_> = grid.keys().copied().collect();
-        keys.sort_unstable();
-        for key in keys {
-            let list = &grid[&key];
-            for (k, &i) in list.iter().enumerate() {
-                for &j in &list[k + 1..] {
-                    let (i, j) = (i as usize, j as usize);
-                    if tf[i] == tf[j] {
-                        continue;
-                    }
-                    let (bi, bj) = (boxes[i], boxes[j]);
-                    let olo = bi.0.max(bj.0);
-                    let ohi = bi.1.min(bj.1);
-                    if olo.cmpgt(ohi).any() || cell_of(olo, cell) != key {
-                        continue; // no overlap, or this pair belongs to another cell
-                    }
-                    if tris[i].iter().any(|v| tris[j].contains(v)) {
-                        continue; // adjacent
-                    }
-                    let a = tris[i].map(|v| pos[v as usize]);
-                    let b = tris[j].map(|v| pos[v as usize]);
-                    if triangles_intersect(a, b) {
-                        pairs += 1;
-                        let p = (tf[i].min(tf[j]), tf[i].max(tf[j]));
-                        if example.is_none_or(|e| p < e) {
-                            example = Some(p);
-                        }
-                    }
+        let pairs = intersecting_pairs(scene);
+        for &(i, j) in &pairs {
+            let (fi, fj) = (tf[i as usize], tf[j as usize]);
+            let p = (fi.min(fj), fi.max(fj));
+            if example.is_none_or(|e| p < e) {
+                example = Some(p);
+            }
+        }
+        Self {
+            pairs: pairs.len() as u64,
+            example,
+        }
+    }
+}
+
+/// Every pair of scene triangles of different faces that cross ([`triangles_intersect`]:
+/// not adjacent, not merely touching), as triangle indices `(i, j)` with `i < j`, sorted. A
+/// uniform grid of triangle boxes finds the candidates; each pair is tested once, in the
+/// cell holding the low corner of the boxes' overlap.
+#[must_use]
+pub fn intersecting_pairs(scene: &Scene) -> Vec<(u32, u32)> {
+    let pos = scene.positions();
+    let tris = scene.triangles();
+    let tf = scene.triangle_faces();
+    let n = tris.len();
+    let boxes: Vec<(Vec3, Vec3)> = tris
+        .iter()
+        .map(|t| {
+            let p = t.map(|i| pos[i as usize]);
+            (p[0].min(p[1]).min(p[2]), p[0].max(p[1]).max(p[2]))
+        })
+        .collect();
+    let (lo, hi) = boxes.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(l, h), b| (l.min(b.0), h.max(b.1)),
+    );
+    let mean = boxes
+        .iter()
+        .map(|b| f64::from((b.1 - b.0).max_element()))
+        .sum::<f64>()
+        / n.max(1) as f64;
+    let diag = f64::from((hi - lo).max_element()).max(1e-30);
+    let mut cell = (2.0 * mean).max(diag / 256.0).max(diag * 1e-9);
+    // Grow cells until insertions stay within 8 per triangle.
+    let mut grid: HashMap<(i64, i64, i64), Vec<u32>>;
+    let cell_of = |p: Vec3, cell: f64| {
+        let q = (p.as_dvec3() - lo.as_dvec3()) / cell;
+        (q.x.floor() as i64, q.y.floor() as i64, q.z.floor() as i64)
+    };
+    loop {
+        let total: f64 = boxes
+            .iter()
+            .map(|b| {
+                let (a, c) = (cell_of(b.0, cell), cell_of(b.1, cell));
+                ((c.0 - a.0 + 1) * (c.1 - a.1 + 1) * (c.2 - a.2 + 1)) as f64
+            })
+            .sum();
+        if total <= 8.0 * n as f64 + 64.0 || cell >= diag {
+            break;
+        }
+        cell *= 2.0;
+    }
+    grid = HashMap::new();
+    for (i, b) in boxes.iter().enumerate() {
+        let (a, c) = (cell_of(b.0, cell), cell_of(b.1, cell));
+        for x in a.0..=c.0 {
+            for y in a.1..=c.1 {
+                for z in a.2..=c.2 {
+                    grid.entry((x, y, z)).or_default().push(i as u32);
                 }
             }
         }
-        Self { pairs, example }
     }
+    let mut pairs = Vec::new();
+    let mut keys: Vec<_> = grid.keys().copied().collect();
+    keys.sort_unstable();
+    for key in keys {
+        let list = &grid[&key];
+        for (k, &i) in list.iter().enumerate() {
+            for &j in &list[k + 1..] {
+                let (i, j) = (i as usize, j as usize);
+                if tf[i] == tf[j] {
+                    continue;
+                }
+                let (bi, bj) = (boxes[i], boxes[j]);
+                let olo = bi.0.max(bj.0);
+                let ohi = bi.1.min(bj.1);
+                if olo.cmpgt(ohi).any() || cell_of(olo, cell) != key {
+                    continue; // no overlap, or this pair belongs to another cell
+                }
+                if tris[i].iter().any(|v| tris[j].contains(v)) {
+                    continue; // adjacent
+                }
+                let a = tris[i].map(|v| pos[v as usize]);
+                let b = tris[j].map(|v| pos[v as usize]);
+                if triangles_intersect(a, b) {
+                    pairs.push((i.min(j) as u32, i.max(j) as u32));
+                }
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs
+}
+
+/// The segment where triangles `a` and `b` cross (their planes' line, inside both), or None
+/// when they do not cross along a segment (apart, touching at a point, or coplanar). Sides
+/// are exact (`orient3d`); the end points are computed in f64 from the crossing edges.
+#[must_use]
+pub fn crossing_segment(a: [DVec3; 3], b: [DVec3; 3]) -> Option<(DVec3, DVec3)> {
+    let sides = |t: &[DVec3; 3], p: DVec3| orient3d(t[0], t[1], t[2], p);
+    let da = a.map(|p| sides(&b, p));
+    let db = b.map(|p| sides(&a, p));
+    // Where triangle `t`, with vertex distances `d` from the other's plane, meets that plane.
+    let cut = |t: &[DVec3; 3], d: &[f64; 3]| -> Option<(DVec3, DVec3)> {
+        let mut pts = Vec::with_capacity(3);
+        for i in 0..3 {
+            let j = (i + 1) % 3;
+            if d[i] == 0.0 {
+                pts.push(t[i]);
+            }
+            if (d[i] > 0.0 && d[j] < 0.0) || (d[i] < 0.0 && d[j] > 0.0) {
+                let s = d[i] / (d[i] - d[j]);
+                pts.push(t[i] + (t[j] - t[i]) * s);
+            }
+        }
+        (pts.len() >= 2).then(|| (pts[0], pts[pts.len() - 1]))
+    };
+    if da.iter().all(|&d| d == 0.0) {
+        return None;
+    }
+    let (a0, a1) = cut(&a, &da)?;
+    let (b0, b1) = cut(&b, &db)?;
+    // Both lie on the planes' common line: overlap them along its direction.
+    let dir = (a[1] - a[0])
+        .cross(a[2] - a[0])
+        .cross((b[1] - b[0]).cross(b[2] - b[0]));
+    if dir == DVec3::ZERO {
+        return None;
+    }
+    let key = |p: DVec3| p.dot(dir);
+    let (a0, a1) = if key(a0) <= key(a1) {
+        (a0, a1)
+    } else {
+        (a1, a0)
+    };
+    let (b0, b1) = if key(b0) <= key(b1) {
+        (b0, b1)
+    } else {
+        (b1, b0)
+    };
+    let lo = if key(a0) >= key(b0) { a0 } else { b0 };
+    let hi = if key(a1) <= key(b1) { a1 } else { b1 };
+    (key(lo) < key(hi)).then_some((lo, hi))
+}
+
+/// How far (relative to an object's bounding diagonal) a vertex may lie in front of a face's
+/// plane in a convex object ([`convex_objects`]).
+pub const CONVEX_TOLERANCE: f64 = 1e-6;
+
+/// Per object, whether it is convex: every vertex of the object on or behind the plane of
+/// each of its faces, to within `CONVEX_TOLERANCE` of the object's size (faces that are
+/// planar only to f32 rounding, a dodecahedron's pentagons, bend their triangles by about
+/// 1e-7 of the size; an image of the object 10^4 pixels across moves by 1e-3 pixel). An
+/// object whose faces point inward counts as convex only if it is flat. Stops at the first
+/// vertex in front of a face.
+#[must_use]
+pub fn convex_objects(scene: &Scene) -> Vec<bool> {
+    use rayon::prelude::*;
+    let pos = scene.positions();
+    scene
+        .objects()
+        .par_iter()
+        .map(|o| {
+            let faces = o.first_face..o.first_face + o.face_count;
+            let mut verts: Vec<u32> = faces
+                .clone()
+                .flat_map(|f| scene.face_vertices(f).iter().copied())
+                .collect();
+            verts.sort_unstable();
+            verts.dedup();
+            let (lo, hi) = verts.iter().fold(
+                (DVec3::INFINITY, DVec3::NEG_INFINITY),
+                |(l, h), &v| {
+                    let p = pos[v as usize].as_dvec3();
+                    (l.min(p), h.max(p))
+                },
+            );
+            let tol = CONVEX_TOLERANCE * (hi - lo).length();
+            faces.into_iter().all(|f| {
+                let pts: Vec<DVec3> = scene
+                    .face_vertices(f)
+                    .iter()
+                    .map(|&i| pos[i as usize].as_dvec3())
+                    .collect();
+                let Some(plane) = crate::polygon::Plane::from_points(&pts) else {
+                    return true;
+                };
+                verts.iter().all(|&v| {
+                    let p = pos[v as usize].as_dvec3();
+                    plane.distance(p) <= tol + plane.distance_error(p)
+                })
+            })
+        })
+        .collect()
 }
 
 fn c3(p: Vec3) -> DVec3 {
