@@ -63,6 +63,26 @@ pub struct RenderArgs {
     /// (`--method weiler-atherton` only).
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+    /// Draw lines instead of surfaces, with this hidden-line method: the output (`-o`) is an
+    /// SVG of the visible pieces (default out/SCENE.svg), or a PNG image of the drawing.
+    #[arg(long, value_enum, value_name = "METHOD")]
+    lines: Option<crate::methods::LineMethod>,
+    /// Which edges a line drawing draws: every edge but those between coplanar faces, or
+    /// silhouettes, boundaries and creases sharper than `--crease` (default 30 degrees).
+    #[arg(long, value_enum, default_value = "feature")]
+    edges: EdgesArg,
+    /// Also draw the hidden pieces of a line drawing, dashed, in `<g id="hidden">`.
+    #[arg(long)]
+    hidden: bool,
+}
+
+/// `--edges`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum EdgesArg {
+    /// Every edge but those between coplanar faces.
+    All,
+    /// Silhouettes, boundaries and creases.
+    Feature,
 }
 
 /// `--shading`.
@@ -143,6 +163,117 @@ impl RenderArgs {
     }
 }
 
+/// Median, min and max of timings (ms).
+fn stats(mut t: Vec<f64>) -> (f64, f64, f64) {
+    t.sort_by(f64::total_cmp);
+    let n = t.len();
+    let median = if n % 2 == 1 {
+        t[n / 2]
+    } else {
+        (t[n / 2 - 1] + t[n / 2]) / 2.0
+    };
+    (median, t[0], t[n - 1])
+}
+
+/// The JSON timing line of `--time`.
+fn timing_line(scene: &str, method: &str, view: &raster_core::View<'_>, t: Vec<f64>) -> String {
+    let n = t.len();
+    let (median, min, max) = stats(t);
+    format!(
+        "{{\"scene\":\"{scene}\",\"method\":\"{method}\",\"width\":{},\"height\":{},\"triangles\":{},\"threads\":{},\"runs\":{n},\"median_ms\":{median:.3},\"min_ms\":{min:.3},\"max_ms\":{max:.3}}}",
+        view.width(),
+        view.height(),
+        view.scene().triangles().len(),
+        rayon::current_num_threads(),
+    )
+}
+
+/// Runs `render --lines`: a line drawing as SVG.
+fn run_lines(a: &RenderArgs, lm: crate::methods::LineMethod) -> Result<ExitCode> {
+    if let Some(o) = &a.output {
+        let ext = o
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        anyhow::ensure!(
+            matches!(ext.as_deref(), Some("svg" | "png")),
+            "{}: a line drawing is written as SVG (-o FILE.svg) or as an image of it (-o FILE.png)",
+            o.display()
+        );
+    }
+    anyhow::ensure!(
+        a.svg.is_none() && !a.transparency,
+        "--svg and --transparency draw surfaces; --lines draws lines"
+    );
+    let mut s = resolve(&a.scene)?;
+    if let Some(w) = a.width {
+        s.shot.width = w;
+    }
+    if let Some(h) = a.height {
+        s.shot.height = h;
+    }
+    let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
+    let edges = match a.edges {
+        EdgesArg::All => raster_core::EdgeSelection::All,
+        EdgesArg::Feature => raster_core::EdgeSelection::Feature {
+            crease_deg: a.crease.unwrap_or(30.0),
+        },
+    };
+    let method = lm.instance(edges);
+    let start = Instant::now();
+    let mut rendered = method.render_checked(&view)?;
+    let first_ms = start.elapsed().as_secs_f64() * 1e3;
+    if let Some(n) = a.time {
+        let t: Vec<f64> = (0..n.max(1))
+            .map(|_| {
+                let s = Instant::now();
+                rendered = method.render(&view);
+                s.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        out!("{}", timing_line(&s.name, method.name(), &view, t));
+    }
+    let out = a
+        .output
+        .clone()
+        .unwrap_or_else(|| crate::out_dir().join(format!("{}.svg", s.name)));
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let visible = rendered.lines.polylines(true);
+    if out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        raster_io::write_image(&out, &rendered.lines.raster(a.hidden))?;
+    } else {
+        let hidden = a.hidden.then(|| rendered.lines.polylines(false));
+        raster_io::write_svg_lines(
+            &out,
+            view.width(),
+            view.height(),
+            &visible,
+            hidden.as_deref(),
+        )?;
+    }
+    out!(
+        "drew {} with {} at {}x{} in {:.1} ms (first run): {}; {}",
+        s.name,
+        method.name(),
+        view.width(),
+        view.height(),
+        first_ms,
+        rendered.lines,
+        rendered.report
+    );
+    out!(
+        "wrote {} ({} visible polylines)",
+        out.display(),
+        visible.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Runs `render`.
 pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     if let Some(c) = a.crease {
@@ -150,6 +281,9 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
             c.is_finite() && (0.0..=180.0).contains(&c),
             "--crease must be an angle in degrees, 0 to 180, not {c}"
         );
+    }
+    if let Some(lm) = a.lines {
+        return run_lines(a, lm);
     }
     if let Some(o) = &a.output {
         let ext = o
@@ -196,33 +330,14 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     let mut rendered = method.render_checked(&view)?;
     let first_ms = start.elapsed().as_secs_f64() * 1e3;
     if let Some(n) = a.time {
-        let n = n.max(1);
-        let mut t: Vec<f64> = (0..n)
+        let t: Vec<f64> = (0..n.max(1))
             .map(|_| {
                 let s = Instant::now();
                 rendered = method.render(&view);
                 s.elapsed().as_secs_f64() * 1e3
             })
             .collect();
-        t.sort_by(f64::total_cmp);
-        let median = if n % 2 == 1 {
-            t[n as usize / 2]
-        } else {
-            (t[n as usize / 2 - 1] + t[n as usize / 2]) / 2.0
-        };
-        out!(
-            "{{\"scene\":\"{}\",\"method\":\"{}\",\"width\":{},\"height\":{},\"triangles\":{},\"threads\":{},\"runs\":{},\"median_ms\":{:.3},\"min_ms\":{:.3},\"max_ms\":{:.3}}}",
-            s.name,
-            method.name(),
-            view.width(),
-            view.height(),
-            s.shot.scene.triangles().len(),
-            rayon::current_num_threads(),
-            n,
-            median,
-            t[0],
-            t[n as usize - 1]
-        );
+        out!("{}", timing_line(&s.name, method.name(), &view, t));
     }
     let out = a
         .output

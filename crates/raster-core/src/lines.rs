@@ -12,6 +12,7 @@ use std::fmt;
 
 use glam::DVec2;
 
+use crate::framebuffer::Buffer;
 use crate::method::{Domain, DomainError, Report};
 use crate::view::View;
 use crate::visible::VisibleSet;
@@ -180,6 +181,57 @@ impl VisibleLines {
             out.push(line);
         }
         out
+    }
+}
+
+impl VisibleLines {
+    /// The drawing as an image (linear RGB): black visible pieces one pixel wide on white,
+    /// and with `hidden` the hidden pieces dashed in grey (3 px on, 2 off) beneath them.
+    /// Each pixel takes the coverage of a one-pixel-wide stroke at its centre (distance to
+    /// the segment), so lines are antialiased. O(sum of segment lengths).
+    #[must_use]
+    pub fn raster(&self, hidden: bool) -> Buffer<[f32; 3]> {
+        let (w, h) = (self.width, self.height);
+        let mut img = Buffer::new(w, h, [1.0f32; 3]);
+        let mut draw = |s: &LineSegment, ink: f32, dashed: bool| {
+            let ab = s.b - s.a;
+            let l2 = ab.length_squared();
+            if l2 == 0.0 {
+                return;
+            }
+            let len = l2.sqrt();
+            let lo = (s.a.min(s.b) - DVec2::splat(1.5)).max(DVec2::ZERO);
+            let hi = (s.a.max(s.b) + DVec2::splat(1.5)).min(DVec2::new(f64::from(w), f64::from(h)));
+            if lo.x >= hi.x || lo.y >= hi.y {
+                return;
+            }
+            for y in lo.y as u32..(hi.y.ceil() as u32).min(h) {
+                for x in lo.x as u32..(hi.x.ceil() as u32).min(w) {
+                    let c = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                    let t = ((c - s.a).dot(ab) / l2).clamp(0.0, 1.0);
+                    if dashed && (t * len).rem_euclid(5.0) > 3.0 {
+                        continue;
+                    }
+                    let d = (s.a + ab * t - c).length();
+                    let cover = (1.0 - (d - 0.5).max(0.0)).clamp(0.0, 1.0) as f32;
+                    if cover > 0.0 {
+                        let px = &mut img.as_mut_slice()[(y * w + x) as usize];
+                        for ch in px.iter_mut() {
+                            *ch = ch.min(1.0 - cover * (1.0 - ink));
+                        }
+                    }
+                }
+            }
+        };
+        if hidden {
+            for s in self.segments.iter().filter(|s| !s.visible) {
+                draw(s, 0.55, true);
+            }
+        }
+        for s in self.segments.iter().filter(|s| s.visible) {
+            draw(s, 0.0, false);
+        }
+        img
     }
 }
 

@@ -396,13 +396,13 @@ pub fn convex_objects(scene: &Scene) -> Vec<bool> {
                 .collect();
             verts.sort_unstable();
             verts.dedup();
-            let (lo, hi) = verts.iter().fold(
-                (DVec3::INFINITY, DVec3::NEG_INFINITY),
-                |(l, h), &v| {
-                    let p = pos[v as usize].as_dvec3();
-                    (l.min(p), h.max(p))
-                },
-            );
+            let (lo, hi) =
+                verts
+                    .iter()
+                    .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(l, h), &v| {
+                        let p = pos[v as usize].as_dvec3();
+                        (l.min(p), h.max(p))
+                    });
             let tol = CONVEX_TOLERANCE * (hi - lo).length();
             faces.into_iter().all(|f| {
                 let pts: Vec<DVec3> = scene
