@@ -24,6 +24,8 @@ pub enum Target {
     Method(Method),
     /// shading-local: tessellation, highlights, quads, wavelength samples.
     Shading,
+    /// The hidden-line methods of visibility-object: time per view with their counters.
+    Lines,
 }
 
 /// Every target: the registry's methods, then the shading curves.
@@ -31,7 +33,7 @@ static ALL: std::sync::LazyLock<Vec<Target>> = std::sync::LazyLock::new(|| {
     Method::ALL
         .iter()
         .map(|&m| Target::Method(m))
-        .chain([Target::Shading])
+        .chain([Target::Lines, Target::Shading])
         .collect()
 });
 
@@ -40,12 +42,14 @@ impl Target {
         match self {
             Target::Method(m) => m.name(),
             Target::Shading => "shading",
+            Target::Lines => "lines",
         }
     }
     fn curves(self, ctx: &Ctx) -> Result<Vec<Curve>> {
         match self {
             Target::Method(m) => m.curves(ctx),
             Target::Shading => crate::curves::shading_curves(ctx),
+            Target::Lines => Ok(vec![crate::curves_object::line_curve(ctx)?]),
         }
     }
 }
@@ -65,8 +69,8 @@ pub struct BenchArgs {
     /// Fewer points, smaller images, fewer repeats (a minute or so).
     #[arg(long)]
     quick: bool,
-    /// Only these curves: method names (their quality knobs) or `shading` (the shading
-    /// curves of shading-local). Default: all.
+    /// Only these curves: method names (their quality knobs), `lines` (the hidden-line
+    /// methods) or `shading` (the shading curves of shading-local). Default: all.
     targets: Vec<Target>,
     /// Also run every crate's criterion benches (`cargo bench --workspace --bench '*'`).
     #[arg(long)]

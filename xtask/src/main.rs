@@ -20,6 +20,8 @@ macro_rules! out_raw {
 mod bench;
 mod curves;
 mod curves_list;
+mod curves_object;
+mod lines;
 mod methods;
 mod render;
 mod scenes;

@@ -40,6 +40,8 @@ pub enum Method {
     Schumacker,
     /// The simple depth-sort painter, approximate (visibility-list-priority).
     DepthSort,
+    /// Back-face removal, exact for one closed convex object (visibility-object).
+    ConvexBackface,
 }
 
 impl clap::ValueEnum for Method {
@@ -53,7 +55,7 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 14] = [
+    pub const ALL: [Method; 15] = [
         Method::ZBuffer,
         Method::RayCast,
         Method::RayCastBrute,
@@ -68,6 +70,7 @@ impl Method {
         Method::Octree,
         Method::Schumacker,
         Method::DepthSort,
+        Method::ConvexBackface,
     ];
 
     /// The method object.
@@ -87,6 +90,7 @@ impl Method {
             Method::Octree => Box::new(visibility_list_priority::Octree::default()),
             Method::Schumacker => Box::new(visibility_list_priority::Schumacker::default()),
             Method::DepthSort => Box::new(visibility_list_priority::DepthSort::default()),
+            Method::ConvexBackface => Box::new(visibility_object::ConvexBackface),
         }
     }
 
@@ -122,7 +126,8 @@ impl Method {
             | Method::Newell
             | Method::Octree
             | Method::Schumacker
-            | Method::DepthSort => Vec::new(),
+            | Method::DepthSort
+            | Method::ConvexBackface => Vec::new(),
         }
     }
 
@@ -152,6 +157,7 @@ impl Method {
             Method::Octree => vec![crate::curves_list::octree_leaf_curve(ctx)?],
             Method::Schumacker => vec![crate::curves_list::schumacker_curve(ctx)?],
             Method::DepthSort => vec![crate::curves_list::painter_curve(ctx)?],
+            Method::ConvexBackface => vec![crate::curves_object::backface_curve(ctx)?],
         })
     }
 

@@ -20,6 +20,9 @@ use crate::methods::Method;
 pub struct StressArgs {
     /// Only these methods.
     methods: Vec<Method>,
+    /// Only these hidden-line methods (default: all, unless methods are given).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    lines: Vec<crate::methods::LineMethod>,
     /// Skip the largest resolutions (8192 x 8192).
     #[arg(long)]
     quick: bool,
@@ -45,6 +48,8 @@ struct Case {
     shot: Shot,
     reference: Option<Shot>,
     note: String,
+    /// Why the line check does not apply, if it does not.
+    no_lines: Option<&'static str>,
 }
 
 fn grid_base(w: u32, h: u32) -> Shot {
@@ -100,6 +105,7 @@ fn cases(quick: bool) -> Vec<Case> {
         shot,
         reference,
         note: note.into(),
+        no_lines: None,
     };
     let base = grid_base(192, 192);
     for (label, scale, offset) in [
@@ -123,12 +129,15 @@ fn cases(quick: bool) -> Vec<Case> {
         &format!("{n} zero-area faces: skipped and counted"),
     ));
     for w in [1e-4, 1e-2] {
-        v.push(case(
-            format!("slivers {w:.0e} px"),
-            testkit::stress::slivers(w, 192, 192),
-            None,
-            "",
-        ));
+        v.push(Case {
+            no_lines: Some("faces narrower than a pixel, which no id map shows"),
+            ..case(
+                format!("slivers {w:.0e} px"),
+                testkit::stress::slivers(w, 192, 192),
+                None,
+                "",
+            )
+        });
     }
     v.push(case(
         "vertices and edges on pixel centres".into(),
@@ -187,12 +196,15 @@ fn cases(quick: bool) -> Vec<Case> {
         sizes.push((8192, 8192));
     }
     for (w, h) in sizes {
-        v.push(case(
-            format!("resolution {w}x{h}"),
-            testkit::scenes::cornell_box(w, h),
-            None,
-            "",
-        ));
+        v.push(Case {
+            no_lines: (w * h == 1).then_some("an image of one pixel has no id boundaries"),
+            ..case(
+                format!("resolution {w}x{h}"),
+                testkit::scenes::cornell_box(w, h),
+                None,
+                "",
+            )
+        });
     }
     v
 }
@@ -245,7 +257,20 @@ fn smallest_gap(m: &dyn HiddenSurface) -> (Option<f64>, bool) {
 
 /// Runs `stress`.
 pub fn run(a: &StressArgs) -> Result<ExitCode> {
-    let methods = crate::chosen(&a.methods);
+    // `--lines` alone runs the line methods only.
+    let methods = if a.methods.is_empty() && !a.lines.is_empty() {
+        Vec::new()
+    } else {
+        crate::chosen(&a.methods)
+    };
+    let line_methods: Vec<crate::methods::LineMethod> = if !a.lines.is_empty() {
+        a.lines.clone()
+    } else if a.methods.is_empty() {
+        crate::methods::LineMethod::ALL.to_vec()
+    } else {
+        Vec::new()
+    };
+    let mut line_rows = Vec::new();
     let out = a
         .out
         .clone()
@@ -311,6 +336,40 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
             }
             rows.push(row);
             bar.inc(1);
+        }
+        // The line methods, drawing every edge, against f64 ray casting of the same view
+        // (the line check needs the depths of the scene as drawn).
+        if let Some(why) = c.no_lines {
+            for &m in &line_methods {
+                let method = m.instance(raster_core::EdgeSelection::All);
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    method.render_checked(&view)
+                }));
+                line_rows.push(crate::lines::LineRow {
+                    scene: c.name.clone(),
+                    method: m.name().into(),
+                    check: None,
+                    visible_px: 0.0,
+                    hidden_px: 0.0,
+                    ms: 0.0,
+                    pass: r.is_ok(),
+                    status: match r {
+                        Ok(Ok(_)) => format!("ran; not checked: {why}"),
+                        Ok(Err(e)) => format!("skipped: {e}"),
+                        Err(_) => "FAIL: panicked".into(),
+                    },
+                });
+            }
+        } else if !line_methods.is_empty() {
+            bar.set_message(format!("{} lines", c.name));
+            let own;
+            let visible = if c.reference.is_some() {
+                own = RayCast.render(&view).visible;
+                &own
+            } else {
+                &reference
+            };
+            line_rows.extend(crate::lines::check(&c.name, &view, &line_methods, visible));
         }
     }
     // Resolution caps: requests beyond them are refused with a clear error.
@@ -415,21 +474,28 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
             r.case, r.method, r.equal, r.ties, r.mismatches, r.error, r.status
         );
     }
+    let lines_table = crate::lines::table(&line_rows);
     let report = format!(
-        "# cargo xtask stress\n\nMachine: {}. Reference: f64 ray casting (raycast). error = mismatches / covered pixels.\n\n{}\n\n{table}\n## Nearly coplanar faces\n\n{gaps}",
+        "# cargo xtask stress\n\nMachine: {}. Reference: f64 ray casting (raycast). error = mismatches / covered pixels.\n\n{}\n\n{table}\n## Nearly coplanar faces\n\n{gaps}\n## Hidden lines (every edge, against f64 ray casting of the same view; at least {} each)\n\n{lines_table}",
         crate::bench::machine(),
         notes
             .iter()
             .map(|n| format!("- {n}"))
             .collect::<Vec<_>>()
-            .join("\n")
+            .join("\n"),
+        crate::lines::THRESHOLD
     );
-    out_raw!("{table}\n{gaps}");
+    out_raw!("{table}\n{gaps}\n{lines_table}");
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let p = out.join("report.md");
     raster_io::write_atomic(&p, report.as_bytes())?;
-    let failed = rows.iter().filter(|r| !r.pass).count();
-    out!("{} rows, {failed} failed", rows.len());
+    let failed =
+        rows.iter().filter(|r| !r.pass).count() + line_rows.iter().filter(|r| !r.pass).count();
+    out!(
+        "{} rows, {} line rows, {failed} failed",
+        rows.len(),
+        line_rows.len()
+    );
     out!("wrote {}", p.display());
     Ok(if failed == 0 {
         ExitCode::SUCCESS

@@ -22,6 +22,10 @@ pub struct VerifyArgs {
     /// Only these methods.
     #[arg(long, value_enum, value_delimiter = ',')]
     methods: Vec<Method>,
+    /// Only these hidden-line methods (default: all, unless `--methods` is given), checked
+    /// against the z-buffer's visible set and against one another.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    lines: Vec<crate::methods::LineMethod>,
     /// Size of the generated scenes.
     #[arg(long, default_value_t = 256)]
     size: u32,
@@ -60,7 +64,20 @@ struct Row {
 
 /// Runs `verify`.
 pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
-    let methods = crate::chosen(&a.methods);
+    // `--lines` alone runs the line methods only.
+    let methods = if a.methods.is_empty() && !a.lines.is_empty() {
+        Vec::new()
+    } else {
+        crate::chosen(&a.methods)
+    };
+    let line_methods: Vec<crate::methods::LineMethod> = if !a.lines.is_empty() {
+        a.lines.clone()
+    } else if a.methods.is_empty() {
+        crate::methods::LineMethod::ALL.to_vec()
+    } else {
+        Vec::new()
+    };
+    let mut line_rows = Vec::new();
     let out = a
         .out
         .clone()
@@ -188,6 +205,16 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             rows.push(row);
             bar.inc(1);
         }
+        if !line_methods.is_empty() {
+            bar.set_message(format!("{} lines", s.name));
+            let z = render(Method::ZBuffer, &mut rendered);
+            line_rows.extend(crate::lines::check(
+                &s.name,
+                &view,
+                &line_methods,
+                &rendered[z].1,
+            ));
+        }
     }
     bar.finish_and_clear();
     let mut table = String::from(
@@ -198,6 +225,13 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             table,
             "| {} | {} | {} | {} | {} | {} | {:.1} | {} |",
             r.scene, r.method, r.reference, r.equal, r.ties, r.mismatches, r.ms, r.status
+        );
+    }
+    let lines_table = crate::lines::table(&line_rows);
+    if !line_rows.is_empty() {
+        table = format!(
+            "{table}\n## Hidden lines (every edge, against the z-buffer's visible set; at least {} each)\n\n{lines_table}",
+            crate::lines::THRESHOLD
         );
     }
     out_raw!("{table}");
@@ -224,7 +258,18 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
     for w in &written {
         out!("wrote {}", w.display());
     }
-    Ok(if bad == 0 {
+    let line_ran = line_rows
+        .iter()
+        .filter(|r| !r.status.starts_with("skipped"))
+        .count();
+    let line_failed = line_rows.iter().filter(|r| !r.pass).count();
+    if !line_rows.is_empty() {
+        out!(
+            "{line_ran} line checks, {} skipped, {line_failed} failed",
+            line_rows.len() - line_ran
+        );
+    }
+    Ok(if bad == 0 && line_failed == 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE

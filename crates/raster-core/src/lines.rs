@@ -20,7 +20,7 @@ use crate::visible::VisibleSet;
 /// Which edges of the welded mesh a line drawing draws (intersection lines are always drawn).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum EdgeSelection {
-    /// Every edge but those between coplanar faces.
+    /// Every edge but those between coplanar faces (and those of zero-area faces only).
     All,
     /// Silhouettes, boundaries and non-manifold edges, and creases whose dihedral angle
     /// exceeds `crease_deg`.
@@ -49,7 +49,7 @@ impl EdgeSelection {
             .classify(view, crease)
             .iter()
             .map(|c| match self {
-                EdgeSelection::All => !c.coplanar,
+                EdgeSelection::All => !c.coplanar && !c.degenerate,
                 EdgeSelection::Feature { .. } => c.is_feature(),
             })
             .collect()

@@ -40,6 +40,9 @@ pub struct Edge {
     /// Its two faces are coplanar neighbours: both faces planar on one plane (exactly),
     /// facing the same way, so the edge is invisible in a drawing of the surface.
     pub coplanar: bool,
+    /// Every face using it has zero area (no plane): a segment, not the side of a surface,
+    /// which no drawing draws (as every surface method skips such faces).
+    pub degenerate: bool,
 }
 
 impl Edge {
@@ -74,13 +77,15 @@ pub struct EdgeClass {
     pub crease: bool,
     /// Between coplanar neighbours ([`Edge::coplanar`]).
     pub coplanar: bool,
+    /// Every face using it has zero area ([`Edge::degenerate`]).
+    pub degenerate: bool,
 }
 
 impl EdgeClass {
     /// A feature line of a drawing: boundary, silhouette or crease (non-manifold edges too).
     #[must_use]
     pub fn is_feature(&self) -> bool {
-        self.boundary || self.non_manifold || self.silhouette || self.crease
+        !self.degenerate && (self.boundary || self.non_manifold || self.silhouette || self.crease)
     }
 }
 
@@ -137,6 +142,7 @@ impl EdgeList {
                 first,
                 count: uses.len() as u32 - first,
                 coplanar: false,
+                degenerate: false,
             });
         }
         let mut list = Self {
@@ -148,13 +154,18 @@ impl EdgeList {
         let planar: Vec<bool> = (0..scene.face_count() as u32)
             .map(|f| exactly_planar(scene, f))
             .collect();
+        let flat: Vec<bool> = (0..scene.face_count() as u32)
+            .map(|f| anchor(scene, f).is_none())
+            .collect();
         for e in 0..list.edges.len() {
             let faces = list.faces(e as u32);
+            let degenerate = faces.iter().all(|u| flat[u.face as usize]);
             if faces.len() == 2 {
                 let (f, g) = (faces[0].face, faces[1].face);
                 list.edges[e].coplanar =
                     planar[f as usize] && planar[g as usize] && coplanar_pair(scene, f, g);
             }
+            list.edges[e].degenerate = degenerate;
         }
         list
     }
@@ -266,6 +277,7 @@ impl EdgeList {
                         .dihedral_angle(e, &normals)
                         .is_some_and(|a| a > threshold),
                     coplanar: edge.coplanar,
+                    degenerate: edge.degenerate,
                 }
             })
             .collect()
@@ -320,6 +332,29 @@ mod tests {
     use super::*;
     use crate::scene::SceneBuilder;
     use glam::Vec3;
+
+    #[test]
+    fn edges_of_zero_area_faces_only_are_degenerate() {
+        let mut b = SceneBuilder::new();
+        let p = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [2.0, 2.0]]
+            .map(|[x, y]| b.position(Vec3::new(x, y, 0.0)));
+        b.face(&[p[0], p[1], p[2]], 0);
+        // Collinear with the triangle's edge 1-2: zero area.
+        let m = b.position(Vec3::new(0.5, 0.5, 0.0));
+        b.face(&[p[1], m, p[2]], 0);
+        b.face(&[p[1], p[2], p[3]], 0);
+        let scene = b.build().unwrap();
+        let e = scene.edges();
+        let find = |a: u32, c: u32| {
+            e.edges()
+                .iter()
+                .find(|x| x.vertices == [a.min(c), a.max(c)])
+                .unwrap()
+        };
+        assert!(find(p[1], m).degenerate && find(m, p[2]).degenerate);
+        // Shared with a face of positive area: not degenerate.
+        assert!(!find(p[1], p[2]).degenerate && !find(p[0], p[1]).degenerate);
+    }
 
     fn cube(split_top: bool) -> Scene {
         let mut b = SceneBuilder::new();

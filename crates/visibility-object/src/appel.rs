@@ -26,23 +26,25 @@
 //! the counter `qi_inconsistencies` says so (zero on every scene of the suite).
 //!
 //! Domain: every vertex beyond the near plane (the near plane would cut faces into new
-//! contours). Cost: O(n) set-up for n triangles, then per line the contour edges whose image
-//! boxes meet its own (a uniform grid), O(log n) ray queries per start and per line for the
-//! faces it pierces. Ties and degenerate input: faces seen edge-on cover nothing and fold
-//! nothing; zero-length lines in the image are dropped.
-
-use std::collections::HashMap;
+//! contours). Cost: O(n) set-up for n triangles (each triangle's image orientation once, the
+//! triangulation's edges bucketed by vertex, a uniform grid of the triangles' view-space
+//! boxes), then per line the contour edges whose image boxes meet its own (a uniform grid of
+//! the image) and, for the faces it pierces, watertight segment tests on the triangles whose
+//! boxes meet its own (the view-space grid, or the view's BVH for a line whose box spans many
+//! cells: the same hits either way), and O(log n) ray queries per start. Ties and degenerate input: faces seen edge-on cover nothing and
+//! fold nothing; zero-length lines in the image are dropped.
 
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 use raster_core::predicates::{orient2d, orient3d};
+use raster_core::ray::WatertightRay;
 use raster_core::{
     BACKGROUND, Domain, EdgeSelection, HiddenLine, Interval, LineKind, Rect, RenderedLines, Report,
     Requirement, Side, View, VisibleLines,
 };
 
-use crate::lines::{Line, edge_lines, intersection_lines, pieces};
+use crate::lines::{Line, edge_lines, intersection_lines, pieces, pieces_into};
 
 /// Appel's quantitative invisibility.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -72,14 +74,198 @@ struct Prep<'v> {
     /// Triangles around each vertex (CSR).
     vt_start: Vec<u32>,
     vt: Vec<u32>,
+    /// The image orientation of each triangle as wound ([`Prep::side`] of its third vertex
+    /// against its first two; the same for every rotation of its vertices).
+    tri_side: Vec<Side>,
+    /// The triangles' boxes in a grid, for the faces a line pierces.
+    pierce: TriGrid,
 }
 
-/// A uniform grid of contour boxes over the image.
+/// A uniform grid of the view-space triangles' boxes (padded far beyond the rounding of the
+/// watertight triangle test), for segment queries: every triangle that the test reports a hit
+/// on has a box meeting the segment's, so a query finds what a BVH query would.
+struct TriGrid {
+    lo: DVec3,
+    inv_cell: f64,
+    dims: [i64; 3],
+    pad: f64,
+    /// Padded box of each triangle.
+    boxes: Vec<(DVec3, DVec3)>,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl TriGrid {
+    /// The most cells one segment query visits.
+    const MAX_CELLS: i64 = 512;
+
+    fn new(tris: &[[u32; 3]], vp: &[DVec3]) -> TriGrid {
+        let n = tris.len();
+        // Far beyond the test's few ulps of the coordinates' magnitude.
+        let size = vp.iter().fold(0.0f64, |m, p| m.max(p.abs().max_element()));
+        let pad = 1e-9 * size;
+        let boxes: Vec<(DVec3, DVec3)> = tris
+            .iter()
+            .map(|t| {
+                let [p, q, r] = t.map(|i| vp[i as usize]);
+                (
+                    p.min(q).min(r) - DVec3::splat(pad),
+                    p.max(q).max(r) + DVec3::splat(pad),
+                )
+            })
+            .collect();
+        let (lo, hi) = boxes.iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(l, h), b| (l.min(b.0), h.max(b.1)),
+        );
+        let mut g = TriGrid {
+            lo: if n == 0 { DVec3::ZERO } else { lo },
+            inv_cell: 0.0,
+            dims: [1; 3],
+            pad,
+            boxes,
+            start: vec![0; 2],
+            items: Vec::new(),
+        };
+        if n == 0 || !(hi - lo).is_finite() {
+            g.lo = DVec3::ZERO;
+            g.start = vec![0, n as u32];
+            g.items = (0..n as u32).collect();
+            return g;
+        }
+        let mean = g
+            .boxes
+            .iter()
+            .map(|b| (b.1 - b.0).max_element())
+            .sum::<f64>()
+            / n as f64;
+        let ext = hi - lo;
+        let diag = ext.max_element().max(f64::MIN_POSITIVE);
+        let mut cell = mean.max(diag / 256.0);
+        // Grow the cells until the cells and the insertions stay within a few per triangle.
+        loop {
+            g.inv_cell = 1.0 / cell;
+            g.dims = [ext.x, ext.y, ext.z].map(|e| ((e * g.inv_cell).floor() as i64 + 1).max(1));
+            let cells = g.dims.iter().product::<i64>() as f64;
+            let total: f64 = g
+                .boxes
+                .iter()
+                .map(|b| {
+                    let (a, c) = (g.cell_of(b.0), g.cell_of(b.1));
+                    ((c[0] - a[0] + 1) * (c[1] - a[1] + 1) * (c[2] - a[2] + 1)) as f64
+                })
+                .sum();
+            if (cells <= 4.0 * n as f64 + 64.0 && total <= 8.0 * n as f64 + 64.0) || cell >= diag {
+                break;
+            }
+            cell *= 2.0;
+        }
+        let cells = g.dims.iter().product::<i64>() as usize;
+        g.start = vec![0; cells + 1];
+        for b in &g.boxes {
+            let (a, c) = (g.cell_of(b.0), g.cell_of(b.1));
+            for z in a[2]..=c[2] {
+                for y in a[1]..=c[1] {
+                    for x in a[0]..=c[0] {
+                        let k = g.index([x, y, z]);
+                        g.start[k + 1] += 1;
+                    }
+                }
+            }
+        }
+        for k in 0..cells {
+            g.start[k + 1] += g.start[k];
+        }
+        let mut fill = g.start.clone();
+        g.items = vec![0; g.start[cells] as usize];
+        for (t, b) in g.boxes.iter().enumerate() {
+            let (a, c) = (g.cell_of(b.0), g.cell_of(b.1));
+            for z in a[2]..=c[2] {
+                for y in a[1]..=c[1] {
+                    for x in a[0]..=c[0] {
+                        let k = g.index([x, y, z]);
+                        g.items[fill[k] as usize] = t as u32;
+                        fill[k] += 1;
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    #[inline]
+    fn cell_of(&self, p: DVec3) -> [i64; 3] {
+        let q = (p - self.lo) * self.inv_cell;
+        let axis = |v: f64, d: i64| -> i64 {
+            if v.is_nan() {
+                0
+            } else {
+                (v.floor().clamp(0.0, (d - 1) as f64)) as i64
+            }
+        };
+        [
+            axis(q.x, self.dims[0]),
+            axis(q.y, self.dims[1]),
+            axis(q.z, self.dims[2]),
+        ]
+    }
+
+    #[inline]
+    fn index(&self, c: [i64; 3]) -> usize {
+        ((c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]) as usize
+    }
+
+    /// Calls `f(triangle, t)` for every triangle (but those `skip` names) that the watertight
+    /// test of the ray `a + t (b - a)` hits with `t` in `[tmin, tmax]`, once each, in no
+    /// particular order: the hits of [`raster_core::Bvh::all_hits`] with the same ray.
+    /// Returns false, having called nothing, when the segment's box spans more than
+    /// [`TriGrid::MAX_CELLS`] cells (a long diagonal line: the BVH is the better search).
+    fn hits(
+        &self,
+        [a, b]: [DVec3; 2],
+        (tmin, tmax): (f64, f64),
+        vertices: impl Fn(u32) -> [DVec3; 3],
+        skip: impl Fn(u32) -> bool,
+        mut f: impl FnMut(u32, f64),
+    ) -> bool {
+        let slo = a.min(b) - DVec3::splat(self.pad);
+        let shi = a.max(b) + DVec3::splat(self.pad);
+        let (c0, c1) = (self.cell_of(slo), self.cell_of(shi));
+        if (c1[0] - c0[0] + 1) * (c1[1] - c0[1] + 1) * (c1[2] - c0[2] + 1) > Self::MAX_CELLS {
+            return false;
+        }
+        let ray = WatertightRay::new(a, b - a);
+        for z in c0[2]..=c1[2] {
+            for y in c0[1]..=c1[1] {
+                for x in c0[0]..=c1[0] {
+                    let k = self.index([x, y, z]);
+                    for &t in &self.items[self.start[k] as usize..self.start[k + 1] as usize] {
+                        let (blo, bhi) = self.boxes[t as usize];
+                        let (olo, ohi) = (blo.max(slo), bhi.min(shi));
+                        // No overlap, or the pair belongs to another cell (the one holding
+                        // the low corner of the overlap).
+                        if olo.cmpgt(ohi).any() || self.cell_of(olo) != [x, y, z] || skip(t) {
+                            continue;
+                        }
+                        let [p, q, r] = vertices(t);
+                        if let Some(h) = ray.intersect(p, q, r, tmin, tmax) {
+                            f(t, h.t);
+                        }
+                    }
+                }
+            }
+        }
+        true
+    }
+}
+
+/// A uniform grid of contour boxes over the image (cell lists in CSR form).
 struct Grid {
     n: i64,
     lo: DVec2,
     cell: DVec2,
-    cells: Vec<Vec<u32>>,
+    start: Vec<u32>,
+    items: Vec<u32>,
 }
 
 impl Grid {
@@ -91,17 +277,36 @@ impl Grid {
             n,
             lo,
             cell,
-            cells: vec![Vec::new(); (n * n) as usize],
+            start: vec![0; (n * n) as usize + 1],
+            items: Vec::new(),
         };
-        for (i, r) in rects.iter().enumerate() {
-            let (x0, y0, x1, y1) = g.range(r);
+        let ranges: Vec<(i64, i64, i64, i64)> = rects.iter().map(|r| g.range(r)).collect();
+        for &(x0, y0, x1, y1) in &ranges {
             for y in y0..=y1 {
                 for x in x0..=x1 {
-                    g.cells[(y * n + x) as usize].push(i as u32);
+                    g.start[(y * n + x) as usize + 1] += 1;
+                }
+            }
+        }
+        for c in 0..(n * n) as usize {
+            g.start[c + 1] += g.start[c];
+        }
+        let mut fill = g.start.clone();
+        g.items = vec![0; g.start[(n * n) as usize] as usize];
+        for (i, &(x0, y0, x1, y1)) in ranges.iter().enumerate() {
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let c = (y * n + x) as usize;
+                    g.items[fill[c] as usize] = i as u32;
+                    fill[c] += 1;
                 }
             }
         }
         g
+    }
+    fn cell(&self, x: i64, y: i64) -> &[u32] {
+        let c = (y * self.n + x) as usize;
+        &self.items[self.start[c] as usize..self.start[c + 1] as usize]
     }
     fn range(&self, r: &Rect) -> (i64, i64, i64, i64) {
         let c = |v: f64, lo: f64, s: f64| {
@@ -168,17 +373,7 @@ impl<'v> Prep<'v> {
         let perspective = view.camera().is_perspective();
         let tris = scene.triangles();
         let tf = scene.triangle_faces();
-        // The third vertex of each triangle across each of its edges, by face.
-        let mut across: HashMap<(u32, u32), Vec<(u32, u32)>> = HashMap::new();
-        for (t, tri) in tris.iter().enumerate() {
-            for k in 0..3 {
-                let (i, j, o) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
-                across
-                    .entry((i.min(j), i.max(j)))
-                    .or_default()
-                    .push((tf[t], o));
-            }
-        }
+        let nv = vp.len();
         let mut prep = Prep {
             view,
             vp,
@@ -187,43 +382,74 @@ impl<'v> Prep<'v> {
             grid: Grid::new(&[], view.width(), view.height()),
             vt_start: Vec::new(),
             vt: Vec::new(),
+            tri_side: Vec::new(),
+            pierce: TriGrid::new(tris, vp),
         };
-        // Every edge of the triangulation: a face's own diagonals fold too where the face is
-        // not planar.
-        let mut keys: Vec<&(u32, u32)> = across.keys().collect();
-        keys.sort_unstable();
-        let contours: Vec<Contour> = keys
+        prep.tri_side = tris
             .par_iter()
-            .filter_map(|&&(i, j)| {
-                let list = &across[&(i, j)];
+            .map(|t| prep.side(vp[t[0] as usize], vp[t[1] as usize], vp[t[2] as usize]))
+            .collect();
+        // Every edge of the triangulation with the triangles across it (a face's own
+        // diagonals fold too where the face is not planar): the triangles' edges bucketed by
+        // their smaller vertex (counting sort), then by the larger one (stable), so that
+        // each edge's triangles keep triangle order.
+        let mut start = vec![0u32; nv + 1];
+        for tri in tris {
+            for k in 0..3 {
+                let (i, j) = (tri[k], tri[(k + 1) % 3]);
+                start[i.min(j) as usize + 1] += 1;
+            }
+        }
+        for v in 0..nv {
+            start[v + 1] += start[v];
+        }
+        // (larger vertex, triangle, the third vertex's side of the edge smaller -> larger).
+        let mut half: Vec<(u32, u32, Side)> = vec![(0, 0, Side::On); start[nv] as usize];
+        let mut fill = start.clone();
+        for (t, tri) in tris.iter().enumerate() {
+            let s = prep.tri_side[t];
+            for k in 0..3 {
+                let (i, j) = (tri[k], tri[(k + 1) % 3]);
+                // (i, j, third) is a rotation of the triangle: its side; (j, i, third) the
+                // opposite.
+                let side = if i < j { s } else { s.flip() };
+                let slot = &mut fill[i.min(j) as usize];
+                half[*slot as usize] = (i.max(j), t as u32, side);
+                *slot += 1;
+            }
+        }
+        let mut contours: Vec<Contour> = Vec::new();
+        for i in 0..nv {
+            let bucket = &mut half[start[i] as usize..start[i + 1] as usize];
+            bucket.sort_by_key(|h| h.0);
+            for list in bucket.chunk_by(|x, y| x.0 == y.0) {
+                let j = list[0].0;
                 let mut jump = 0i64;
-                for &(_, third) in list {
-                    let s = prep.side(vp[i as usize], vp[j as usize], vp[third as usize]);
+                for &(_, _, s) in list {
                     jump += match s {
                         Side::Back => 1,
                         Side::Front => -1,
                         Side::On => 0,
                     };
                 }
-                (jump != 0).then(|| {
-                    let (a, b) = (vp[i as usize], vp[j as usize]);
-                    Contour {
-                        ends: [i, j],
+                if jump != 0 {
+                    let (a, b) = (vp[i], vp[j as usize]);
+                    contours.push(Contour {
+                        ends: [i as u32, j],
                         faces: [
-                            list.first().map_or(BACKGROUND, |x| x.0),
-                            list.get(1).map_or(BACKGROUND, |x| x.0),
+                            list.first().map_or(BACKGROUND, |x| tf[x.1 as usize]),
+                            list.get(1).map_or(BACKGROUND, |x| tf[x.1 as usize]),
                         ],
                         jump,
                         depth: Interval::of([-a.z, -b.z]),
                         rect: Rect::of([view.project(a), view.project(b)]),
-                    }
-                })
-            })
-            .collect();
+                    });
+                }
+            }
+        }
         let rects: Vec<Rect> = contours.iter().map(|c| c.rect).collect();
         prep.grid = Grid::new(&rects, view.width(), view.height());
         prep.contours = contours;
-        let nv = vp.len();
         let mut count = vec![0u32; nv + 1];
         for tri in tris {
             for &v in tri {
@@ -313,15 +539,18 @@ impl<'v> Prep<'v> {
                 self.vp[tri[(k + 1) % 3] as usize],
                 self.vp[tri[(k + 2) % 3] as usize],
             );
-            let s_q = self.side(pv, p, q);
-            if s_q == Side::On
-                || self.side(pv, p, pw) != s_q
-                || self.side(pv, q, pw) != self.side(pv, q, p)
+            // `(pv, p, q)` is a rotation of the triangle: its side, and `(pv, q, p)` the
+            // opposite.
+            let s_q = self.tri_side[t as usize];
+            if s_q == Side::On || self.side(pv, p, pw) != s_q || self.side(pv, q, pw) != s_q.flip()
             {
                 continue;
             }
-            let anchor = [pv, p, q];
-            let eye = self.view.anchor_facing(anchor);
+            // Which way the triangle faces the eye: its plane against the eye, the image
+            // orientation reversed (perspective: `orient3d(pv, p, q, eye)` is
+            // `-orient3d(eye, pv, p, q)`), or the image orientation itself (orthographic).
+            let eye = if self.perspective { s_q.flip() } else { s_q };
+            debug_assert_eq!(eye, self.view.anchor_facing([pv, p, q]));
             let sw = Side::of(orient3d(pv, p, q, pw));
             if eye != Side::On && sw != Side::On && sw != eye {
                 n += 1;
@@ -333,7 +562,7 @@ impl<'v> Prep<'v> {
     /// The QI changes along `line` (parameter, change), sorted by parameter. Contour edges
     /// sharing an end with the line are skipped (their effect is the vertex rule's), and so
     /// are the edges of an intersection line's own faces (it ends on them).
-    fn events(&self, line: &Line, c: &mut Counts) -> Vec<(f64, i64)> {
+    fn events(&self, line: &Line, c: &mut Counts, seen: &mut Vec<u32>) -> Vec<(f64, i64)> {
         let (a, b) = (line.a, line.b);
         // An intersection line ends on edges of its own two faces.
         let edges_of_own = |ct: &Contour| {
@@ -343,15 +572,15 @@ impl<'v> Prep<'v> {
         let rect = Rect::of([self.view.project(a), self.view.project(b)]);
         let depth = Interval::of([-a.z, -b.z]);
         let (x0, y0, x1, y1) = self.grid.range(&rect);
-        let mut seen: Vec<u32> = Vec::new();
+        seen.clear();
         for y in y0..=y1 {
             for x in x0..=x1 {
-                seen.extend_from_slice(&self.grid.cells[(y * self.grid.n + x) as usize]);
+                seen.extend_from_slice(self.grid.cell(x, y));
             }
         }
         seen.sort_unstable();
         seen.dedup();
-        for ci in seen {
+        for &ci in seen.iter() {
             let ct = &self.contours[ci as usize];
             if line.ends.contains(&ct.ends[0]) || line.ends.contains(&ct.ends[1]) {
                 continue;
@@ -402,29 +631,41 @@ impl<'v> Prep<'v> {
         // them), not triangles at its end vertices (a segment from a triangle's corner meets
         // its plane only there).
         let tris = self.view.scene().triangles();
-        let skip = |h: &raster_core::Hit| -> bool {
+        let tf = self.view.scene().triangle_faces();
+        let skip = |t: u32| -> bool {
             if line.kind == LineKind::Intersection {
-                return line.faces.contains(&h.face);
+                return line.faces.contains(&tf[t as usize]);
             }
-            let t = tris[h.triangle as usize];
+            let t = tris[t as usize];
             t.contains(&line.ends[0]) || t.contains(&line.ends[1])
         };
         let margin = 1e-9;
-        self.view
-            .bvh()
-            .all_hits(a, b - a, margin, 1.0 - margin, |h| {
-                if skip(&h) {
-                    return;
+        let vertices = |t: u32| tris[t as usize].map(|i| self.vp[i as usize]);
+        let mut pierced = |t: u32, h: f64| {
+            let tri = vertices(t);
+            // Which way the triangle faces the eye (`View::anchor_facing`), from its image
+            // orientation as in `cover_at`.
+            let s = self.tri_side[t as usize];
+            let eye = if self.perspective { s.flip() } else { s };
+            debug_assert_eq!(eye, self.view.anchor_facing(tri));
+            let sa = Side::of(orient3d(tri[0], tri[1], tri[2], a));
+            if eye == Side::On || sa == Side::On {
+                return;
+            }
+            c.piercings += 1;
+            ev.push((h, if sa == eye { 1 } else { -1 }));
+        };
+        let range = (margin, 1.0 - margin);
+        if !self
+            .pierce
+            .hits([a, b], range, vertices, skip, &mut pierced)
+        {
+            self.view.bvh().all_hits(a, b - a, range.0, range.1, |h| {
+                if !skip(h.triangle) {
+                    pierced(h.triangle, h.t);
                 }
-                let tri = tris[h.triangle as usize].map(|i| self.vp[i as usize]);
-                let eye = self.view.anchor_facing(tri);
-                let sa = Side::of(orient3d(tri[0], tri[1], tri[2], a));
-                if eye == Side::On || sa == Side::On {
-                    return;
-                }
-                c.piercings += 1;
-                ev.push((h.t, if sa == eye { 1 } else { -1 }));
             });
+        }
         ev.sort_by(|x, y| x.0.total_cmp(&y.0));
         ev
     }
@@ -465,23 +706,17 @@ impl HiddenLine for Appel {
         let prep = Prep::new(view);
         let mut lines = edge_lines(view, &self.edges);
         // Silhouettes along the diagonals of faces that are not planar: contours of the
-        // surface as drawn, though not edges of the mesh.
-        let mesh_edges: std::collections::HashSet<(u32, u32)> = view
-            .scene()
-            .edges()
-            .edges()
-            .iter()
-            .map(|e| {
-                (
-                    e.vertices[0].min(e.vertices[1]),
-                    e.vertices[0].max(e.vertices[1]),
-                )
-            })
-            .collect();
+        // surface as drawn, though not edges of the mesh (the mesh's edges are sorted by
+        // their vertex pairs).
+        let mesh_edges = view.scene().edges().edges();
         let mut folds = 0u64;
         for ct in &prep.contours {
             let [i, j] = ct.ends;
-            if !mesh_edges.contains(&(i.min(j), i.max(j))) {
+            let key = [i.min(j), i.max(j)];
+            if mesh_edges
+                .binary_search_by(|e| e.vertices.cmp(&key))
+                .is_err()
+            {
                 folds += 1;
                 lines.push(Line {
                     a: prep.vp[i as usize],
@@ -497,19 +732,32 @@ impl HiddenLine for Appel {
         // Events along every line, in parallel.
         let per: Vec<(Vec<(f64, i64)>, Counts)> = lines
             .par_iter()
-            .map(|l| {
+            .map_init(Vec::new, |seen, l| {
                 let mut k = Counts::default();
-                let e = prep.events(l, &mut k);
+                let e = prep.events(l, &mut k, seen);
                 (e, k)
             })
             .collect();
-        // The drawn-edge graph: lines at each vertex.
+        // The drawn-edge graph: lines at each vertex (CSR, in line order).
         let nv = prep.vp.len();
-        let mut at: Vec<Vec<u32>> = vec![Vec::new(); nv];
-        for (i, l) in lines.iter().enumerate() {
-            at[l.ends[0] as usize].push(i as u32);
-            at[l.ends[1] as usize].push(i as u32);
+        let mut at_start = vec![0u32; nv + 1];
+        for l in &lines {
+            at_start[l.ends[0] as usize + 1] += 1;
+            at_start[l.ends[1] as usize + 1] += 1;
         }
+        for v in 0..nv {
+            at_start[v + 1] += at_start[v];
+        }
+        let mut at_fill = at_start.clone();
+        let mut at_list = vec![0u32; at_start[nv] as usize];
+        for (i, l) in lines.iter().enumerate() {
+            for &v in &l.ends {
+                at_list[at_fill[v as usize] as usize] = i as u32;
+                at_fill[v as usize] += 1;
+            }
+        }
+        let at =
+            |v: u32| &at_list[at_start[v as usize] as usize..at_start[v as usize + 1] as usize];
         let mut vertex_qi: Vec<Option<i64>> = vec![None; nv];
         let mut hidden: Vec<Vec<(f64, f64)>> = vec![Vec::new(); lines.len()];
         let mut done = vec![false; lines.len()];
@@ -534,7 +782,7 @@ impl HiddenLine for Appel {
             let mut stack = vec![v0];
             while let Some(v) = stack.pop() {
                 let qv = vertex_qi[v as usize].expect("set before it is pushed");
-                for &li in &at[v as usize] {
+                for &li in at(v) {
                     if done[li as usize] {
                         continue;
                     }
@@ -568,13 +816,13 @@ impl HiddenLine for Appel {
         for ((l, h), (_, k)) in lines.iter().zip(&mut hidden).zip(&per) {
             c += *k;
             c.lines += 1;
-            out.segments.extend(pieces(view, l, h));
+            pieces_into(view, l, h, &mut out.segments);
         }
         // Intersection lines: each its own start.
         let inter = intersection_lines(view);
         let segs: Vec<(Vec<raster_core::LineSegment>, Counts)> = inter
             .par_iter()
-            .map(|l| {
+            .map_init(Vec::new, |seen, l| {
                 let mut k = Counts {
                     intersection_lines: 1,
                     starts: 1,
@@ -584,7 +832,7 @@ impl HiddenLine for Appel {
                 // faces beside those edges begin or stop covering the line.
                 let skip = |f: u32| l.faces.contains(&f);
                 let q_mid = prep.layers_before(l.at(0.5), &skip, 1e-9);
-                let ev = prep.events(l, &mut k);
+                let ev = prep.events(l, &mut k, seen);
                 let before: i64 = ev.iter().filter(|e| e.0 < 0.5).map(|e| e.1).sum();
                 let q0 = q_mid - before;
                 let (mut h, _) = Prep::walk(q0, &ev, &mut k);

@@ -50,10 +50,20 @@ impl Line {
 #[must_use]
 pub fn edge_lines(view: &View<'_>, selection: &EdgeSelection) -> Vec<Line> {
     let edges = view.scene().edges();
-    let drawn = selection.drawn(view);
+    // Every edge but those between coplanar neighbours and those of zero-area faces only is
+    // drawn with `All` (what `EdgeSelection::drawn` says, without classifying every edge in
+    // the view).
+    let drawn = match selection {
+        EdgeSelection::All => Vec::new(),
+        EdgeSelection::Feature { .. } => selection.drawn(view),
+    };
+    let is_drawn = |e: u32| match selection {
+        EdgeSelection::All => !edges.get(e).coplanar && !edges.get(e).degenerate,
+        EdgeSelection::Feature { .. } => drawn[e as usize],
+    };
     let vp = view.view_positions();
     (0..edges.len() as u32)
-        .filter(|&e| drawn[e as usize])
+        .filter(|&e| is_drawn(e))
         .map(|e| {
             let [i, j] = edges.get(e).vertices;
             let f = edges.faces(e);
@@ -77,6 +87,10 @@ pub fn edge_lines(view: &View<'_>, selection: &EdgeSelection) -> Vec<Line> {
 /// space, in pair order.
 #[must_use]
 pub fn intersection_lines(view: &View<'_>) -> Vec<Line> {
+    // The scene keeps the number of crossing pairs (the same search): none, no lines.
+    if view.scene().intersections().none() {
+        return Vec::new();
+    }
     let tf = view.scene().triangle_faces();
     intersecting_pairs(view.scene())
         .par_iter()
@@ -99,30 +113,51 @@ pub fn intersection_lines(view: &View<'_>) -> Vec<Line> {
 /// are dropped; pieces of zero length are dropped.
 #[must_use]
 pub fn pieces(view: &View<'_>, line: &Line, hidden: &mut [(f64, f64)]) -> Vec<LineSegment> {
+    let mut out = Vec::new();
+    pieces_into(view, line, hidden, &mut out);
+    out
+}
+
+/// [`pieces`], appended to `out` (`hidden` is left sorted and merged in its prefix).
+pub fn pieces_into(
+    view: &View<'_>,
+    line: &Line,
+    hidden: &mut [(f64, f64)],
+    out: &mut Vec<LineSegment>,
+) {
     hidden.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let mut merged: Vec<(f64, f64)> = Vec::with_capacity(hidden.len());
-    for &(lo, hi) in hidden.iter() {
-        let (lo, hi) = (lo.max(0.0), hi.min(1.0));
+    // Merge in place: the first `m` entries are the clamped, disjoint hidden intervals.
+    let mut m = 0usize;
+    for k in 0..hidden.len() {
+        let (lo, hi) = (hidden[k].0.max(0.0), hidden[k].1.min(1.0));
         if hi <= lo {
             continue;
         }
-        match merged.last_mut() {
-            Some(last) if lo <= last.1 => last.1 = last.1.max(hi),
-            _ => merged.push((lo, hi)),
+        if m > 0 && lo <= hidden[m - 1].1 {
+            hidden[m - 1].1 = hidden[m - 1].1.max(hi);
+        } else {
+            hidden[m] = (lo, hi);
+            m += 1;
         }
     }
-    // Cut points with the visibility after each.
-    let mut cuts: Vec<(f64, bool)> = vec![(0.0, true)];
-    for &(lo, hi) in &merged {
-        cuts.push((lo, false));
-        cuts.push((hi, true));
-    }
-    cuts.push((1.0, true));
+    let merged = &hidden[..m];
+    // Cut points with the visibility after each: 0 (visible), then each interval's ends
+    // (hidden from its start, visible from its end), then 1.
+    let cut = |k: usize| -> (f64, bool) {
+        if k == 0 {
+            (0.0, true)
+        } else if k > 2 * m {
+            (1.0, true)
+        } else {
+            let (lo, hi) = merged[(k - 1) / 2];
+            if k % 2 == 1 { (lo, false) } else { (hi, true) }
+        }
+    };
     let far = view.camera().far();
     let depth = |t: f64| -line.at(t).z;
-    let mut out = Vec::new();
-    for w in cuts.windows(2) {
-        let ((t0, vis), (t1, _)) = (w[0], w[1]);
+    let first = out.len();
+    for k in 0..=2 * m {
+        let ((t0, vis), (t1, _)) = (cut(k), cut(k + 1));
         if t1 <= t0 {
             continue;
         }
@@ -147,6 +182,16 @@ pub fn pieces(view: &View<'_>, line: &Line, hidden: &mut [(f64, f64)]) -> Vec<Li
         if pa == pb {
             continue;
         }
+        // Neighbouring pieces of one visibility are one piece.
+        if out.len() > first
+            && let Some(last) = out.last_mut()
+            && last.visible == vis
+            && last.b == pa
+        {
+            last.b = pb;
+            last.depth[1] = -qb.z;
+            continue;
+        }
         out.push(LineSegment {
             a: pa,
             b: pb,
@@ -157,18 +202,6 @@ pub fn pieces(view: &View<'_>, line: &Line, hidden: &mut [(f64, f64)]) -> Vec<Li
             visible: vis,
         });
     }
-    // Neighbouring pieces of one visibility are one piece.
-    let mut merged: Vec<LineSegment> = Vec::with_capacity(out.len());
-    for s in out {
-        match merged.last_mut() {
-            Some(m) if m.visible == s.visible && m.b == s.a => {
-                m.b = s.b;
-                m.depth[1] = s.depth[1];
-            }
-            _ => merged.push(s),
-        }
-    }
-    merged
 }
 
 #[cfg(test)]

@@ -1,0 +1,196 @@
+//! Roberts and Appel against independent answers: the z-buffer's id map (line check), one
+//! another, analytic intersection lines, domains and thread counts.
+
+use glam::{DVec3, Vec3};
+use raster_core::{
+    Camera, EdgeSelection, HiddenLine, HiddenSurface, LineKind, Material, Projection, Requirement,
+    SceneBuilder, Shot, check_lines,
+};
+use visibility_image::ZBuffer;
+use visibility_object::{Appel, Roberts};
+
+const ALL: EdgeSelection = EdgeSelection::All;
+
+fn generated(name: &str, size: u32) -> Shot {
+    testkit::scenes::generated(size, size)
+        .into_iter()
+        .find(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no generated scene {name}"))
+        .shot
+}
+
+/// The line check of `m` on `shot`: every fraction at least 0.999.
+fn assert_checks(m: &dyn HiddenLine, shot: &Shot, what: &str) {
+    let view = shot.view().unwrap();
+    let z = ZBuffer::default().render(&view).visible;
+    let r = m.render_checked(&view).expect("in the domain");
+    let c = check_lines(&view, &r.lines, &z);
+    assert!(
+        c.soundness() >= 0.999 && c.hidden_soundness() >= 0.999 && c.completeness() >= 0.999,
+        "{} on {what}: {c:?} ({})",
+        m.name(),
+        r.report
+    );
+    assert!(c.visible_samples > 100, "{what}: nothing drawn");
+}
+
+#[test]
+fn appel_passes_the_line_check_on_closed_open_and_interpenetrating_scenes() {
+    for name in ["platonic_solids", "chamfer_cube", "cornell_box", "spot"] {
+        let shot = testkit::scenes::embedded(name, 160, 160).unwrap();
+        assert_checks(&Appel { edges: ALL }, &shot, name);
+    }
+    for name in [
+        "interpenetrating-boxes",
+        "csg-difference",
+        "concave-face",
+        "cyclic-overlap",
+        "orthographic",
+    ] {
+        assert_checks(&Appel { edges: ALL }, &generated(name, 160), name);
+    }
+}
+
+#[test]
+fn roberts_passes_the_line_check_and_agrees_with_appel() {
+    for shot in [
+        testkit::scenes::embedded("platonic_solids", 160, 160).unwrap(),
+        testkit::scenes::embedded("chamfer_cube", 160, 160).unwrap(),
+        generated("orthographic", 160),
+    ] {
+        assert_checks(&Roberts { edges: ALL }, &shot, "convex scene");
+        let view = shot.view().unwrap();
+        let r = Roberts { edges: ALL }.render(&view).lines;
+        let a = Appel { edges: ALL }.render(&view).lines;
+        let total = a.length(true) + a.length(false);
+        assert!(
+            (r.length(true) - a.length(true)).abs() <= 1e-6 * total,
+            "roberts {} appel {}",
+            r.length(true),
+            a.length(true)
+        );
+        assert!((r.length(false) - a.length(false)).abs() <= 1e-6 * total);
+    }
+}
+
+/// Two cubes overlapping in a corner: [-1, 1]^3 and [0, 2]^3 meet along six unit segments.
+fn corner_pair() -> Shot {
+    let mut b = SceneBuilder::new();
+    let m = b.material(Material::default());
+    b.object("a");
+    testkit::meshes::add_box(&mut b, Vec3::splat(-1.0), Vec3::splat(1.0), m);
+    b.object("b");
+    testkit::meshes::add_box(&mut b, Vec3::splat(0.0), Vec3::splat(2.0), m);
+    Shot {
+        scene: b.build().unwrap(),
+        camera: Camera::new(
+            DVec3::new(6.0, -4.0, 3.0),
+            DVec3::splat(0.5),
+            DVec3::Y,
+            Projection::Perspective { fovy_deg: 40.0 },
+            0.5,
+            40.0,
+        )
+        .unwrap(),
+        width: 200,
+        height: 200,
+    }
+}
+
+#[test]
+fn the_intersection_lines_of_two_cubes_are_six_unit_segments_and_are_drawn() {
+    let shot = corner_pair();
+    let view = shot.view().unwrap();
+    let lines = visibility_object::lines::intersection_lines(&view);
+    let length: f64 = lines.iter().map(|l| (l.b - l.a).length()).sum();
+    assert!(
+        (length - 6.0).abs() < 1e-9,
+        "{length} over {} lines",
+        lines.len()
+    );
+    let r = Appel { edges: ALL }.render(&view);
+    assert!(r.report.get("intersection_lines").unwrap() >= 6);
+    let drawn: f64 = r
+        .lines
+        .segments
+        .iter()
+        .filter(|s| s.kind == LineKind::Intersection && s.visible)
+        .map(|s| s.length())
+        .sum();
+    assert!(drawn > 20.0, "visible intersection lines: {drawn} px");
+    assert_checks(&Appel { edges: ALL }, &shot, "two cubes");
+    // Roberts does not draw intersection lines: its domain excludes them.
+    assert_eq!(
+        Roberts { edges: ALL }
+            .render_checked(&view)
+            .unwrap_err()
+            .requirement,
+        Requirement::NoIntersectingFaces
+    );
+}
+
+#[test]
+fn outside_their_domains_the_methods_say_which_requirement_fails() {
+    let spot = testkit::scenes::embedded("spot", 64, 64).unwrap();
+    let e = Roberts { edges: ALL }
+        .render_checked(&spot.view().unwrap())
+        .unwrap_err();
+    assert_eq!(e.requirement, Requirement::ConvexObjects);
+    assert!(e.to_string().contains("roberts"), "{e}");
+    let crossing = generated("near-far-crossing", 64);
+    let e = Appel { edges: ALL }
+        .render_checked(&crossing.view().unwrap())
+        .unwrap_err();
+    assert_eq!(e.requirement, Requirement::BeyondNearPlane);
+}
+
+#[test]
+fn feature_drawings_are_a_subset_of_every_edge() {
+    let shot = testkit::scenes::embedded("spot", 128, 128).unwrap();
+    let view = shot.view().unwrap();
+    let all = Appel { edges: ALL }.render(&view).lines;
+    let feature = Appel {
+        edges: EdgeSelection::Feature { crease_deg: 30.0 },
+    }
+    .render(&view)
+    .lines;
+    assert!(feature.length(true) < all.length(true));
+    assert!(feature.length(true) > 0.0);
+    let z = ZBuffer::default().render(&view).visible;
+    let c = check_lines(&view, &feature, &z);
+    assert!(
+        c.soundness() >= 0.999 && c.hidden_soundness() >= 0.999,
+        "{c:?}"
+    );
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let shots = [
+        testkit::scenes::embedded("spot", 96, 96).unwrap(),
+        generated("interpenetrating-boxes", 96),
+        testkit::scenes::embedded("platonic_solids", 96, 96).unwrap(),
+    ];
+    for shot in &shots {
+        let view = shot.view().unwrap();
+        let run = |threads: usize, m: &dyn HiddenLine| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| m.render(&view))
+        };
+        let methods: Vec<Box<dyn HiddenLine>> = vec![
+            Box::new(Appel { edges: ALL }),
+            Box::new(Roberts { edges: ALL }),
+        ];
+        for m in &methods {
+            if m.domain().violation_in(&view).is_some() {
+                continue;
+            }
+            let one = run(1, m.as_ref());
+            assert_eq!(run(2, m.as_ref()), one, "{}", m.name());
+            assert_eq!(run(8, m.as_ref()), one, "{}", m.name());
+        }
+    }
+}

@@ -1,0 +1,185 @@
+//! The line verify shared by `verify`, `stress` and `bench`: each registered hidden-line
+//! method, inside its domain, drawing every edge, checked against a visible set of the same
+//! view ([`raster_core::check_lines`]: soundness, hidden soundness, completeness, each at
+//! least [`THRESHOLD`]), and Roberts against Appel where both apply (visible lengths within
+//! [`AGREEMENT`] of the total).
+
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use raster_core::{EdgeSelection, LineCheck, View, VisibleSet};
+
+use crate::methods::LineMethod;
+
+/// The least soundness, hidden soundness and completeness a line method must reach.
+pub const THRESHOLD: f64 = 0.999;
+
+/// The largest difference of visible length between two line methods, relative to the
+/// total length of the drawing.
+pub const AGREEMENT: f64 = 1e-6;
+
+/// One line method on one view.
+#[derive(Debug, Clone)]
+pub struct LineRow {
+    /// Scene or case.
+    pub scene: String,
+    /// Method name, or `roberts = appel` for the agreement row.
+    pub method: String,
+    /// The check against the visible set, where the method ran.
+    pub check: Option<LineCheck>,
+    /// Visible length (px).
+    pub visible_px: f64,
+    /// Hidden length (px).
+    pub hidden_px: f64,
+    /// Wall time of the render, ms.
+    pub ms: f64,
+    /// ok, skipped ..., FAIL ...
+    pub status: String,
+    /// False where it failed.
+    pub pass: bool,
+}
+
+/// Runs `methods` on `view` (every edge) and checks each against `visible`; adds the
+/// Roberts-against-Appel row where both ran. Panics of a method are caught and failed.
+pub fn check(
+    scene: &str,
+    view: &View<'_>,
+    methods: &[LineMethod],
+    visible: &VisibleSet,
+) -> Vec<LineRow> {
+    let mut rows = Vec::new();
+    let mut lengths: Vec<(LineMethod, f64, f64)> = Vec::new();
+    for &m in methods {
+        let method = m.instance(EdgeSelection::All);
+        let mut row = LineRow {
+            scene: scene.to_owned(),
+            method: m.name().to_owned(),
+            check: None,
+            visible_px: 0.0,
+            hidden_px: 0.0,
+            ms: 0.0,
+            status: String::new(),
+            pass: true,
+        };
+        if let Some(req) = method.domain().violation_in(view) {
+            row.status = format!("skipped: outside domain ({req})");
+            rows.push(row);
+            continue;
+        }
+        let t = Instant::now();
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| method.render(view)));
+        row.ms = t.elapsed().as_secs_f64() * 1e3;
+        let Ok(r) = r else {
+            row.pass = false;
+            row.status = "FAIL: panicked".into();
+            rows.push(row);
+            continue;
+        };
+        let c = raster_core::check_lines(view, &r.lines, visible);
+        row.visible_px = r.lines.length(true);
+        row.hidden_px = r.lines.length(false);
+        lengths.push((m, row.visible_px, row.visible_px + row.hidden_px));
+        let low: Vec<String> = [
+            ("soundness", c.soundness()),
+            ("hidden", c.hidden_soundness()),
+            ("completeness", c.completeness()),
+        ]
+        .iter()
+        .filter(|(_, v)| *v < THRESHOLD)
+        .map(|(n, v)| format!("{n} {v:.5}"))
+        .collect();
+        row.check = Some(c);
+        row.pass = low.is_empty();
+        row.status = if row.pass {
+            "ok".into()
+        } else {
+            format!("FAIL: {} below {THRESHOLD}", low.join(", "))
+        };
+        rows.push(row);
+    }
+    let get = |m: LineMethod| lengths.iter().find(|l| l.0 == m);
+    if let (Some(r), Some(a)) = (get(LineMethod::Roberts), get(LineMethod::Appel)) {
+        let diff = (r.1 - a.1).abs() / a.2.max(f64::MIN_POSITIVE);
+        let pass = diff <= AGREEMENT;
+        rows.push(LineRow {
+            scene: scene.to_owned(),
+            method: "roberts = appel".into(),
+            check: None,
+            visible_px: r.1 - a.1,
+            hidden_px: 0.0,
+            ms: 0.0,
+            status: if pass {
+                format!("ok (visible lengths differ by {diff:.1e} of the total)")
+            } else {
+                format!("FAIL: visible lengths differ by {diff:.1e} of the total")
+            },
+            pass,
+        });
+    }
+    rows
+}
+
+/// The Markdown table of `rows`.
+pub fn table(rows: &[LineRow]) -> String {
+    let mut t = String::from(
+        "| scene | method | soundness | hidden | completeness | visible px | hidden px | ms | status |\n|---|---|---:|---:|---:|---:|---:|---:|---|\n",
+    );
+    for r in rows {
+        let f = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.5}"));
+        let _ = writeln!(
+            t,
+            "| {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {} |",
+            r.scene,
+            r.method,
+            f(r.check.map(|c| c.soundness())),
+            f(r.check.map(|c| c.hidden_soundness())),
+            f(r.check.map(|c| c.completeness())),
+            r.visible_px,
+            r.hidden_px,
+            r.ms,
+            r.status
+        );
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_methods_pass_and_agree_on_the_platonic_solids() {
+        let shot = testkit::scenes::embedded("platonic_solids", 128, 128).expect("embedded");
+        let view = shot.view().unwrap();
+        let z = crate::methods::Method::ZBuffer
+            .instance()
+            .render(&view)
+            .visible;
+        let rows = check("platonic", &view, &LineMethod::ALL, &z);
+        assert_eq!(rows.len(), 3, "{}", table(&rows));
+        assert!(rows.iter().all(|r| r.pass), "{}", table(&rows));
+        assert!(rows[0].visible_px > 100.0);
+    }
+
+    #[test]
+    fn a_wrong_visible_set_fails_the_check() {
+        // The drawing of one view checked against the id map of another.
+        let a = testkit::scenes::embedded("platonic_solids", 96, 96).expect("embedded");
+        let mut b = a.clone();
+        b.camera = raster_core::Camera::new(
+            a.camera.eye() * 1.3,
+            a.camera.target(),
+            a.camera.up(),
+            a.camera.projection(),
+            a.camera.near(),
+            a.camera.far(),
+        )
+        .unwrap();
+        let z = crate::methods::Method::ZBuffer
+            .instance()
+            .render(&b.view().unwrap())
+            .visible;
+        let rows = check("moved", &a.view().unwrap(), &[LineMethod::Appel], &z);
+        assert!(!rows[0].pass, "{}", table(&rows));
+    }
+}
