@@ -121,6 +121,27 @@ fn cases(quick: bool) -> Vec<Case> {
             "against ray casting of the untransformed scene",
         ));
     }
+    // One closed convex object (the domain of back-face removal), on the same grid.
+    let single = {
+        let mut b = raster_core::SceneBuilder::new();
+        let m = b.material(raster_core::Material::default());
+        testkit::meshes::add_transformed_box(&mut b, Vec3::splat(-3.0), Vec3::splat(3.0), m, |p| {
+            // A sheared box: faces at every slope, corners on the 1/16 grid.
+            Vec3::new(p.x + p.y / 2.0, p.y, p.z - p.x / 4.0)
+        });
+        Shot {
+            scene: b.build().expect("valid"),
+            ..base.clone()
+        }
+    };
+    for (label, scale, offset) in [("translate 1e6", 1.0, 1e6), ("scale 1e-4", 1e-4, 0.0)] {
+        v.push(case(
+            format!("one convex object, {label}"),
+            transformed(&single, scale, offset),
+            Some(single.clone()),
+            "against ray casting of the untransformed scene",
+        ));
+    }
     let (deg, n) = testkit::stress::degenerate_faces(128, 128);
     v.push(case(
         "degenerate faces".into(),

@@ -272,8 +272,14 @@ pub trait HiddenLine: Send + Sync {
 pub struct LineCheck {
     /// Points sampled along visible pieces (every half pixel, inside the image).
     pub visible_samples: u64,
-    /// Of those, the ones within 1 px of a boundary between two ids of the visible set.
+    /// Of those, the ones within 1 px of a boundary between two ids of the visible set (or
+    /// of the image's border).
     pub on_boundary: u64,
+    /// Of those, the ones off every boundary where the one face seen within 1 px is one of
+    /// the line's own or lies behind the point: pieces of faces too thin to cover a pixel
+    /// centre, which an id map cannot show (left out of soundness; a piece drawn over a
+    /// nearer face is never left out).
+    pub sub_pixel: u64,
     /// Points sampled along hidden pieces.
     pub hidden_samples: u64,
     /// Of those, the ones with a nearer surface within 1 px in the visible set.
@@ -289,10 +295,11 @@ pub struct LineCheck {
 }
 
 impl LineCheck {
-    /// Fraction of visible samples on an id boundary (1 when there are none).
+    /// Fraction of visible samples on an id boundary, of those not left out as sub-pixel
+    /// (1 when there are none).
     #[must_use]
     pub fn soundness(&self) -> f64 {
-        ratio(self.on_boundary, self.visible_samples)
+        ratio(self.on_boundary, self.visible_samples - self.sub_pixel)
     }
     /// Fraction of hidden samples behind a nearer surface.
     #[must_use]
@@ -312,7 +319,9 @@ fn ratio(a: u64, b: u64) -> f64 {
 
 /// Checks `lines` against `visible`, both of `view` (independently of how either was made):
 /// soundness (points along visible pieces lie within 1 px of a boundary between two face
-/// ids, or a face and the background; points along hidden pieces have a nearer surface
+/// ids, a face and the background, or the image's border; points in front of every surface
+/// within 1 px, on faces too thin for the id map, are counted apart; points along hidden
+/// pieces have a nearer surface
 /// within 1 px) and completeness (every boundary between two ids in the image lies within
 /// 1 px of a visible piece, except boundaries between faces in one plane, and boundaries
 /// that are depth ties, counted apart). Meaningful for
@@ -324,6 +333,7 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
     let ids = visible.ids();
     let depth = visible.depth();
     let perspective = view.camera().is_perspective();
+    let nf = view.scene().face_count() as u32;
     let mut c = LineCheck::default();
     let inside = |p: DVec2| p.x >= 0.0 && p.y >= 0.0 && p.x < f64::from(w) && p.y < f64::from(h);
     // Pixels whose centres lie within 1.5 px of p (1 px of tolerance around the pixel a
@@ -360,7 +370,24 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
             if s.visible {
                 c.visible_samples += 1;
                 let mut first: Option<u32> = None;
+                // The image's own border is a boundary (with what lies outside it, which no
+                // id map shows): a pixel centre within 1.5 px that falls outside the image.
                 let mut boundary = false;
+                {
+                    let (mut y, y1) = ((p.y - 2.0).floor(), (p.y + 1.0).ceil());
+                    while y <= y1 && !boundary {
+                        let mut x = (p.x - 2.0).floor();
+                        while x <= (p.x + 1.0).ceil() {
+                            let off = x < 0.0 || y < 0.0 || x >= f64::from(w) || y >= f64::from(h);
+                            if off && (DVec2::new(x + 0.5, y + 0.5) - p).length() <= 1.5 {
+                                boundary = true;
+                                break;
+                            }
+                            x += 1.0;
+                        }
+                        y += 1.0;
+                    }
+                }
                 near(p, &mut |x, y| {
                     let id = ids.as_slice()[(y * w + x) as usize];
                     match first {
@@ -369,7 +396,19 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
                         Some(_) => {}
                     }
                 });
-                c.on_boundary += u64::from(boundary);
+                if boundary {
+                    c.on_boundary += 1;
+                } else if first.is_some_and(|f| {
+                    // One face seen around it, one of the line's own (the other side too
+                    // thin for a pixel centre), or in front of it at the point itself
+                    // (exact depth of its triangles there): the line's faces are too thin
+                    // to cover a pixel centre (slivers, sharp corners, tiny pieces).
+                    f >= nf
+                        || s.faces.contains(&f)
+                        || crate::visible::face_depth(view, f, p) > d * (1.0 + 1e-6)
+                }) {
+                    c.sub_pixel += 1;
+                }
             } else {
                 c.hidden_samples += 1;
                 let mut nearer = false;
@@ -383,7 +422,6 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
     }
     // Faces in one plane (neighbours or not, exactly): no drawn edge separates them.
     let scene = view.scene();
-    let nf = scene.face_count() as u32;
     let mut coplanar: std::collections::HashMap<(u32, u32), bool> =
         std::collections::HashMap::new();
     let mut same_plane = |f: u32, g: u32| -> bool {

@@ -519,6 +519,105 @@ impl<'v> Prep<'v> {
         n
     }
 
+    /// Whether the image of `x` lies exactly on the image of an edge of a triangle in front of
+    /// it (of `hit` those the ray test reported, or of a contour edge the test may have missed
+    /// by the rounding of its shear): where a ray count is not the count of any side of the
+    /// point (the closed test counts both triangles at an edge, or a face whose corner or edge
+    /// the point only touches), so no start may be counted there. Exact.
+    fn on_edge_image(&self, x: DVec3, hit: &[u32], incident: &dyn Fn(&[u32; 2]) -> bool) -> bool {
+        let tris = self.view.scene().triangles();
+        for &t in hit {
+            let [p, q, r] = tris[t as usize].map(|i| self.vp[i as usize]);
+            if self.side(p, q, x) == Side::On
+                || self.side(q, r, x) == Side::On
+                || self.side(r, p, x) == Side::On
+            {
+                return true;
+            }
+        }
+        let px = self.view.project(x);
+        let cell = Rect::of([px, px]);
+        let (x0, y0, x1, y1) = self.grid.range(&cell);
+        for cy in y0..=y1 {
+            for cx in x0..=x1 {
+                for &ci in self.grid.cell(cx, cy) {
+                    let ct = &self.contours[ci as usize];
+                    if incident(&ct.ends) || ct.depth.lo > -x.z || !ct.rect.overlaps(&cell) {
+                        continue;
+                    }
+                    let (c0, c1) = (self.vp[ct.ends[0] as usize], self.vp[ct.ends[1] as usize]);
+                    if self.side(c0, c1, x) == Side::On {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    /// [`Prep::layers_before`] with the triangles it counted, and whether the count is
+    /// ambiguous ([`Prep::on_edge_image`]).
+    fn start_count(
+        &self,
+        p: DVec3,
+        skip: &dyn Fn(u32) -> bool,
+        margin: f64,
+        incident: &dyn Fn(&[u32; 2]) -> bool,
+    ) -> (i64, bool) {
+        let bvh = self.view.bvh();
+        let mut hit: Vec<u32> = Vec::new();
+        let mut count = |h: raster_core::Hit, limit: f64| {
+            if h.t < limit && !skip(h.triangle) {
+                hit.push(h.triangle);
+            }
+        };
+        if self.perspective {
+            bvh.all_hits(DVec3::ZERO, p, 0.0, 1.0, |h| count(h, 1.0 - margin));
+        } else {
+            let reach = (-self.view.camera().near() - p.z).max(0.0) + 1.0;
+            let origin = p + DVec3::Z * reach;
+            bvh.all_hits(origin, -DVec3::Z, 0.0, reach, |h| {
+                count(h, reach * (1.0 - margin));
+            });
+        }
+        let fragile = self.on_edge_image(p, &hit, incident);
+        (hit.len() as i64, fragile)
+    }
+
+    /// The QI at the start of `line` from a ray count at an inner point: the middle of the
+    /// longest gap between its events where the count is not ambiguous (the middle of the
+    /// longest gap if there is none), less the events before it. `skip`: triangles the
+    /// count leaves out (those the line lies in).
+    fn inner_start(&self, line: &Line, ev: &[(f64, i64)], skip: &dyn Fn(u32) -> bool) -> i64 {
+        let mut cuts: Vec<f64> = Vec::with_capacity(ev.len() + 2);
+        cuts.push(0.0);
+        cuts.extend(ev.iter().map(|e| e.0.clamp(0.0, 1.0)));
+        cuts.push(1.0);
+        let mut gaps: Vec<(f64, f64)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
+        // Longest first; ties in parameter order (a stable sort).
+        gaps.sort_by(|x, y| (y.1 - y.0).total_cmp(&(x.1 - x.0)));
+        let incident = |e: &[u32; 2]| line.ends.contains(&e[0]) || line.ends.contains(&e[1]);
+        let mut first = None;
+        for &(lo, hi) in gaps.iter().take(4) {
+            for f in [0.5, 0.25, 0.75] {
+                let t = lo + (hi - lo) * f;
+                if !(t > lo && t < hi) {
+                    continue;
+                }
+                let (n, fragile) = self.start_count(line.at(t), skip, 1e-9, &incident);
+                let before: i64 = ev.iter().filter(|e| e.0 < t).map(|e| e.1).sum();
+                if !fragile {
+                    return n - before;
+                }
+                first.get_or_insert(n - before);
+            }
+        }
+        first.unwrap_or_else(|| {
+            let (n, _) = self.start_count(line.at(0.5), skip, 1e-9, &incident);
+            n - ev.iter().filter(|e| e.0 < 0.5).map(|e| e.1).sum::<i64>()
+        })
+    }
+
     /// The triangles around mesh vertex `v` (but those holding the edge itself) that cover the
     /// start of the edge from `v` towards `w`: `w`'s direction strictly inside the triangle's
     /// corner at `v` in the image, and `w` strictly behind the triangle's plane.
@@ -773,13 +872,43 @@ impl HiddenLine for Appel {
             if done[start] {
                 continue;
             }
-            let v0 = lines[start].ends[0];
-            if vertex_qi[v0 as usize].is_none() {
-                c.starts += 1;
-                let skip = incident(v0);
-                vertex_qi[v0 as usize] = Some(prep.layers_before(prep.vp[v0 as usize], &skip, 0.0));
+            // A start where the ray count is the QI of every side of the point: an end of
+            // the line whose image lies on no edge image in front of it, or else an inner
+            // point of the line.
+            c.starts += 1;
+            let l0 = &lines[start];
+            let mut stack = Vec::new();
+            for &v in &l0.ends {
+                let tf = view.scene().triangle_faces();
+                let faces = incident(v);
+                let skip = |t: u32| faces(tf[t as usize]);
+                let at_v = |e: &[u32; 2]| e.contains(&v);
+                let (n, fragile) = prep.start_count(prep.vp[v as usize], &skip, 0.0, &at_v);
+                if !fragile {
+                    vertex_qi[v as usize] = Some(n);
+                    stack.push(v);
+                    break;
+                }
             }
-            let mut stack = vec![v0];
+            if stack.is_empty() {
+                let tris = view.scene().triangles();
+                let skip = |t: u32| {
+                    let t = tris[t as usize];
+                    t.contains(&l0.ends[0]) && t.contains(&l0.ends[1])
+                };
+                let (ev, _) = &per[start];
+                let q0 = prep.inner_start(l0, ev, &skip);
+                let (h, q1) = Prep::walk(q0, ev, &mut c);
+                hidden[start] = h;
+                done[start] = true;
+                let [a, b] = l0.ends;
+                for (v, qv) in [(a, q0 - prep.cover_at(a, b)), (b, q1 - prep.cover_at(b, a))] {
+                    if vertex_qi[v as usize].is_none() {
+                        vertex_qi[v as usize] = Some(qv);
+                        stack.push(v);
+                    }
+                }
+            }
             while let Some(v) = stack.pop() {
                 let qv = vertex_qi[v as usize].expect("set before it is pushed");
                 for &li in at(v) {

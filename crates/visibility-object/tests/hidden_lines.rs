@@ -194,3 +194,25 @@ fn results_do_not_depend_on_the_thread_count() {
         }
     }
 }
+
+#[test]
+fn the_check_fails_a_drawing_with_visibility_flipped() {
+    for shot in [
+        testkit::scenes::embedded("platonic_solids", 128, 128).unwrap(),
+        generated("random-triangles", 128),
+    ] {
+        let view = shot.view().unwrap();
+        let z = ZBuffer::default().render(&view).visible;
+        let mut lines = Appel { edges: ALL }.render(&view).lines;
+        for s in &mut lines.segments {
+            s.visible = !s.visible;
+        }
+        let c = check_lines(&view, &lines, &z);
+        // Hidden soundness looks 1 px around: the faces beside a visible edge are often
+        // nearer than it, so it is the weakest of the three.
+        assert!(
+            c.soundness() < 0.9 && c.completeness() < 0.9 && c.hidden_soundness() < 0.99,
+            "{c:?}"
+        );
+    }
+}
