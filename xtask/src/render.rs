@@ -74,6 +74,36 @@ pub struct RenderArgs {
     /// Also draw the hidden pieces of a line drawing, dashed, in `<g id="hidden">`.
     #[arg(long)]
     hidden: bool,
+    /// Global illumination instead of the local model over a visible set: `raytrace`
+    /// (Whitted: shadows, reflection, refraction).
+    #[arg(long, value_enum, value_name = "METHOD")]
+    global: Option<GlobalArg>,
+    /// Ray tracing: bounces (the primary ray is depth 0; 0 is ray casting with shadows).
+    #[arg(long, value_name = "D", default_value_t = 5)]
+    max_depth: u32,
+    /// Ray tracing: rays whose weight falls below W are not traced (0: no cut-off).
+    #[arg(long, value_name = "W", default_value_t = 1e-3)]
+    min_weight: f32,
+    /// Ray tracing: samples per pixel, stratified (1: the pixel centre).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    spp: u32,
+    /// Ray tracing: one sample per pixel, then `--spp` (at least 4) where neighbours differ.
+    #[arg(long)]
+    adaptive: bool,
+    /// Ray tracing: weight illum 4 and 6 by Fresnel reflectance, as illum 7 is.
+    #[arg(long)]
+    fresnel: bool,
+    /// Ray tracing: shadow rays pass transmissive surfaces, attenuated by 1 - d
+    /// (non-physical; by default they block).
+    #[arg(long)]
+    shadow_transmission: bool,
+}
+
+/// `--global`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum GlobalArg {
+    /// Whitted ray tracing (the `raytrace` crate).
+    Raytrace,
 }
 
 /// `--edges`.
@@ -274,6 +304,97 @@ fn run_lines(a: &RenderArgs, lm: crate::methods::LineMethod) -> Result<ExitCode>
     Ok(ExitCode::SUCCESS)
 }
 
+/// The ray tracer's options from the arguments.
+pub fn trace_options(a: &RenderArgs) -> raytrace::TraceOptions {
+    let shade = a.shade_options();
+    raytrace::TraceOptions {
+        max_depth: a.max_depth,
+        min_weight: a.min_weight,
+        spp: a.spp,
+        adaptive: a.adaptive,
+        fresnel: a.fresnel,
+        shadow_transmission: a.shadow_transmission,
+        normals: shade.normals,
+        crease: shade.crease.or(raytrace::TraceOptions::default().crease),
+        samples: shade.samples,
+        model: shade.model,
+        ..raytrace::TraceOptions::default()
+    }
+}
+
+/// Runs `render --global raytrace`.
+fn run_raytrace(a: &RenderArgs) -> Result<ExitCode> {
+    if let Some(o) = &a.output {
+        let ext = o
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        anyhow::ensure!(
+            matches!(ext.as_deref(), Some("png" | "exr")),
+            "{}: unsupported image type: use .png (8-bit sRGB, clamped) or .exr (linear, unclamped)",
+            o.display()
+        );
+    }
+    anyhow::ensure!(
+        a.svg.is_none() && !a.transparency && a.ids.is_none() && a.depth.is_none(),
+        "--svg, --transparency, --ids and --depth belong to surface methods, not to --global raytrace"
+    );
+    let mut s = resolve(&a.scene)?;
+    if let Some(w) = a.width {
+        s.shot.width = w;
+    }
+    if let Some(h) = a.height {
+        s.shot.height = h;
+    }
+    let tracer = raytrace::Tracer::new(&s.shot.scene, trace_options(a))?;
+    let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
+    let bar = indicatif::ProgressBar::new(u64::from(view.height()));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} rows {elapsed}")
+            .expect("template"),
+    );
+    let start = Instant::now();
+    let mut traced = tracer.render_with_progress(&view, &|rows| bar.inc(rows));
+    let first_ms = start.elapsed().as_secs_f64() * 1e3;
+    bar.finish_and_clear();
+    if let Some(n) = a.time {
+        let t: Vec<f64> = (0..n.max(1))
+            .map(|_| {
+                let s = Instant::now();
+                traced = tracer.render(&view);
+                s.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        out!("{}", timing_line(&s.name, "raytrace", &view, t));
+    }
+    let out = a
+        .output
+        .clone()
+        .unwrap_or_else(|| crate::out_dir().join(format!("{}.png", s.name)));
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    raster_io::write_image(&out, &traced.image)?;
+    let c = &traced.counts;
+    let secs = first_ms / 1e3;
+    out!(
+        "traced {} at {}x{} in {:.1} ms (first run): {} rays ({:.2} M/s): primary {}, shadow {}, reflection {}, refraction {}",
+        s.name,
+        view.width(),
+        view.height(),
+        first_ms,
+        c.rays(),
+        c.rays() as f64 / secs.max(1e-9) / 1e6,
+        c.primary,
+        c.shadow,
+        c.reflection,
+        c.refraction
+    );
+    out!("{}", c.report());
+    out!("wrote {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Runs `render`.
 pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     if let Some(c) = a.crease {
@@ -284,6 +405,9 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     }
     if let Some(lm) = a.lines {
         return run_lines(a, lm);
+    }
+    if let Some(GlobalArg::Raytrace) = a.global {
+        return run_raytrace(a);
     }
     if let Some(o) = &a.output {
         let ext = o

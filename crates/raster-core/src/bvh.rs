@@ -740,6 +740,34 @@ impl Bvh {
     }
 }
 
+impl Bvh {
+    /// Whether anything (other than face `exclude`) is hit with `t` in `[tmin, tmax]` among
+    /// `leaves` (which must hold every leaf the ray can reach: [`Bvh::leaves_in`] for a
+    /// frustum holding the ray, whose origin extent covers the ray's origin): the same answer
+    /// as [`Bvh::occluded`], for bundles of shadow rays ([`Frustum::toward_point`],
+    /// [`Frustum::along`]). Stops at the first hit.
+    #[must_use]
+    pub fn occluded_in(
+        &self,
+        leaves: &LeafList,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+        exclude: Option<u32>,
+    ) -> bool {
+        let wr = WatertightRay::new(origin, dir);
+        let inv = DVec3::ONE / dir;
+        leaves.leaves.iter().any(|leaf| {
+            slab(origin, dir, inv, leaf.lo, leaf.hi, tmin, tmax)
+                && (leaf.first..leaf.first + leaf.count).any(|slot| {
+                    let (v, face, _) = &self.tris[slot as usize];
+                    Some(*face) != exclude && wr.intersect(v[0], v[1], v[2], tmin, tmax).is_some()
+                })
+        })
+    }
+}
+
 /// Where the ray enters box `[lo, hi]` within `[tmin, tmax]`, or None when it misses it.
 /// Conservative for any origin: the box is first widened by `gamma(8)` of its largest
 /// coordinate relative to the origin, which covers the rounding of the watertight triangle
@@ -896,6 +924,84 @@ impl Frustum {
         }
     }
 
+    /// The frustum with its apex at `apex` that holds every segment from `apex` to one of
+    /// `points` (shadow rays toward a point light, from several surface points): four planes
+    /// through the apex around the points' directions, widened by 1e-6 of their spread (and
+    /// 1e-9 radians) against rounding. None when the points do not all lie strictly on one
+    /// side of a plane through the apex (no such frustum), or there are none.
+    #[must_use]
+    pub fn toward_point(apex: DVec3, points: &[DVec3]) -> Option<Self> {
+        let sum: DVec3 = points.iter().map(|&p| (p - apex).normalize_or_zero()).sum();
+        let c = sum.normalize_or_zero();
+        if c == DVec3::ZERO || !c.is_finite() {
+            return None;
+        }
+        let (u, v) = c.any_orthonormal_pair();
+        let (mut lo, mut hi) = (glam::DVec2::INFINITY, glam::DVec2::NEG_INFINITY);
+        for &p in points {
+            let e = p - apex;
+            let z = e.dot(c);
+            if z.is_nan() || z <= 0.0 {
+                return None;
+            }
+            let q = glam::DVec2::new(e.dot(u), e.dot(v)) / z;
+            lo = lo.min(q);
+            hi = hi.max(q);
+        }
+        let m = (hi - lo).max_element() * 1e-6 + 1e-9;
+        let (lo, hi) = (lo - m, hi + m);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        let d = |a: f64, b: f64| c + u * a + v * b;
+        let mut f = Self::from_corner_rays([
+            (apex, d(lo.x, lo.y)),
+            (apex, d(hi.x, lo.y)),
+            (apex, d(hi.x, hi.y)),
+            (apex, d(lo.x, hi.y)),
+        ]);
+        f.origin_extent = points
+            .iter()
+            .map(|p| p.abs().max_element())
+            .fold(apex.abs().max_element(), f64::max);
+        Some(f)
+    }
+
+    /// The prism along direction `dir` that holds every line through one of `points` in
+    /// that direction (shadow rays toward a directional light): four planes parallel to
+    /// `dir` around the points, widened by 1e-6 of their spread and 1e-12 of their size.
+    /// None for a zero direction or no points.
+    #[must_use]
+    pub fn along(dir: DVec3, points: &[DVec3]) -> Option<Self> {
+        let l = dir.normalize_or_zero();
+        if l == DVec3::ZERO || points.is_empty() || !l.is_finite() {
+            return None;
+        }
+        let (u, v) = l.any_orthonormal_pair();
+        let (mut lo, mut hi) = (glam::DVec2::INFINITY, glam::DVec2::NEG_INFINITY);
+        let mut extent = 0.0f64;
+        for &p in points {
+            let q = glam::DVec2::new(p.dot(u), p.dot(v));
+            lo = lo.min(q);
+            hi = hi.max(q);
+            extent = extent.max(p.abs().max_element());
+        }
+        let m = (hi - lo).max_element() * 1e-6 + extent * 1e-12;
+        let (lo, hi) = (lo - m, hi + m);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        let o = |a: f64, b: f64| u * a + v * b;
+        let mut f = Self::from_corner_rays([
+            (o(lo.x, lo.y), l),
+            (o(hi.x, lo.y), l),
+            (o(hi.x, hi.y), l),
+            (o(lo.x, hi.y), l),
+        ]);
+        f.origin_extent = extent;
+        Some(f)
+    }
+
     /// False only when box `[lo, hi]` lies entirely outside (conservative).
     #[must_use]
     #[inline]
@@ -932,6 +1038,66 @@ mod tests {
             set.faces.push(i as u32 / 2);
         }
         set
+    }
+
+    /// Bundles of shadow rays (toward a point, and along a direction) culled by one frustum
+    /// give exactly the answers of single-ray traversal, at every scale.
+    #[test]
+    fn shadow_bundles_give_the_single_ray_answers() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for (scale, centre) in [
+            (1.0, DVec3::ZERO),
+            (1e-3, DVec3::splat(1e4)),
+            (1e5, DVec3::new(-3e6, 2e5, 0.0)),
+        ] {
+            let set = soup(&mut rng, 400, scale, centre);
+            let bvh = Bvh::build(&set, BuildPreset::Fast);
+            let mut differ = 0;
+            let mut blocked = 0;
+            for _ in 0..40 {
+                // A cluster of origins on triangles, as a 4x4 block of hits would be.
+                let t0 = rng.random_range(0..set.len());
+                let points: Vec<DVec3> = (0..16)
+                    .map(|_| {
+                        let t = set.vertices[(t0 + rng.random_range(0..8)) % set.len()];
+                        let (a, b) = (rng.random::<f64>() * 0.5, rng.random::<f64>() * 0.5);
+                        t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b
+                    })
+                    .collect();
+                let light = centre
+                    + DVec3::new(
+                        rng.random_range(-2.0..3.0),
+                        rng.random_range(-2.0..3.0),
+                        rng.random_range(-2.0..3.0),
+                    ) * scale;
+                let dir = DVec3::new(
+                    rng.random_range(-1.0..1.0),
+                    1.0,
+                    rng.random_range(-1.0..1.0),
+                );
+                let mut list = LeafList::new();
+                if let Some(f) = Frustum::toward_point(light, &points) {
+                    bvh.leaves_in(&f, f64::NEG_INFINITY, f64::INFINITY, &mut list);
+                    for &p in &points {
+                        let a = bvh.occluded(p, light - p, 1e-9, 1.0, None);
+                        blocked += usize::from(a);
+                        differ +=
+                            usize::from(a != bvh.occluded_in(&list, p, light - p, 1e-9, 1.0, None));
+                    }
+                }
+                let f = Frustum::along(dir, &points).expect("a direction");
+                bvh.leaves_in(&f, f64::NEG_INFINITY, f64::INFINITY, &mut list);
+                for &p in &points {
+                    let a = bvh.occluded(p, dir, 1e-9 * scale, f64::INFINITY, None);
+                    blocked += usize::from(a);
+                    differ += usize::from(
+                        a != bvh.occluded_in(&list, p, dir, 1e-9 * scale, f64::INFINITY, None),
+                    );
+                }
+            }
+            assert_eq!(differ, 0, "scale {scale}");
+            assert!(blocked > 50, "the test must see occluded rays: {blocked}");
+        }
     }
 
     /// Rays from far-away origins (up to 1e8 times the scene size), aimed at points on the

@@ -323,6 +323,29 @@ impl LocalModel {
         mut lit: impl FnMut(usize, DVec3, f64) -> bool,
         counts: &mut TermCounts,
     ) -> Spectrum {
+        self.evaluate_scaled(
+            material,
+            point,
+            normal,
+            to_eye,
+            |i, l, d| if lit(i, l, d) { 1.0 } else { 0.0 },
+            counts,
+        )
+    }
+
+    /// [`LocalModel::evaluate`] with light `i` scaled by `light(i, to_light, distance)` in
+    /// `[0, 1]` (0: blocked), for shadow rays that pass through transmissive surfaces. A
+    /// scale of exactly 1 gives [`LocalModel::evaluate`]'s value bit for bit.
+    #[inline]
+    pub fn evaluate_scaled(
+        &self,
+        material: u32,
+        point: DVec3,
+        normal: DVec3,
+        to_eye: DVec3,
+        mut light: impl FnMut(usize, DVec3, f64) -> f32,
+        counts: &mut TermCounts,
+    ) -> Spectrum {
         counts.evaluations += 1;
         let m = &self.materials[material as usize];
         let mut c = self.base[material as usize];
@@ -353,12 +376,17 @@ impl LocalModel {
             };
             let ndl = normal.dot(l);
             // NaN (a zero normal) counts as unlit.
-            if ndl.is_nan() || ndl <= 0.0 || !lit(i, l, d) {
+            if ndl.is_nan() || ndl <= 0.0 {
+                counts.unlit += 1;
+                continue;
+            }
+            let pass = light(i, l, d);
+            if pass <= 0.0 {
                 counts.unlit += 1;
                 continue;
             }
             counts.diffuse += 1;
-            let w = (ndl * att) as f32;
+            let w = (ndl * att) as f32 * pass;
             c = c.add_scaled(&self.kd_ip[row + i], w);
             if specular {
                 let s = match self.options.specular {
@@ -376,7 +404,7 @@ impl LocalModel {
                 let s = s.min(1.0);
                 if s > 0.0 {
                     counts.specular += 1;
-                    let k = specular_power(s as f32, m.ns) * att as f32;
+                    let k = specular_power(s as f32, m.ns) * att as f32 * pass;
                     c = c.add_scaled(&self.ks_ip[row + i], k);
                 }
             }

@@ -328,6 +328,69 @@ pub fn csg_pair(op: raster_core::CsgOp, width: u32, height: u32) -> Shot {
     )
 }
 
+/// The Cornell box with a mirror for its tall block (`illum` 3) and a glass sphere (`illum`
+/// 7, `Ni` 1.5, `d` 0) floating above the short block: the ray tracer's scene. The same
+/// scene is in the repository as `scenes/cornell_mirror_glass.toml` (with its OBJ and MTL).
+#[must_use]
+pub fn cornell_mirror_glass(width: u32, height: u32) -> Shot {
+    let base = crate::embedded::load("cornell_box").expect("embedded").shot;
+    let s = &base.scene;
+    let mut b = SceneBuilder::new();
+    let ids: Vec<u32> = s.positions().iter().map(|&p| b.position(p)).collect();
+    for m in s.materials() {
+        b.material(m.clone());
+    }
+    let mirror = b.material(Material {
+        name: "mirror".into(),
+        ka: Vec3::splat(0.02),
+        kd: Vec3::splat(0.02),
+        ks: Vec3::splat(0.9),
+        ns: 400.0,
+        illum: 3,
+        ..Material::default()
+    });
+    let glass = b.material(Material {
+        name: "glass".into(),
+        ka: Vec3::ZERO,
+        kd: Vec3::ZERO,
+        ks: Vec3::splat(0.5),
+        ns: 300.0,
+        ni: 1.5,
+        dissolve: 0.0,
+        illum: 7,
+        ..Material::default()
+    });
+    let objects = s.objects();
+    for f in 0..s.face_count() as u32 {
+        let obj = objects
+            .iter()
+            .find(|o| o.first_face <= f && f < o.first_face + o.face_count);
+        if let Some(o) = obj.filter(|o| o.first_face == f) {
+            b.object(o.name.clone());
+        }
+        let material = if obj.is_some_and(|o| o.name == "tall_block") {
+            mirror
+        } else {
+            s.faces()[f as usize].material
+        };
+        let v: Vec<u32> = s
+            .face_vertices(f)
+            .iter()
+            .map(|&i| ids[i as usize])
+            .collect();
+        b.face(&v, material);
+    }
+    b.object("glass_sphere");
+    crate::meshes::add_icosphere(&mut b, 3, glass, |p| {
+        p * 75.0 + Vec3::new(186.0, 245.0, 169.0)
+    });
+    for l in s.lights() {
+        b.light(*l);
+    }
+    b.ambient(s.ambient());
+    shot(b, base.camera, width, height)
+}
+
 /// A half-transparent pane (MTL `d` 0.5) in front of an opaque one, partly overlapping, for
 /// transparency through the O-buffer.
 #[must_use]
@@ -493,6 +556,7 @@ pub fn generated(width: u32, height: u32) -> Vec<Case> {
         ),
         case("transparent-panes", transparent_panes(width, height)),
         case("cyclic-overlap", cyclic_overlap(width, height)),
+        case("cornell-mirror-glass", cornell_mirror_glass(width, height)),
     ]
 }
 
