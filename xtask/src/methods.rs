@@ -42,6 +42,8 @@ pub enum Method {
     DepthSort,
     /// Back-face removal, exact for one closed convex object (visibility-object).
     ConvexBackface,
+    /// The ray tracer's primary rays (raytrace): its depth-0 visible set.
+    Raytrace,
 }
 
 impl clap::ValueEnum for Method {
@@ -55,7 +57,7 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 15] = [
+    pub const ALL: [Method; 16] = [
         Method::ZBuffer,
         Method::RayCast,
         Method::RayCastBrute,
@@ -71,6 +73,7 @@ impl Method {
         Method::Schumacker,
         Method::DepthSort,
         Method::ConvexBackface,
+        Method::Raytrace,
     ];
 
     /// The method object.
@@ -91,6 +94,7 @@ impl Method {
             Method::Schumacker => Box::new(visibility_list_priority::Schumacker::default()),
             Method::DepthSort => Box::new(visibility_list_priority::DepthSort::default()),
             Method::ConvexBackface => Box::new(visibility_object::ConvexBackface),
+            Method::Raytrace => Box::new(raytrace::PrimaryRays),
         }
     }
 
@@ -127,7 +131,8 @@ impl Method {
             | Method::Octree
             | Method::Schumacker
             | Method::DepthSort
-            | Method::ConvexBackface => Vec::new(),
+            | Method::ConvexBackface
+            | Method::Raytrace => Vec::new(),
         }
     }
 
@@ -158,6 +163,11 @@ impl Method {
             Method::Schumacker => vec![crate::curves_list::schumacker_curve(ctx)?],
             Method::DepthSort => vec![crate::curves_list::painter_curve(ctx)?],
             Method::ConvexBackface => vec![crate::curves_object::backface_curve(ctx)?],
+            Method::Raytrace => vec![
+                crate::curves_raytrace::depth_weight_curve(ctx)?,
+                crate::curves_raytrace::samples_curve(ctx)?,
+                crate::curves_raytrace::throughput_curve(ctx)?,
+            ],
         })
     }
 

@@ -48,7 +48,7 @@ pub use images::{
     read_depth, read_exr, read_ids_png, write_atomic, write_depth, write_exr, write_ids_png,
     write_image, write_png_linear, write_png_rgb8,
 };
-pub use obj::load_obj;
+pub use obj::{load_obj, obj_text, write_obj};
 pub use scene_toml::{LoadedScene, load_scene, load_scene_from};
 pub use source::{FileSystem, MAX_INPUT_BYTES, Memory, Source};
 pub use svg::{SvgRegion, write_svg_lines, write_svg_polygons};

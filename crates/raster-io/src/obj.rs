@@ -470,10 +470,116 @@ pub fn load_obj(
     })
 }
 
+/// The OBJ and MTL text of `scene` (positions, faces in id order with their materials and
+/// objects, every material), so that [`load_obj`] gives the scene back: positions print in
+/// Rust's shortest form that parses back to the same `f32`, faces keep their vertex order,
+/// each face names its material (`usemtl` where it changes), objects become `o` records.
+/// `mtl_name` is the MTL file the OBJ names in `mtllib`. Material names must be unique
+/// (the first definition wins on loading) and must not hold whitespace.
+#[must_use]
+pub fn obj_text(scene: &raster_core::Scene, mtl_name: &str) -> (String, String) {
+    use std::fmt::Write as _;
+    let mut obj = format!("# written by raster-io\nmtllib {mtl_name}\n");
+    for p in scene.positions() {
+        let _ = writeln!(obj, "v {} {} {}", p.x, p.y, p.z);
+    }
+    let objects = scene.objects();
+    let mut current: Option<u32> = None;
+    for f in 0..scene.face_count() as u32 {
+        if let Some(o) = objects
+            .iter()
+            .find(|o| o.first_face == f && o.face_count > 0)
+        {
+            let _ = writeln!(obj, "o {}", o.name);
+            current = None;
+        }
+        let m = scene.faces()[f as usize].material;
+        if current != Some(m) {
+            let _ = writeln!(obj, "usemtl {}", scene.materials()[m as usize].name);
+            current = Some(m);
+        }
+        obj.push('f');
+        for &v in scene.face_vertices(f) {
+            let _ = write!(obj, " {}", v + 1);
+        }
+        obj.push('\n');
+    }
+    let mut mtl = String::from("# written by raster-io\n");
+    for m in scene.materials() {
+        let v = |k: &str, c: Vec3| format!("{k} {} {} {}\n", c.x, c.y, c.z);
+        let _ = write!(
+            mtl,
+            "\nnewmtl {}\n{}{}{}{}Ns {}\nNi {}\nd {}\nillum {}\n",
+            m.name,
+            v("Ka", m.ka),
+            v("Kd", m.kd),
+            v("Ks", m.ks),
+            v("Ke", m.ke),
+            m.ns,
+            m.ni,
+            m.dissolve,
+            m.illum
+        );
+    }
+    (obj, mtl)
+}
+
+/// Writes `scene` as `obj_path` and, beside it, the MTL file of the same stem
+/// ([`obj_text`]); each file is written whole or not at all.
+pub fn write_obj(obj_path: &Path, scene: &raster_core::Scene) -> Result<(), IoError> {
+    let mtl_path = obj_path.with_extension("mtl");
+    let mtl_name = mtl_path
+        .file_name()
+        .map_or_else(|| "scene.mtl".into(), |n| n.to_string_lossy().into_owned());
+    let (obj, mtl) = obj_text(scene, &mtl_name);
+    crate::images::write_atomic(&mtl_path, mtl.as_bytes())?;
+    crate::images::write_atomic(obj_path, obj.as_bytes())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::source::Memory;
+
+    #[test]
+    fn written_obj_loads_back_to_the_same_scene() {
+        let mut b = SceneBuilder::new();
+        let m0 = b.material(Material {
+            name: "glass".into(),
+            ks: Vec3::new(0.1, 0.2, 0.3),
+            ke: Vec3::new(1e-7, 0.0, 3.5),
+            ni: 1.45,
+            dissolve: 0.125,
+            illum: 7,
+            ns: 123.5,
+            ..Material::default()
+        });
+        let m1 = b.material(Material {
+            name: "matte".into(),
+            ..Material::default()
+        });
+        let p: Vec<u32> = [
+            [0.1f32, 0.0, 0.0],
+            [1.0 / 3.0, 0.0, 0.0],
+            [0.0, 1e-30, 0.0],
+            [7.0, 8.0, 3e30],
+        ]
+        .iter()
+        .map(|&c| b.position(Vec3::from(c)))
+        .collect();
+        b.object("a");
+        b.face(&[p[0], p[1], p[2]], m0);
+        b.face(&[p[0], p[2], p[3], p[1]], m1);
+        b.object("b");
+        b.face(&[p[3], p[2], p[1]], m1);
+        let scene = b.build().unwrap();
+        let (obj, mtl) = obj_text(&scene, "m.mtl");
+        let back = load(&obj, &mtl).unwrap();
+        assert_eq!(back.positions(), scene.positions());
+        assert_eq!(back.faces(), scene.faces());
+        assert_eq!(back.materials(), scene.materials());
+        assert_eq!(back.objects(), scene.objects());
+    }
 
     fn load(obj: &str, mtl: &str) -> Result<raster_core::Scene, IoError> {
         let src = Memory::new().with("m.obj", obj).with("m.mtl", mtl);

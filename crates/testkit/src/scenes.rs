@@ -329,7 +329,8 @@ pub fn csg_pair(op: raster_core::CsgOp, width: u32, height: u32) -> Shot {
 }
 
 /// The Cornell box with a mirror for its tall block (`illum` 3) and a glass sphere (`illum`
-/// 7, `Ni` 1.5, `d` 0) floating above the short block: the ray tracer's scene. The same
+/// 7, `Ni` 1.5, `d` 0) floating above the short block, closed by a blue wall just behind
+/// the camera (seen only in reflections): the ray tracer's scene. The same
 /// scene is in the repository as `scenes/cornell_mirror_glass.toml` (with its OBJ and MTL).
 #[must_use]
 pub fn cornell_mirror_glass(width: u32, height: u32) -> Shot {
@@ -384,6 +385,23 @@ pub fn cornell_mirror_glass(width: u32, height: u32) -> Shot {
     crate::meshes::add_icosphere(&mut b, 3, glass, |p| {
         p * 75.0 + Vec3::new(186.0, 245.0, 169.0)
     });
+    // A wall just behind the camera, facing the box, wide enough to catch every ray that
+    // leaves the box's open side: seen only in reflections.
+    let blue = b.material(Material {
+        name: "blue".into(),
+        ka: Vec3::new(0.15, 0.25, 0.6),
+        kd: Vec3::new(0.15, 0.25, 0.6),
+        ..Material::default()
+    });
+    b.object("front_wall");
+    let q = [
+        [-3000.0, -3000.0],
+        [3556.0, -3000.0],
+        [3556.0, 3548.8],
+        [-3000.0, 3548.8],
+    ]
+    .map(|[x, y]| b.position(Vec3::new(x, y, -810.0)));
+    b.face(&[q[0], q[1], q[2], q[3]], blue);
     for l in s.lights() {
         b.light(*l);
     }

@@ -1,0 +1,457 @@
+//! The ray tracer against independent answers: ray casting's visible set, a direct
+//! evaluation of the local model with shadow queries, closed forms for a mirror and a glass
+//! slab, bitwise invariance under skipping and thread counts, and no self-intersection at
+//! any scale.
+
+use glam::{DVec3, Vec3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use raster_core::{
+    Camera, HiddenSurface, Light, Material, NormalSource, Projection, SceneBuilder, Shot,
+};
+use raytrace::{PrimaryRays, TraceError, TraceOptions, Tracer};
+use visibility_image::RayCast;
+
+fn quad(b: &mut SceneBuilder, corners: [[f32; 3]; 4], m: u32) {
+    let v = corners.map(|c| b.position(Vec3::from(c)));
+    b.face(&v, m);
+}
+
+fn ortho(height: f64, w: u32, h: u32, scene: raster_core::Scene) -> Shot {
+    Shot {
+        scene,
+        camera: Camera::new(
+            DVec3::ZERO,
+            DVec3::NEG_Z,
+            DVec3::Y,
+            Projection::Orthographic { height },
+            0.1,
+            100.0,
+        )
+        .unwrap(),
+        width: w,
+        height: h,
+    }
+}
+
+#[test]
+fn the_depth_zero_visible_set_is_ray_casting() {
+    let mut shots = vec![
+        testkit::scenes::cornell_box(96, 80),
+        testkit::scenes::cornell_mirror_glass(64, 64),
+        testkit::scenes::embedded("spot", 80, 80).unwrap(),
+    ];
+    shots.extend(
+        testkit::scenes::generated(64, 48)
+            .into_iter()
+            .map(|c| c.shot),
+    );
+    for shot in &shots {
+        let view = shot.view().unwrap();
+        let ours = PrimaryRays.render(&view).visible;
+        let reference = RayCast.render(&view).visible;
+        assert_eq!(ours.ids(), reference.ids());
+        assert_eq!(ours.compare(&reference, &view).mismatches, 0);
+    }
+}
+
+/// The model written out here, term by term, for one point light with `f_att` = 1 and no
+/// specular term (the Cornell box's materials), with a shadow query.
+#[test]
+fn depth_one_with_one_sample_is_the_local_model_with_shadows() {
+    let shot = testkit::scenes::cornell_box(48, 40);
+    let view = shot.view().unwrap();
+    let opts = TraceOptions {
+        max_depth: 1,
+        spp: 1,
+        normals: NormalSource::Face,
+        ..TraceOptions::default()
+    };
+    let traced = Tracer::new(&shot.scene, opts).unwrap().render(&view);
+    assert_eq!(traced.counts.reflection + traced.counts.refraction, 0);
+    assert!(traced.counts.shadow > 0);
+    let scene = &shot.scene;
+    let bvh = view.bvh();
+    let cam = view.camera();
+    let ambient = scene.ambient();
+    let normals = raster_core::face_normals(scene);
+    let mut lit_pixels = 0;
+    let mut shadowed = 0;
+    for y in 0..view.height() {
+        for x in 0..view.width() {
+            let (o, d) = view.pixel_ray(x, y);
+            let got = Vec3::from(traced.image.as_slice()[(y * view.width() + x) as usize]);
+            let Some(hit) = bvh.closest_hit(o, d, cam.near(), cam.far()) else {
+                assert_eq!(got, Vec3::ZERO);
+                continue;
+            };
+            let m = scene.face_material(hit.face);
+            let sp = bvh.surface(&hit);
+            // The face's (Newell) normal, toward the eye: the Cornell box's walls are not
+            // exactly planar, so this is not the triangle's.
+            let mut n = cam.dir_to_view(normals[hit.face as usize]);
+            if sp.normal.dot(d) > 0.0 {
+                n = -n;
+            }
+            let mut want = m.ka * ambient + m.ke;
+            for l in scene.lights() {
+                let Light::Point {
+                    position,
+                    intensity,
+                    ..
+                } = *l
+                else {
+                    panic!("the Cornell box has one point light");
+                };
+                let lp = cam.to_view(position.as_dvec3());
+                let to = (lp - sp.point).normalize();
+                let ndl = n.dot(to);
+                if ndl <= 0.0 {
+                    continue;
+                }
+                let origin = sp.spawn_origin(to);
+                if bvh.occluded(origin, lp - origin, 0.0, 1.0, None) {
+                    shadowed += 1;
+                    continue;
+                }
+                lit_pixels += 1;
+                want += m.kd * intensity * ndl as f32;
+            }
+            assert!(
+                (got - want).abs().max_element() <= 1e-5 * want.max_element().max(1.0),
+                "pixel ({x}, {y}): traced {got}, formula {want}"
+            );
+        }
+    }
+    assert!(
+        lit_pixels > 500 && shadowed > 20,
+        "{lit_pixels} lit, {shadowed} in shadow"
+    );
+}
+
+/// A mirror (illum 3, Ks 0.8) facing an orthographic camera reflects an emitter behind the
+/// camera: exactly Ks times its emission.
+#[test]
+fn a_mirror_reflects_ks_of_what_it_sees() {
+    let mut b = SceneBuilder::new();
+    let mirror = b.material(Material {
+        ka: Vec3::ZERO,
+        kd: Vec3::ZERO,
+        ks: Vec3::splat(0.8),
+        illum: 3,
+        ..Material::default()
+    });
+    let emitter = b.material(Material {
+        ka: Vec3::ZERO,
+        kd: Vec3::ZERO,
+        ke: Vec3::new(0.5, 0.25, 1.0),
+        ..Material::default()
+    });
+    quad(
+        &mut b,
+        [
+            [-2.0, -2.0, -5.0],
+            [2.0, -2.0, -5.0],
+            [2.0, 2.0, -5.0],
+            [-2.0, 2.0, -5.0],
+        ],
+        mirror,
+    );
+    quad(
+        &mut b,
+        [
+            [-9.0, -9.0, 5.0],
+            [-9.0, 9.0, 5.0],
+            [9.0, 9.0, 5.0],
+            [9.0, -9.0, 5.0],
+        ],
+        emitter,
+    );
+    b.ambient(Vec3::ZERO);
+    let shot = ortho(2.0, 16, 16, b.build().unwrap());
+    let view = shot.view().unwrap();
+    let t = Tracer::new(&shot.scene, TraceOptions::default())
+        .unwrap()
+        .render(&view);
+    for p in t.image.as_slice() {
+        assert_eq!(Vec3::from(*p), Vec3::new(0.4, 0.2, 0.8));
+    }
+    assert_eq!(t.counts.reflection, 256);
+    assert_eq!(t.counts.shadow, 0, "no lights, no shadow rays");
+}
+
+/// A glass slab (illum 7, Ni 1.5, d 0) in front of an emitter, seen face-on: the emitter
+/// through it is `E (1 - F)^2 (1 + F^2 + F^4 + ...) = E (1 - F) / (1 + F)`, with `F` =
+/// 0.04 at normal incidence, summed over the internal reflections.
+#[test]
+fn a_glass_slab_transmits_the_fresnel_series() {
+    let mut b = SceneBuilder::new();
+    let glass = b.material(Material {
+        ka: Vec3::ZERO,
+        kd: Vec3::ZERO,
+        ks: Vec3::ZERO,
+        ni: 1.5,
+        dissolve: 0.0,
+        illum: 7,
+        ..Material::default()
+    });
+    let emitter = b.material(Material {
+        ka: Vec3::ZERO,
+        kd: Vec3::ZERO,
+        ke: Vec3::ONE,
+        ..Material::default()
+    });
+    b.object("slab");
+    testkit::meshes::add_box(
+        &mut b,
+        Vec3::new(-3.0, -3.0, -4.0),
+        Vec3::new(3.0, 3.0, -3.0),
+        glass,
+    );
+    b.object("emitter");
+    quad(
+        &mut b,
+        [
+            [-9.0, -9.0, -8.0],
+            [9.0, -9.0, -8.0],
+            [9.0, 9.0, -8.0],
+            [-9.0, 9.0, -8.0],
+        ],
+        emitter,
+    );
+    b.ambient(Vec3::ZERO);
+    let shot = ortho(2.0, 8, 8, b.build().unwrap());
+    let view = shot.view().unwrap();
+    let opts = TraceOptions {
+        max_depth: 40,
+        min_weight: 0.0,
+        normals: NormalSource::Face,
+        ..TraceOptions::default()
+    };
+    let t = Tracer::new(&shot.scene, opts).unwrap().render(&view);
+    let f = 0.04f32;
+    let want = (1.0 - f) / (1.0 + f);
+    for p in t.image.as_slice() {
+        for k in 0..3 {
+            assert!((p[k] - want).abs() < 1e-5, "{} against {want}", p[k]);
+        }
+    }
+    assert!(t.counts.refraction > 0 && t.counts.reflection > 0);
+    assert_eq!(t.counts.self_hits, 0);
+}
+
+#[test]
+fn skipping_never_changes_the_image_and_the_counters_show_it() {
+    for shot in [
+        testkit::scenes::cornell_box(40, 32),
+        testkit::scenes::cornell_mirror_glass(40, 32),
+    ] {
+        let view = shot.view().unwrap();
+        let run = |skip: bool| {
+            let o = TraceOptions {
+                max_depth: 3,
+                min_weight: 0.0,
+                skip_unneeded: skip,
+                ..TraceOptions::default()
+            };
+            Tracer::new(&shot.scene, o).unwrap().render(&view)
+        };
+        let (skipped, full) = (run(true), run(false));
+        assert_eq!(skipped.image, full.image);
+        assert!(full.counts.reflection > skipped.counts.reflection);
+        assert!(full.counts.refraction > skipped.counts.refraction);
+    }
+    // The plain box needs neither reflection nor refraction rays.
+    let shot = testkit::scenes::cornell_box(40, 32);
+    let tracer = Tracer::new(&shot.scene, TraceOptions::default()).unwrap();
+    let needs = tracer.needs();
+    assert!(!needs.reflection && !needs.refraction && needs.shadows);
+    let c = tracer.render(&shot.view().unwrap()).counts;
+    assert_eq!((c.reflection, c.refraction), (0, 0));
+    let needs = Tracer::new(
+        &testkit::scenes::cornell_mirror_glass(8, 8).scene,
+        TraceOptions::default(),
+    )
+    .unwrap()
+    .needs();
+    assert!(needs.reflection && needs.refraction);
+}
+
+#[test]
+fn the_image_does_not_depend_on_the_thread_count() {
+    let shot = testkit::scenes::cornell_mirror_glass(48, 40);
+    let view = shot.view().unwrap();
+    for (spp, adaptive) in [(1, false), (4, false), (4, true)] {
+        let tracer = Tracer::new(
+            &shot.scene,
+            TraceOptions {
+                spp,
+                adaptive,
+                ..TraceOptions::default()
+            },
+        )
+        .unwrap();
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| tracer.render(&view))
+        };
+        let one = run(1);
+        assert_eq!(run(2), one);
+        assert_eq!(run(8), one);
+        if adaptive {
+            let refined = one.counts.refined_pixels;
+            assert!(refined > 0 && refined < 48 * 40, "{refined}");
+        }
+    }
+}
+
+/// Random mirrors and panes of glass with coordinates from 1e-4 to 1e5: no spawned ray ever
+/// hits the triangle it leaves, in the tracer and in a direct test of spawned origins.
+#[test]
+fn no_ray_hits_the_surface_it_leaves_at_any_scale() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for scale in [1e-4f32, 1e-2, 1.0, 1e2, 1e5] {
+        let mut b = SceneBuilder::new();
+        let mirror = b.material(Material {
+            ks: Vec3::splat(0.7),
+            illum: 3,
+            ..Material::default()
+        });
+        let glass = b.material(Material {
+            ks: Vec3::splat(0.2),
+            ni: 1.5,
+            dissolve: 0.2,
+            illum: 7,
+            ..Material::default()
+        });
+        for i in 0..60 {
+            let c = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let v: Vec<u32> = (0..3)
+                .map(|_| {
+                    let d = Vec3::new(
+                        rng.random_range(-0.5..0.5),
+                        rng.random_range(-0.5..0.5),
+                        rng.random_range(-0.5..0.5),
+                    );
+                    b.position((c + d) * scale)
+                })
+                .collect();
+            b.face(&v, if i % 2 == 0 { mirror } else { glass });
+        }
+        b.light(Light::Point {
+            position: Vec3::new(0.3, 2.0, 1.5) * scale,
+            intensity: Vec3::ONE,
+            attenuation: Vec3::new(1.0, 0.0, 0.0),
+        });
+        let s = f64::from(scale);
+        let shot = Shot {
+            scene: b.build().unwrap(),
+            camera: Camera::new(
+                DVec3::new(0.2, 0.5, 4.0) * s,
+                DVec3::ZERO,
+                DVec3::Y,
+                Projection::Perspective { fovy_deg: 50.0 },
+                0.5 * s,
+                20.0 * s,
+            )
+            .unwrap(),
+            width: 48,
+            height: 48,
+        };
+        let view = shot.view().unwrap();
+        let t = Tracer::new(
+            &shot.scene,
+            TraceOptions {
+                max_depth: 6,
+                ..TraceOptions::default()
+            },
+        )
+        .unwrap()
+        .render(&view);
+        assert!(
+            t.counts.reflection > 500 && t.counts.refraction > 200,
+            "{:?}",
+            t.counts
+        );
+        assert_eq!(t.counts.self_hits, 0, "scale {scale}");
+        // Spawned origins directly: every hit, rays out in random directions both ways.
+        let bvh = view.bvh();
+        let mut tested = 0;
+        for y in (0..48).step_by(3) {
+            for x in (0..48).step_by(3) {
+                let (o, d) = view.pixel_ray(x, y);
+                let Some(hit) = bvh.closest_hit(o, d, view.camera().near(), view.camera().far())
+                else {
+                    continue;
+                };
+                let sp = bvh.surface(&hit);
+                for _ in 0..8 {
+                    let dir = DVec3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    );
+                    if dir.dot(sp.normal).abs() < 1e-3 {
+                        continue;
+                    }
+                    let h = bvh.closest_hit(sp.spawn_origin(dir), dir, 0.0, f64::INFINITY);
+                    assert!(
+                        h.is_none_or(|h| h.triangle != hit.triangle),
+                        "scale {scale}: self-hit"
+                    );
+                    tested += 1;
+                }
+            }
+        }
+        assert!(tested > 300);
+    }
+}
+
+#[test]
+fn bad_options_are_refused_with_a_reason() {
+    let scene = testkit::scenes::cornell_box(8, 8).scene;
+    let err = |o: TraceOptions| Tracer::new(&scene, o).unwrap_err();
+    assert_eq!(
+        err(TraceOptions {
+            spp: 0,
+            ..TraceOptions::default()
+        }),
+        TraceError::NoSamples
+    );
+    assert!(matches!(
+        err(TraceOptions {
+            samples: 10,
+            ..TraceOptions::default()
+        }),
+        TraceError::Samples(_)
+    ));
+    assert!(matches!(
+        err(TraceOptions {
+            min_weight: f32::NAN,
+            ..TraceOptions::default()
+        }),
+        TraceError::BadWeight(_)
+    ));
+    assert!(matches!(
+        err(TraceOptions {
+            max_depth: 1000,
+            ..TraceOptions::default()
+        }),
+        TraceError::TooDeep(1000)
+    ));
+    assert!(
+        err(TraceOptions {
+            spp: 1 << 20,
+            ..TraceOptions::default()
+        })
+        .to_string()
+        .contains("at most")
+    );
+}
