@@ -246,6 +246,21 @@ pub fn throughput_curve(ctx: &Ctx) -> Result<Curve> {
             time_ms: ms,
             error: 0.0,
         });
+        // Ray casting's primary rays (visibility-image, tile frusta): the visibility part of
+        // the same frame.
+        let view = shot.view()?;
+        let (rc_ms, _) = time_median(ctx.repeats.min(5), || {
+            use raster_core::HiddenSurface as _;
+            visibility_image::RayCast.render(&view)
+        });
+        points.push(Point {
+            variant: "raycast: primary (visibility only)".into(),
+            setting: format!("{name}: {} rays in {rc_ms:.1} ms", w * h),
+            x: tris,
+            y: f64::from(w * h) / (rc_ms / 1e3) / 1e6,
+            time_ms: rc_ms,
+            error: 0.0,
+        });
         if let Some(e) = path.as_ref().and_then(|p| embree_rays_per_s(p, w, h)) {
             points.push(Point {
                 variant: "Embree: primary (2 threads)".into(),
