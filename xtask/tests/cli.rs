@@ -225,3 +225,88 @@ fn bad_shading_arguments_are_clear_errors_and_write_nothing() {
     assert!(stderr.contains("unsupported image type"), "{stderr}");
     assert!(!bad.exists());
 }
+
+#[test]
+fn render_draws_lines_as_svg_with_visible_and_hidden_groups() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("p.svg");
+    let o = xtask(&[
+        "render",
+        "platonic_solids",
+        "--lines",
+        "roberts",
+        "--edges",
+        "all",
+        "--hidden",
+        "--width",
+        "128",
+        "--height",
+        "128",
+        "--time",
+        "2",
+        "-o",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("\"method\":\"roberts\""), "{stdout}");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("viewBox=\"0 0 128 128\""));
+    assert!(text.contains("<g id=\"visible\"") && text.contains("<g id=\"hidden\""));
+    assert!(text.matches("<polyline").count() > 10);
+    // Roberts refuses a non-convex scene, naming the requirement, and writes nothing.
+    let bad = dir.path().join("spot.svg");
+    let o = xtask(&[
+        "render",
+        "spot",
+        "--lines",
+        "roberts",
+        "-o",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("convex"));
+    assert!(!bad.exists());
+}
+
+#[test]
+fn render_ray_traces_with_counts_and_refuses_bad_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("w.png");
+    let o = xtask(&[
+        "render",
+        "cornell-mirror-glass",
+        "--global",
+        "raytrace",
+        "--width",
+        "48",
+        "--height",
+        "48",
+        "--spp",
+        "4",
+        "--adaptive",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    for kind in ["primary", "shadow", "reflection", "refraction"] {
+        assert!(stdout.contains(&format!("{kind}_rays")), "{stdout}");
+    }
+    assert!(stdout.contains("self_hits 0"), "{stdout}");
+    assert_eq!(image_size(&png), (48, 48));
+    let bad = dir.path().join("bad.png");
+    let o = xtask(&[
+        "render",
+        "cornell-mirror-glass",
+        "--global",
+        "raytrace",
+        "--spp",
+        "0",
+        "-o",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("samples per pixel"));
+    assert!(!bad.exists());
+}
