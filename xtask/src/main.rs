@@ -50,7 +50,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Render a scene to a PNG (default: the embedded Cornell box).
-    Render(render::RenderArgs),
+    Render(Box<render::RenderArgs>),
     /// Run every method on every scene of the suite and fail on any mismatch.
     Verify(verify::VerifyArgs),
     /// Run time against error for every method's quality knobs (tables and charts).

@@ -97,6 +97,48 @@ pub struct RenderArgs {
     /// (non-physical; by default they block).
     #[arg(long)]
     shadow_transmission: bool,
+    /// Radiosity: the solver.
+    #[arg(long, value_enum, default_value = "gauss-seidel")]
+    solver: SolverArg,
+    /// Radiosity: how form factors are computed.
+    #[arg(long, value_enum, default_value = "hemicube")]
+    form_factors: FormFactorsArg,
+    /// Radiosity: pixels on a side of the hemicube's top face.
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    hemicube_resolution: u32,
+    /// Radiosity: sample points per patch of the ray-cast and analytic form factors.
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    ff_samples: u32,
+    /// Radiosity: largest patch area (default: the scene's area / 1500).
+    #[arg(long, value_name = "A")]
+    max_area: Option<f64>,
+    /// Radiosity: write one row per face (face id, area, mean radiosity R G B) as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    faces: Option<PathBuf>,
+    /// Radiosity: save the solution, to display it later with --load.
+    #[arg(long, value_name = "FILE")]
+    save: Option<PathBuf>,
+    /// Radiosity: display a saved solution from this scene's camera (or `--eye` and
+    /// `--target`), without solving.
+    #[arg(long, value_name = "FILE")]
+    load: Option<PathBuf>,
+    /// Radiosity: move the camera's eye to X,Y,Z (world units) for the display.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_point)]
+    eye: Option<glam::DVec3>,
+    /// Radiosity: aim the camera at X,Y,Z for the display.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_point)]
+    target: Option<glam::DVec3>,
+}
+
+fn parse_point(s: &str) -> Result<glam::DVec3, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>().map_err(|e| format!("`{x}`: {e}")))
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(glam::DVec3::new(x, y, z)),
+        _ => Err("expected three finite numbers X,Y,Z".into()),
+    }
 }
 
 /// `--global`.
@@ -104,6 +146,30 @@ pub struct RenderArgs {
 pub enum GlobalArg {
     /// Whitted ray tracing (the `raytrace` crate).
     Raytrace,
+    /// Radiosity (the `radiosity` crate), solved once and displayed by Gouraud shading.
+    Radiosity,
+}
+
+/// `--solver`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SolverArg {
+    /// Jacobi iteration.
+    Jacobi,
+    /// Gauss-Seidel iteration.
+    GaussSeidel,
+    /// Progressive refinement (shooting).
+    Progressive,
+}
+
+/// `--form-factors`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FormFactorsArg {
+    /// Cohen and Greenberg's hemicube (`--hemicube-resolution`).
+    Hemicube,
+    /// Point-to-polygon form factors with ray-cast visibility (`--ff-samples`).
+    Raycast,
+    /// The exact point-to-polygon form factor, unoccluded (`--ff-samples`).
+    Analytic,
 }
 
 /// `--edges`.
@@ -395,6 +461,206 @@ fn run_raytrace(a: &RenderArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The output image path of a render (checked: PNG or EXR).
+fn image_output(a: &RenderArgs, name: &str) -> Result<PathBuf> {
+    if let Some(o) = &a.output {
+        let ext = o
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        anyhow::ensure!(
+            matches!(ext.as_deref(), Some("png" | "exr")),
+            "{}: unsupported image type: use .png (8-bit sRGB, clamped) or .exr (linear, unclamped)",
+            o.display()
+        );
+    }
+    let out = a
+        .output
+        .clone()
+        .unwrap_or_else(|| crate::out_dir().join(format!("{name}.png")));
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    Ok(out)
+}
+
+/// The radiosity options from the arguments, for `scene`.
+pub fn radiosity_options(a: &RenderArgs, scene: &raster_core::Scene) -> Result<radiosity::Options> {
+    let max_area = match a.max_area {
+        Some(m) => {
+            anyhow::ensure!(
+                m.is_finite() && m > 0.0,
+                "--max-area must be a positive number, not {m}"
+            );
+            m
+        }
+        None => {
+            let mesh = radiosity::Mesh::new(scene, &radiosity::MeshOptions::default());
+            mesh.area() / 1500.0
+        }
+    };
+    anyhow::ensure!(
+        (2..=4096).contains(&a.hemicube_resolution),
+        "--hemicube-resolution must be 2 to 4096, not {}",
+        a.hemicube_resolution
+    );
+    anyhow::ensure!(
+        (1..=65536).contains(&a.ff_samples),
+        "--ff-samples must be 1 to 65536, not {}",
+        a.ff_samples
+    );
+    Ok(radiosity::Options {
+        mesh: radiosity::MeshOptions {
+            max_area,
+            ..radiosity::MeshOptions::default()
+        },
+        form_factors: match a.form_factors {
+            FormFactorsArg::Hemicube => radiosity::FormFactors::Hemicube {
+                resolution: a.hemicube_resolution,
+            },
+            FormFactorsArg::Raycast => radiosity::FormFactors::RayCast {
+                samples: a.ff_samples,
+            },
+            FormFactorsArg::Analytic => radiosity::FormFactors::Analytic {
+                samples: a.ff_samples,
+            },
+        },
+        solver: match a.solver {
+            SolverArg::Jacobi => radiosity::Solver::Jacobi,
+            SolverArg::GaussSeidel => radiosity::Solver::GaussSeidel,
+            SolverArg::Progressive => radiosity::Solver::Progressive,
+        },
+        samples: a.spectral,
+        crease_deg: a.crease.unwrap_or(30.0),
+        ..radiosity::Options::default()
+    })
+}
+
+/// Runs `render --global radiosity`.
+fn run_radiosity(a: &RenderArgs) -> Result<ExitCode> {
+    anyhow::ensure!(
+        a.svg.is_none() && !a.transparency && a.ids.is_none() && a.depth.is_none(),
+        "--svg, --transparency, --ids and --depth belong to surface methods, not to --global radiosity"
+    );
+    let mut s = resolve(&a.scene)?;
+    if let Some(w) = a.width {
+        s.shot.width = w;
+    }
+    if let Some(h) = a.height {
+        s.shot.height = h;
+    }
+    let out = image_output(a, &s.name)?;
+    let (w, h) = (s.shot.width, s.shot.height);
+    if a.eye.is_some() || a.target.is_some() {
+        let c = &s.shot.camera;
+        s.shot.camera = raster_core::Camera::new(
+            a.eye.unwrap_or(c.eye()),
+            a.target.unwrap_or(c.target()),
+            c.up(),
+            c.projection(),
+            c.near(),
+            c.far(),
+        )?;
+    }
+    if let Some(load) = &a.load {
+        anyhow::ensure!(
+            a.save.is_none() && a.faces.is_none(),
+            "--load displays a saved solution: --save and --faces need a solve"
+        );
+        let file = raster_io::read_solution(&raster_io::FileSystem, load)?;
+        let positions: Vec<glam::DVec3> = file
+            .positions
+            .iter()
+            .map(|p| glam::DVec3::from(*p))
+            .collect();
+        let tris: Vec<[u32; 3]> = file.patches.iter().map(|p| p.vertices).collect();
+        let corners: Vec<[[f32; 3]; 3]> = file.patches.iter().map(|p| p.corners).collect();
+        let start = Instant::now();
+        let scene = radiosity::display::patch_scene(&positions, &tris);
+        let img = radiosity::display::render(&scene, &corners, &s.shot.camera, w, h)?;
+        raster_io::write_image(&out, &img)?;
+        out!(
+            "displayed {} ({} patches) at {w}x{h} in {:.1} ms, without solving",
+            load.display(),
+            tris.len(),
+            start.elapsed().as_secs_f64() * 1e3
+        );
+        out!("wrote {}", out.display());
+        return Ok(ExitCode::SUCCESS);
+    }
+    let options = radiosity_options(a, &s.shot.scene)?;
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let start = Instant::now();
+    let solution = radiosity::Solution::solve_with_progress(&s.shot.scene, &options, &|stage| {
+        bar.set_message(stage.to_owned());
+    })?;
+    let solve_ms = start.elapsed().as_secs_f64() * 1e3;
+    bar.finish_and_clear();
+    let t = Instant::now();
+    let img = solution.render(&s.shot.camera, w, h)?;
+    let display_ms = t.elapsed().as_secs_f64() * 1e3;
+    raster_io::write_image(&out, &img)?;
+    out!(
+        "solved {} with {} form factors and {} in {solve_ms:.0} ms ({}), residual {:.1e}; displayed {w}x{h} in {display_ms:.1} ms",
+        s.name,
+        options.form_factors.name(),
+        options.solver.name(),
+        solution.report,
+        solution.residual
+    );
+    out!(
+        "form factors: reciprocity violated by {:.2e} (weighted; {:.2e} at most for one pair), row sums within {:.2e} of 1 on average ({:.2e} at most; below 1 where light leaves an open scene)",
+        solution.checks.reciprocity,
+        solution.checks.reciprocity_max,
+        solution.checks.row_sum_mean_deviation,
+        solution.checks.row_sum_max_deviation
+    );
+    out!("wrote {}", out.display());
+    if let Some(p) = &a.faces {
+        let mut csv = String::from("face,area,r,g,b\n");
+        for (f, (area, b)) in solution
+            .face_means(s.shot.scene.face_count())
+            .iter()
+            .enumerate()
+        {
+            csv += &format!("{f},{area},{},{},{}\n", b[0], b[1], b[2]);
+        }
+        raster_io::write_atomic(p, csv.as_bytes())?;
+        out!("wrote {} (one row per face)", p.display());
+    }
+    if let Some(p) = &a.save {
+        let file = raster_io::SolutionFile {
+            positions: solution
+                .mesh
+                .positions
+                .iter()
+                .map(|p| p.to_array())
+                .collect(),
+            patches: solution
+                .mesh
+                .patches
+                .iter()
+                .zip(&solution.rgb)
+                .zip(&solution.corners)
+                .map(|((p, b), c)| raster_io::SolutionPatch {
+                    vertices: p.vertices,
+                    face: p.face,
+                    area: p.area,
+                    radiosity: *b,
+                    corners: *c,
+                })
+                .collect(),
+        };
+        raster_io::write_solution(p, &file)?;
+        out!(
+            "wrote {} (the solution: --load it to display other views)",
+            p.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Runs `render`.
 pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     if let Some(c) = a.crease {
@@ -406,8 +672,17 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     if let Some(lm) = a.lines {
         return run_lines(a, lm);
     }
-    if let Some(GlobalArg::Raytrace) = a.global {
-        return run_raytrace(a);
+    match a.global {
+        Some(GlobalArg::Raytrace) => return run_raytrace(a),
+        Some(GlobalArg::Radiosity) => return run_radiosity(a),
+        None => anyhow::ensure!(
+            a.load.is_none()
+                && a.save.is_none()
+                && a.faces.is_none()
+                && a.eye.is_none()
+                && a.target.is_none(),
+            "--load, --save, --faces, --eye and --target belong to --global radiosity"
+        ),
     }
     if let Some(o) = &a.output {
         let ext = o

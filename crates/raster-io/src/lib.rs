@@ -40,6 +40,7 @@ pub mod error;
 pub mod images;
 pub mod obj;
 pub mod scene_toml;
+pub mod solution;
 pub mod source;
 pub mod svg;
 
@@ -50,5 +51,6 @@ pub use images::{
 };
 pub use obj::{load_obj, obj_text, write_obj};
 pub use scene_toml::{LoadedScene, load_scene, load_scene_from};
+pub use solution::{SolutionFile, SolutionPatch, read_solution, write_solution};
 pub use source::{FileSystem, MAX_INPUT_BYTES, Memory, Source};
 pub use svg::{SvgRegion, write_svg_lines, write_svg_polygons};

@@ -309,6 +309,35 @@ impl LocalModel {
         }
     }
 
+    /// Light `i` as seen from `point`: the unit direction to it, the distance (infinite for a
+    /// directional light), the attenuation `f_att` and the intensity `I_p` (for methods
+    /// that use the model's lights without its terms, such as radiosity's first pass).
+    #[must_use]
+    pub fn light_at(&self, i: usize, point: DVec3) -> (DVec3, f64, f64, Spectrum) {
+        match &self.lights[i] {
+            SpectralLight::Point {
+                position,
+                intensity,
+                attenuation,
+                constant,
+            } => {
+                let v = *position - point;
+                let d = v.length();
+                let l = if d > 0.0 { v * (1.0 / d) } else { DVec3::ZERO };
+                (
+                    l,
+                    d,
+                    constant.unwrap_or_else(|| attenuate(*attenuation, d)),
+                    *intensity,
+                )
+            }
+            SpectralLight::Directional {
+                to_light,
+                intensity,
+            } => (*to_light, f64::INFINITY, 1.0, *intensity),
+        }
+    }
+
     /// The local illumination leaving `point` toward the eye: material `material` (index
     /// into the scene's materials), unit `normal` on the viewer's side of the surface, unit
     /// `to_eye`. `lit(i, to_light, distance)` may block light `i` (shadow rays; return

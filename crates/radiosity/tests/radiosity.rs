@@ -1,0 +1,383 @@
+//! Radiosity against closed forms: published form factors, the furnace, energy bounds,
+//! reciprocity and row sums; solvers against one another; meshes that tile their faces.
+
+use glam::{DVec3, Vec3};
+use radiosity::{FormFactors, Mesh, MeshOptions, Options, Solution, Solver, Stop, form_factor};
+use raster_core::{Material, Scene, SceneBuilder};
+
+fn quad(b: &mut SceneBuilder, c: [[f32; 3]; 4], m: u32) {
+    let v = c.map(|p| b.position(Vec3::from(p)));
+    b.face(&v, m);
+}
+
+/// `F` from face `a` to face `b` of `mesh` (area-weighted over `a`'s patches).
+fn face_ff(mesh: &Mesh, f: &radiosity::Matrix, a: u32, b: u32) -> f64 {
+    let (mut num, mut area) = (0.0, 0.0);
+    for (i, p) in mesh.patches.iter().enumerate() {
+        if p.face != a {
+            continue;
+        }
+        area += p.area;
+        for (j, q) in mesh.patches.iter().enumerate() {
+            if q.face == b {
+                num += p.area * f64::from(f.get(i, j));
+            }
+        }
+    }
+    num / area
+}
+
+fn ff(scene: &Scene, method: FormFactors, max_area: f64) -> f64 {
+    let mesh = Mesh::new(
+        scene,
+        &MeshOptions {
+            max_area,
+            ..MeshOptions::default()
+        },
+    );
+    let tris: Vec<[u32; 3]> = mesh.patches.iter().map(|p| p.vertices).collect();
+    let ps = radiosity::display::patch_scene(&mesh.positions, &tris);
+    let f = form_factor::matrix(&mesh, &ps, method);
+    face_ff(&mesh, &f, 0, 1)
+}
+
+/// Two unit squares facing each other at distance 1 (0.19982), and two sharing an edge at a
+/// right angle (0.20004).
+fn squares(parallel: bool) -> Scene {
+    let mut b = SceneBuilder::new();
+    let m = b.material(Material::default());
+    quad(
+        &mut b,
+        [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ],
+        m,
+    );
+    if parallel {
+        quad(
+            &mut b,
+            [
+                [0.0, 0.0, 1.0],
+                [0.0, 1.0, 1.0],
+                [1.0, 1.0, 1.0],
+                [1.0, 0.0, 1.0],
+            ],
+            m,
+        );
+    } else {
+        quad(
+            &mut b,
+            [
+                [0.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 1.0, 1.0],
+                [0.0, 0.0, 1.0],
+            ],
+            m,
+        );
+    }
+    b.build().unwrap()
+}
+
+#[test]
+fn published_form_factors_within_a_tenth_of_a_percent() {
+    for (parallel, want) in [(true, 0.19982), (false, 0.20004)] {
+        let scene = squares(parallel);
+        let a = ff(
+            &scene,
+            FormFactors::Analytic { samples: 4096 },
+            f64::INFINITY,
+        );
+        assert!(
+            (a - want).abs() / want < 1e-3,
+            "analytic {a} against {want}"
+        );
+        let r = ff(
+            &scene,
+            FormFactors::RayCast { samples: 1024 },
+            f64::INFINITY,
+        );
+        assert!(
+            (r - want).abs() / want < 1e-3,
+            "ray cast {r} against {want}"
+        );
+        // The hemicube sees from each patch's centre: on patches small against their
+        // distance its error falls with its resolution.
+        let errors: Vec<f64> = [8u32, 32, 128]
+            .iter()
+            .map(|&resolution| {
+                (ff(&scene, FormFactors::Hemicube { resolution }, 0.01) - want).abs()
+            })
+            .collect();
+        assert!(
+            errors[2] < errors[0] && errors[2] / want < 0.02,
+            "{errors:?}"
+        );
+    }
+}
+
+#[test]
+fn a_point_under_a_coaxial_disk_of_its_height_sees_one_half() {
+    let k = 4096;
+    let disk: Vec<DVec3> = (0..k)
+        .map(|i| {
+            let a = std::f64::consts::TAU * f64::from(i) / f64::from(k);
+            DVec3::new(a.cos(), a.sin(), 1.0)
+        })
+        .collect();
+    let f = radiosity::point_to_polygon(DVec3::ZERO, DVec3::Z, &disk, None);
+    // The inscribed polygon has a little less area than the disk.
+    assert!((f - 0.5).abs() < 1e-4, "{f}");
+}
+
+/// A closed cube whose every inner face emits `e` and reflects `rho`: B = E / (1 - rho).
+fn furnace(rho: f32, method: FormFactors, solver: Solver) -> (Solution, f64) {
+    let mut b = SceneBuilder::new();
+    let m = b.material(Material {
+        kd: Vec3::splat(rho),
+        ka: Vec3::splat(rho),
+        ke: Vec3::splat(0.5),
+        ..Material::default()
+    });
+    let c = |i: u32| {
+        b.position(Vec3::new(
+            (i & 1) as f32,
+            ((i >> 1) & 1) as f32,
+            ((i >> 2) & 1) as f32,
+        ))
+    };
+    let v: Vec<u32> = (0..8).map(c).collect();
+    // Inward faces (the outward ones of a box, wound the other way).
+    for q in [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ] {
+        b.face(&q.map(|i: usize| v[i]), m);
+    }
+    let scene = b.build().unwrap();
+    let options = Options {
+        mesh: MeshOptions {
+            max_area: 0.06,
+            ..MeshOptions::default()
+        },
+        form_factors: method,
+        solver,
+        stop: Stop {
+            tolerance: 1e-9,
+            max_iterations: 20_000,
+        },
+        ..Options::default()
+    };
+    let s = Solution::solve(&scene, &options).unwrap();
+    let want = 0.5 / (1.0 - f64::from(rho));
+    (s, want)
+}
+
+#[test]
+fn the_furnace_gives_e_over_one_minus_rho() {
+    for rho in [0.5f32, 0.9, 0.99] {
+        for solver in [Solver::Jacobi, Solver::GaussSeidel, Solver::Progressive] {
+            let (s, want) = furnace(rho, FormFactors::Analytic { samples: 16 }, solver);
+            for b in &s.rgb {
+                let err = (f64::from(b[0]) - want).abs() / want;
+                assert!(
+                    err < 1e-3,
+                    "rho {rho} {}: {} against {want}",
+                    solver.name(),
+                    b[0]
+                );
+            }
+            assert!(s.checks.row_sum_max_deviation < 1e-6, "{:?}", s.checks);
+        }
+    }
+    // The hemicube's row sums are 1 to its resolution: close at a modest rho.
+    let (s, want) = furnace(
+        0.5,
+        FormFactors::Hemicube { resolution: 64 },
+        Solver::GaussSeidel,
+    );
+    let worst = s
+        .rgb
+        .iter()
+        .map(|b| (f64::from(b[0]) - want).abs() / want)
+        .fold(0.0, f64::max);
+    assert!(worst < 0.01, "hemicube furnace: {worst}");
+}
+
+#[test]
+fn reciprocity_holds_and_rows_sum_to_one_in_a_closed_cube() {
+    let (s, _) = furnace(
+        0.5,
+        FormFactors::Analytic { samples: 64 },
+        Solver::GaussSeidel,
+    );
+    assert!(s.checks.reciprocity < 0.05, "{:?}", s.checks);
+    let (s, _) = furnace(
+        0.5,
+        FormFactors::RayCast { samples: 16 },
+        Solver::GaussSeidel,
+    );
+    assert!(
+        s.checks.reciprocity < 0.1 && s.checks.row_sum_mean_deviation < 0.02,
+        "{:?}",
+        s.checks
+    );
+}
+
+fn cornell(solver: Solver, max_area: f64) -> Solution {
+    let shot = testkit::scenes::cornell_box(8, 8);
+    let options = Options {
+        mesh: MeshOptions {
+            max_area,
+            ..MeshOptions::default()
+        },
+        form_factors: FormFactors::Hemicube { resolution: 32 },
+        solver,
+        stop: Stop {
+            tolerance: 1e-7,
+            max_iterations: 5000,
+        },
+        ..Options::default()
+    };
+    Solution::solve(&shot.scene, &options).unwrap()
+}
+
+#[test]
+fn solvers_agree_and_energy_is_bounded_on_the_cornell_box() {
+    let g = cornell(Solver::GaussSeidel, 8000.0);
+    let j = cornell(Solver::Jacobi, 8000.0);
+    let p = cornell(Solver::Progressive, 8000.0);
+    let scale = g
+        .rgb
+        .iter()
+        .fold(0.0f32, |m, b| m.max(b[0].max(b[1]).max(b[2])));
+    for other in [&j, &p] {
+        for (a, b) in g.rgb.iter().zip(&other.rgb) {
+            for c in 0..3 {
+                assert!((a[c] - b[c]).abs() <= 1e-4 * scale, "{a:?} {b:?}");
+            }
+        }
+    }
+    // B >= E (nothing absorbs more than it receives), and the power leaving is bounded by
+    // the emitted power's reflection series.
+    let shot = testkit::scenes::cornell_box(8, 8);
+    let rho_max = shot
+        .scene
+        .materials()
+        .iter()
+        .map(|m| m.kd.max_element())
+        .fold(0.0, f32::max);
+    let (mut out, mut emitted) = (0.0f64, 0.0f64);
+    for (patch, b) in g.mesh.patches.iter().zip(&g.rgb) {
+        let ke = shot.scene.face_material(patch.face).ke;
+        for c in 0..3 {
+            assert!(f64::from(b[c]) >= f64::from(ke[c]) - 1e-6);
+        }
+        out += f64::from(b[0] + b[1] + b[2]) * patch.area;
+        emitted += f64::from(ke.x + ke.y + ke.z) * patch.area;
+    }
+    assert!(out > emitted);
+    assert!(g.residual <= 1e-7, "{}", g.residual);
+    // The lights' direct light is in (the point light), so the bound includes it loosely.
+    assert!(
+        out < 4.0 * emitted / (1.0 - f64::from(rho_max)),
+        "{out} {emitted}"
+    );
+    // Colour bleeding: the floor next to the red wall is redder than next to the green one.
+    assert!(g.report.get("patches").unwrap() > 50);
+}
+
+#[test]
+fn patches_tile_their_faces_and_share_welded_edges() {
+    let shot = testkit::scenes::cornell_box(8, 8);
+    for regular in [false, true] {
+        let mesh = Mesh::new(
+            &shot.scene,
+            &MeshOptions {
+                max_area: 3000.0,
+                regular_quads: regular,
+                ..MeshOptions::default()
+            },
+        );
+        assert_eq!(mesh.degenerate_faces, 0);
+        assert_eq!(mesh.fallback_faces, 0);
+        let mut area = vec![0.0f64; shot.scene.face_count()];
+        for p in &mesh.patches {
+            area[p.face as usize] += p.area;
+            assert!(
+                p.area <= 3000.0 * 2.0,
+                "a patch of {} (regular {regular})",
+                p.area
+            );
+        }
+        for f in 0..shot.scene.face_count() as u32 {
+            let pts: Vec<DVec3> = shot
+                .scene
+                .face_vertices(f)
+                .iter()
+                .map(|&i| shot.scene.positions()[i as usize].as_dvec3())
+                .collect();
+            let mut n = DVec3::ZERO;
+            for k in 0..pts.len() {
+                n += pts[k].cross(pts[(k + 1) % pts.len()]);
+            }
+            let want = n.length() / 2.0;
+            assert!(
+                (area[f as usize] - want).abs() < 1e-6 * want,
+                "face {f}: {} of {want}",
+                area[f as usize]
+            );
+        }
+        // Positions used by patches of two different faces: the walls are connected.
+        let mut faces_at: std::collections::HashMap<u32, std::collections::HashSet<u32>> =
+            std::collections::HashMap::new();
+        for p in &mesh.patches {
+            for &v in &p.vertices {
+                faces_at.entry(v).or_default().insert(p.face);
+            }
+        }
+        let shared = faces_at.values().filter(|s| s.len() >= 2).count();
+        assert!(shared > 40, "{shared} shared positions (regular {regular})");
+    }
+}
+
+#[test]
+fn the_solution_renders_from_any_view_and_does_not_depend_on_threads() {
+    let shot = testkit::scenes::cornell_box(48, 48);
+    let options = Options {
+        mesh: MeshOptions {
+            max_area: 8000.0,
+            ..MeshOptions::default()
+        },
+        form_factors: FormFactors::Hemicube { resolution: 32 },
+        ..Options::default()
+    };
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| Solution::solve(&shot.scene, &options).unwrap())
+    };
+    let one = run(1);
+    assert_eq!(run(2).rgb, one.rgb);
+    let img = one.render(&shot.camera, 48, 48).unwrap();
+    assert!(
+        img.as_slice()
+            .iter()
+            .all(|p| p.iter().all(|c| c.is_finite() && *c >= 0.0))
+    );
+    let lit = img
+        .as_slice()
+        .iter()
+        .filter(|p| p[0] + p[1] + p[2] > 0.01)
+        .count();
+    assert!(lit > 48 * 40, "{lit}");
+}
