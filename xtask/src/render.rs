@@ -109,6 +109,15 @@ pub struct RenderArgs {
     /// Radiosity: sample points per patch of the ray-cast and analytic form factors.
     #[arg(long, value_name = "N", default_value_t = 4)]
     ff_samples: u32,
+    /// Radiosity: hierarchical radiosity with this refinement epsilon (the largest form
+    /// factor a link carries), on root patches of --max-area (default: the scene's area /
+    /// 50 then), subdividing down to --min-area.
+    #[arg(long, value_name = "EPSILON")]
+    hierarchical: Option<f64>,
+    /// Radiosity: with --hierarchical, elements this small are not subdivided (default:
+    /// the scene's area / 100000).
+    #[arg(long, value_name = "A")]
+    min_area: Option<f64>,
     /// Radiosity: largest patch area (default: the scene's area / 1500).
     #[arg(long, value_name = "A")]
     max_area: Option<f64>,
@@ -486,6 +495,7 @@ fn image_output(a: &RenderArgs, name: &str) -> Result<PathBuf> {
 
 /// The radiosity options from the arguments, for `scene`.
 pub fn radiosity_options(a: &RenderArgs, scene: &raster_core::Scene) -> Result<radiosity::Options> {
+    let total = radiosity::Mesh::new(scene, &radiosity::MeshOptions::default()).area();
     let max_area = match a.max_area {
         Some(m) => {
             anyhow::ensure!(
@@ -494,9 +504,26 @@ pub fn radiosity_options(a: &RenderArgs, scene: &raster_core::Scene) -> Result<r
             );
             m
         }
-        None => {
-            let mesh = radiosity::Mesh::new(scene, &radiosity::MeshOptions::default());
-            mesh.area() / 1500.0
+        None if a.hierarchical.is_some() => total / 50.0,
+        None => total / 1500.0,
+    };
+    let hierarchy = match a.hierarchical {
+        None => None,
+        Some(eps) => {
+            anyhow::ensure!(
+                eps.is_finite() && eps > 0.0 && eps < 1.0,
+                "--hierarchical takes an epsilon between 0 and 1, not {eps}"
+            );
+            let min_area = a.min_area.unwrap_or(total / 100_000.0);
+            anyhow::ensure!(
+                min_area.is_finite() && min_area > 0.0,
+                "--min-area must be a positive number, not {min_area}"
+            );
+            Some(radiosity::Hierarchy {
+                epsilon: eps,
+                min_area,
+                visibility_rays: a.ff_samples.max(1),
+            })
         }
     };
     anyhow::ensure!(
@@ -532,6 +559,7 @@ pub fn radiosity_options(a: &RenderArgs, scene: &raster_core::Scene) -> Result<r
         },
         samples: a.spectral,
         crease_deg: a.crease.unwrap_or(30.0),
+        hierarchy,
         ..radiosity::Options::default()
     })
 }
@@ -602,20 +630,31 @@ fn run_radiosity(a: &RenderArgs) -> Result<ExitCode> {
     let display_ms = t.elapsed().as_secs_f64() * 1e3;
     raster_io::write_image(&out, &img)?;
     out!(
-        "solved {} with {} form factors and {} in {solve_ms:.0} ms ({}), residual {:.1e}; displayed {w}x{h} in {display_ms:.1} ms",
+        "solved {} with {} in {solve_ms:.0} ms ({}), residual {:.1e}; displayed {w}x{h} in {display_ms:.1} ms",
         s.name,
-        options.form_factors.name(),
-        options.solver.name(),
+        match options.hierarchy {
+            Some(h) => format!(
+                "hierarchical radiosity (epsilon {}, min area {})",
+                h.epsilon, h.min_area
+            ),
+            None => format!(
+                "{} form factors and {}",
+                options.form_factors.name(),
+                options.solver.name()
+            ),
+        },
         solution.report,
         solution.residual
     );
-    out!(
-        "form factors: reciprocity violated by {:.2e} (weighted; {:.2e} at most for one pair), row sums within {:.2e} of 1 on average ({:.2e} at most; below 1 where light leaves an open scene)",
-        solution.checks.reciprocity,
-        solution.checks.reciprocity_max,
-        solution.checks.row_sum_mean_deviation,
-        solution.checks.row_sum_max_deviation
-    );
+    if let Some(c) = solution.checks {
+        out!(
+            "form factors: reciprocity violated by {:.2e} (weighted; {:.2e} at most for one pair), row sums within {:.2e} of 1 on average ({:.2e} at most; below 1 where light leaves an open scene)",
+            c.reciprocity,
+            c.reciprocity_max,
+            c.row_sum_mean_deviation,
+            c.row_sum_max_deviation
+        );
+    }
     out!("wrote {}", out.display());
     if let Some(p) = &a.faces {
         let mut csv = String::from("face,area,r,g,b\n");

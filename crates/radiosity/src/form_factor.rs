@@ -346,6 +346,11 @@ fn hemicube_row(mesh: &Mesh, scene: &Scene, i: usize, r: u32) -> Vec<f32> {
                 if id == raster_core::BACKGROUND || id as usize == i {
                     continue;
                 }
+                // Light leaves a patch from its front only.
+                let q = &mesh.patches[id as usize];
+                if q.normal.dot(eye - q.centroid) <= 0.0 {
+                    continue;
+                }
                 let x = 2.0 * (f64::from(px) + 0.5) / f64::from(r) - 1.0;
                 let w = if side {
                     y / (pi * (x * x + y * y + 1.0).powi(2))

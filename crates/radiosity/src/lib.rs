@@ -28,10 +28,12 @@
 
 pub mod display;
 pub mod form_factor;
+pub mod hierarchical;
 pub mod mesh;
 pub mod solve;
 
 pub use form_factor::{Checks, FormFactors, Matrix, point_to_polygon};
+pub use hierarchical::{Hierarchical, Hierarchy};
 pub use mesh::{Mesh, MeshOptions, Patch};
 pub use solve::{Solver, Stop};
 
@@ -56,6 +58,9 @@ pub struct Options {
     pub samples: usize,
     /// Crease angle of the display, degrees: corners average across faces closer than this.
     pub crease_deg: f64,
+    /// Hierarchical radiosity instead of a dense matrix: the mesh makes the root patches,
+    /// refined by this oracle ([`hierarchical`]); `form_factors` and `solver` do not apply.
+    pub hierarchy: Option<Hierarchy>,
 }
 
 impl Default for Options {
@@ -67,6 +72,7 @@ impl Default for Options {
             stop: Stop::default(),
             samples: 3,
             crease_deg: 30.0,
+            hierarchy: None,
         }
     }
 }
@@ -88,6 +94,68 @@ pub enum RadiosityError {
 /// Most patches of a solution (its dense matrix holds the square of this many f32).
 pub const MAX_PATCHES: usize = 20_000;
 
+/// Emission (MTL `Ke` plus the lights' direct diffuse light, shadow rays on a BVH of the
+/// patches) and reflectance (`Kd`) of every patch, per sample; and the shadow rays cast.
+fn sources(
+    scene: &Scene,
+    basis: &SpectralBasis,
+    mesh: &Mesh,
+) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, u64) {
+    let n = mesh.patches.len();
+    let model = LocalModel::new(scene, basis.clone(), ModelOptions::default());
+    let set = TriangleSet {
+        vertices: (0..n).map(|p| mesh.corners(p)).collect(),
+        faces: (0..n as u32).collect(),
+    };
+    let bvh = Bvh::build(&set, raster_core::BuildPreset::Medium);
+    let k = basis.samples();
+    let mut e = vec![vec![0.0f64; n]; k];
+    let mut rho = vec![vec![0.0f64; n]; k];
+    let mut shadow_rays = 0u64;
+    for (p, patch) in mesh.patches.iter().enumerate() {
+        let m = model.material(scene.faces()[patch.face as usize].material);
+        let mut direct = vec![0.0f64; k];
+        for i in 0..model.lights().len() {
+            let (l, d, att, ip) = model.light_at(i, patch.centroid);
+            let ndl = patch.normal.dot(l);
+            if ndl <= 0.0 || l == DVec3::ZERO {
+                continue;
+            }
+            shadow_rays += 1;
+            let scale = patch.centroid.abs().max_element().max(1.0);
+            let o = patch.centroid + patch.normal * (scale * 1e-9);
+            let (dir, tmax) = if d.is_finite() {
+                (patch.centroid + l * d - o, 1.0 - 1e-9)
+            } else {
+                (l, f64::INFINITY)
+            };
+            if bvh.occluded(o, dir, 1e-9, tmax, Some(p as u32)) {
+                continue;
+            }
+            for c in 0..k {
+                direct[c] += f64::from(m.kd.samples()[c] * ip.samples()[c]) * ndl * att;
+            }
+        }
+        for c in 0..k {
+            e[c][p] = f64::from(m.ke.samples()[c]) + direct[c];
+            rho[c][p] = f64::from(m.kd.samples()[c]).clamp(0.0, 1.0);
+        }
+    }
+    (e, rho, shadow_rays)
+}
+
+/// Per patch, the linear RGB of its samples `b[c][p]`.
+fn to_rgb(basis: &SpectralBasis, b: &[Vec<f64>], n: usize) -> Vec<[f32; 3]> {
+    (0..n)
+        .map(|p| {
+            let s = shading_local::Spectrum::from_samples(
+                &b.iter().map(|x| x[p] as f32).collect::<Vec<f32>>(),
+            );
+            basis.to_rgb(&s).to_array()
+        })
+        .collect()
+}
+
 /// A solved scene: its patches and their radiosity.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
@@ -99,8 +167,8 @@ pub struct Solution {
     pub corners: Vec<[[f32; 3]; 3]>,
     /// Counters and timings (ms): patches, form factors, checks, iterations, residual.
     pub report: Report,
-    /// The form-factor checks.
-    pub checks: Checks,
+    /// The form-factor checks (dense matrices only).
+    pub checks: Option<Checks>,
     /// The worst final residual over the channels.
     pub residual: f64,
 }
@@ -129,6 +197,9 @@ impl Solution {
         }
         let basis = SpectralBasis::new(options.samples)?;
         let mut report = Report::default();
+        if let Some(h) = options.hierarchy {
+            return Self::solve_hierarchical(scene, options, &h, basis, progress);
+        }
         progress("meshing");
         let t = Instant::now();
         let mesh = Mesh::new(scene, &options.mesh);
@@ -147,58 +218,18 @@ impl Solution {
         let f = form_factor::matrix(&mesh, &ps, options.form_factors);
         report.add("form_factor_ms", t.elapsed().as_millis() as u64);
         let checks = f.check(&mesh);
-        // Emission and reflectance per patch and sample; the lights' direct light.
         progress("direct light");
-        let model = LocalModel::new(scene, basis.clone(), ModelOptions::default());
-        let set = TriangleSet {
-            vertices: (0..n).map(|p| mesh.corners(p)).collect(),
-            faces: (0..n as u32).collect(),
-        };
-        let bvh = Bvh::build(&set, raster_core::BuildPreset::Medium);
-        let k = basis.samples();
-        let mut e = vec![vec![0.0f64; n]; k];
-        let mut rho = vec![vec![0.0f64; n]; k];
-        let mut shadow_rays = 0u64;
-        for (p, patch) in mesh.patches.iter().enumerate() {
-            let m = model.material(scene.faces()[patch.face as usize].material);
-            let mut direct = vec![0.0f64; k];
-            for i in 0..model.lights().len() {
-                let (l, d, att, ip) = model.light_at(i, patch.centroid);
-                let ndl = patch.normal.dot(l);
-                if ndl <= 0.0 || l == DVec3::ZERO {
-                    continue;
-                }
-                shadow_rays += 1;
-                let scale = patch.centroid.abs().max_element().max(1.0);
-                let o = patch.centroid + patch.normal * (scale * 1e-9);
-                let (dir, tmax) = if d.is_finite() {
-                    (patch.centroid + l * d - o, 1.0 - 1e-9)
-                } else {
-                    (l, f64::INFINITY)
-                };
-                if bvh.occluded(o, dir, 1e-9, tmax, Some(p as u32)) {
-                    continue;
-                }
-                for c in 0..k {
-                    direct[c] += f64::from(m.kd.samples()[c] * ip.samples()[c]) * ndl * att;
-                }
-            }
-            for c in 0..k {
-                e[c][p] = f64::from(m.ke.samples()[c]) + direct[c];
-                rho[c][p] = f64::from(m.kd.samples()[c]).clamp(0.0, 1.0);
-            }
-        }
+        let (e, rho, shadow_rays) = sources(scene, &basis, &mesh);
         report.add("direct_shadow_rays", shadow_rays);
         progress("solving");
         let t = Instant::now();
         let area: Vec<f64> = mesh.patches.iter().map(|p| p.area).collect();
+        let k = basis.samples();
         let mut b = vec![vec![0.0f64; n]; k];
         let mut iterations = 0u64;
         let mut residual = 0.0f64;
-        let solved: Vec<solve::Solved> = (0..k)
-            .map(|c| solve::solve(options.solver, &f, &e[c], &rho[c], &area, options.stop))
-            .collect();
-        for (c, s) in solved.into_iter().enumerate() {
+        for c in 0..k {
+            let s = solve::solve(options.solver, &f, &e[c], &rho[c], &area, options.stop);
             iterations = iterations.max(s.iterations);
             residual = residual.max(s.residual);
             // Progressive refinement's ambient term belongs to early display only: the
@@ -207,21 +238,111 @@ impl Solution {
         }
         report.add("solve_ms", t.elapsed().as_millis() as u64);
         report.add("iterations", iterations);
-        let rgb: Vec<[f32; 3]> = (0..n)
-            .map(|p| {
-                let s = shading_local::Spectrum::from_samples(
-                    &(0..k).map(|c| b[c][p] as f32).collect::<Vec<f32>>(),
-                );
-                basis.to_rgb(&s).to_array()
-            })
-            .collect();
+        let rgb = to_rgb(&basis, &b, n);
         let corners = display::corner_values(&mesh, &rgb, options.crease_deg);
         Ok(Self {
             mesh,
             rgb,
             corners,
             report,
-            checks,
+            checks: Some(checks),
+            residual,
+        })
+    }
+
+    fn solve_hierarchical(
+        scene: &Scene,
+        options: &Options,
+        h: &Hierarchy,
+        basis: SpectralBasis,
+        progress: &(dyn Fn(&str) + Sync),
+    ) -> Result<Self, RadiosityError> {
+        let mut report = Report::default();
+        progress("refining");
+        let t = Instant::now();
+        // A first, coarse solution gives each root patch's brightness for BF refinement.
+        let coarse_h = Hierarchy {
+            epsilon: (h.epsilon * 8.0).min(0.5),
+            ..*h
+        };
+        let coarse = Hierarchical::build(scene, &options.mesh, &coarse_h);
+        let brightness = {
+            let (mesh, leaf_roots) = coarse.leaf_mesh();
+            let (e, rho_leaf, _) = sources(scene, &basis, &mesh);
+            let roots = coarse.root_faces().len();
+            let k = basis.samples();
+            let mut bright = vec![0.0f64; roots];
+            for c in 0..k {
+                let mut rho = vec![0.0f64; roots];
+                for (leaf, &r) in leaf_roots.iter().enumerate() {
+                    rho[r as usize] = rho_leaf[c][leaf];
+                }
+                let (b, _, _) = coarse.solve(
+                    &e[c],
+                    &rho,
+                    Stop {
+                        tolerance: 1e-3,
+                        max_iterations: 100,
+                    },
+                );
+                let mut sum = vec![0.0f64; roots];
+                let mut area = vec![0.0f64; roots];
+                for (leaf, &r) in leaf_roots.iter().enumerate() {
+                    sum[r as usize] += b[leaf] * mesh.patches[leaf].area;
+                    area[r as usize] += mesh.patches[leaf].area;
+                }
+                for r in 0..roots {
+                    if area[r] > 0.0 {
+                        bright[r] = bright[r].max(sum[r] / area[r]);
+                    }
+                }
+            }
+            let top = bright
+                .iter()
+                .fold(0.0f64, |m, &x| m.max(x))
+                .max(f64::MIN_POSITIVE);
+            bright.iter().map(|b| b / top).collect::<Vec<f64>>()
+        };
+        let hr = Hierarchical::build_weighted(scene, &options.mesh, h, Some(&brightness));
+        report.add("root_patches", hr.root_faces().len() as u64);
+        report.add("elements", hr.element_count() as u64);
+        report.add("links", hr.links);
+        report.add("visibility_rays", hr.rays);
+        report.add("refine_ms", t.elapsed().as_millis() as u64);
+        let (mesh, leaf_roots) = hr.leaf_mesh();
+        let n = mesh.patches.len();
+        report.add("patches", n as u64);
+        progress("direct light");
+        let (e, rho_leaf, shadow_rays) = sources(scene, &basis, &mesh);
+        report.add("direct_shadow_rays", shadow_rays);
+        let k = basis.samples();
+        let roots = hr.root_faces().len();
+        let mut rho = vec![vec![0.0f64; roots]; k];
+        for (leaf, &r) in leaf_roots.iter().enumerate() {
+            for c in 0..k {
+                rho[c][r as usize] = rho_leaf[c][leaf];
+            }
+        }
+        progress("solving");
+        let t = Instant::now();
+        let mut b = vec![Vec::new(); k];
+        let (mut iterations, mut residual) = (0u64, 0.0f64);
+        for c in 0..k {
+            let (x, it, r) = hr.solve(&e[c], &rho[c], options.stop);
+            iterations = iterations.max(it);
+            residual = residual.max(r);
+            b[c] = x;
+        }
+        report.add("solve_ms", t.elapsed().as_millis() as u64);
+        report.add("iterations", iterations);
+        let rgb = to_rgb(&basis, &b, n);
+        let corners = display::corner_values(&mesh, &rgb, options.crease_deg);
+        Ok(Self {
+            mesh,
+            rgb,
+            corners,
+            report,
+            checks: None,
             residual,
         })
     }

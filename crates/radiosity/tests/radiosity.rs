@@ -194,7 +194,11 @@ fn the_furnace_gives_e_over_one_minus_rho() {
                     b[0]
                 );
             }
-            assert!(s.checks.row_sum_max_deviation < 1e-6, "{:?}", s.checks);
+            assert!(
+                s.checks.unwrap().row_sum_max_deviation < 1e-6,
+                "{:?}",
+                s.checks
+            );
         }
     }
     // The hemicube's row sums are 1 to its resolution: close at a modest rho.
@@ -218,14 +222,14 @@ fn reciprocity_holds_and_rows_sum_to_one_in_a_closed_cube() {
         FormFactors::Analytic { samples: 64 },
         Solver::GaussSeidel,
     );
-    assert!(s.checks.reciprocity < 0.05, "{:?}", s.checks);
+    assert!(s.checks.unwrap().reciprocity < 0.05, "{:?}", s.checks);
     let (s, _) = furnace(
         0.5,
         FormFactors::RayCast { samples: 16 },
         Solver::GaussSeidel,
     );
     assert!(
-        s.checks.reciprocity < 0.1 && s.checks.row_sum_mean_deviation < 0.02,
+        s.checks.unwrap().reciprocity < 0.1 && s.checks.unwrap().row_sum_mean_deviation < 0.02,
         "{:?}",
         s.checks
     );
@@ -380,4 +384,56 @@ fn the_solution_renders_from_any_view_and_does_not_depend_on_threads() {
         .filter(|p| p[0] + p[1] + p[2] > 0.01)
         .count();
     assert!(lit > 48 * 40, "{lit}");
+}
+
+#[test]
+fn hierarchical_radiosity_approaches_the_dense_solution_as_epsilon_falls() {
+    let shot = testkit::scenes::cornell_box(8, 8);
+    let dense = Solution::solve(
+        &shot.scene,
+        &Options {
+            mesh: MeshOptions {
+                max_area: 4000.0,
+                ..MeshOptions::default()
+            },
+            form_factors: FormFactors::Hemicube { resolution: 64 },
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let faces = shot.scene.face_count();
+    let reference = dense.face_means(faces);
+    let worst = |epsilon: f64| {
+        let hier = Solution::solve(
+            &shot.scene,
+            &Options {
+                mesh: MeshOptions {
+                    max_area: 8000.0,
+                    ..MeshOptions::default()
+                },
+                hierarchy: Some(radiosity::Hierarchy {
+                    epsilon,
+                    min_area: 30.0,
+                    visibility_rays: 4,
+                }),
+                ..Options::default()
+            },
+        )
+        .unwrap();
+        assert!(hier.report.get("links").unwrap() > hier.report.get("root_patches").unwrap());
+        let got = hier.face_means(faces);
+        let mut worst = 0.0f64;
+        for f in 0..faces {
+            let m = reference[f].1.iter().fold(0.0f64, |m, &v| m.max(v));
+            for c in 0..3 {
+                worst = worst.max((reference[f].1[c] - got[f].1[c]).abs() / m);
+            }
+        }
+        worst
+    };
+    let (coarse, fine) = (worst(0.01), worst(0.005));
+    assert!(
+        fine < coarse && fine < 0.25,
+        "per-face differences {coarse} then {fine}"
+    );
 }
