@@ -26,6 +26,8 @@ pub enum Target {
     Shading,
     /// The hidden-line methods of visibility-object: time per view with their counters.
     Lines,
+    /// radiosity: form factors, solvers, mesh size and the hierarchy on the Cornell box.
+    Radiosity,
 }
 
 /// Every target: the registry's methods, then the shading curves.
@@ -33,7 +35,7 @@ static ALL: std::sync::LazyLock<Vec<Target>> = std::sync::LazyLock::new(|| {
     Method::ALL
         .iter()
         .map(|&m| Target::Method(m))
-        .chain([Target::Lines, Target::Shading])
+        .chain([Target::Lines, Target::Radiosity, Target::Shading])
         .collect()
 });
 
@@ -43,6 +45,7 @@ impl Target {
             Target::Method(m) => m.name(),
             Target::Shading => "shading",
             Target::Lines => "lines",
+            Target::Radiosity => "radiosity",
         }
     }
     fn curves(self, ctx: &Ctx) -> Result<Vec<Curve>> {
@@ -50,6 +53,10 @@ impl Target {
             Target::Method(m) => m.curves(ctx),
             Target::Shading => crate::curves::shading_curves(ctx),
             Target::Lines => Ok(vec![crate::curves_object::line_curve(ctx)?]),
+            Target::Radiosity => Ok(vec![
+                crate::curves_radiosity::radiosity_curve(ctx)?,
+                crate::curves_radiosity::hierarchical_curve(ctx)?,
+            ]),
         }
     }
 }
@@ -70,7 +77,8 @@ pub struct BenchArgs {
     #[arg(long)]
     quick: bool,
     /// Only these curves: method names (their quality knobs), `lines` (the hidden-line
-    /// methods) or `shading` (the shading curves of shading-local). Default: all.
+    /// methods), `radiosity` or `shading` (the shading curves of shading-local). Default:
+    /// all.
     targets: Vec<Target>,
     /// Also run every crate's criterion benches (`cargo bench --workspace --bench '*'`).
     #[arg(long)]

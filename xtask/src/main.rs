@@ -21,6 +21,7 @@ mod bench;
 mod curves;
 mod curves_list;
 mod curves_object;
+mod curves_radiosity;
 mod curves_raytrace;
 mod lines;
 mod methods;
