@@ -310,3 +310,83 @@ fn render_ray_traces_with_counts_and_refuses_bad_options() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("samples per pixel"));
     assert!(!bad.exists());
 }
+
+#[test]
+fn radiosity_solves_saves_and_displays_from_another_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let (png, sol, csv) = (
+        dir.path().join("r.png"),
+        dir.path().join("r.sol"),
+        dir.path().join("r.csv"),
+    );
+    let o = xtask(&[
+        "render",
+        "cornell_box",
+        "--global",
+        "radiosity",
+        "--max-area",
+        "20000",
+        "--hemicube-resolution",
+        "16",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "-o",
+        png.to_str().unwrap(),
+        "--save",
+        sol.to_str().unwrap(),
+        "--faces",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("residual") && stdout.contains("reciprocity"),
+        "{stdout}"
+    );
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert!(rows.starts_with("face,area,r,g,b\n"));
+    assert_eq!(rows.lines().count(), 1 + 16, "{rows}");
+    let other = dir.path().join("o.png");
+    let o = xtask(&[
+        "render",
+        "cornell_box",
+        "--global",
+        "radiosity",
+        "--load",
+        sol.to_str().unwrap(),
+        "--eye",
+        "100,400,-300",
+        "--target",
+        "300,150,400",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "-o",
+        other.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("without solving"));
+    assert_eq!(image_size(&other), (32, 32));
+    // A broken solution file is refused with its line.
+    let text = std::fs::read_to_string(&sol)
+        .unwrap()
+        .replacen("\nv ", "\nv x ", 1);
+    std::fs::write(&sol, text).unwrap();
+    let o = xtask(&[
+        "render",
+        "cornell_box",
+        "--global",
+        "radiosity",
+        "--load",
+        sol.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("line 4"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
