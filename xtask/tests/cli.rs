@@ -385,7 +385,7 @@ fn radiosity_solves_saves_and_displays_from_another_view() {
     ]);
     assert!(!o.status.success());
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("line 4"),
+        String::from_utf8_lossy(&o.stderr).contains("r.sol:4:"),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
