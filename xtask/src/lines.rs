@@ -18,6 +18,18 @@ pub const THRESHOLD: f64 = 0.999;
 /// total length of the drawing.
 pub const AGREEMENT: f64 = 1e-6;
 
+/// The line methods a run checks: those named, or every one when no surface method is
+/// named either.
+pub fn chosen<M>(methods: &[M], lines: &[LineMethod]) -> Vec<LineMethod> {
+    if !lines.is_empty() {
+        lines.to_vec()
+    } else if methods.is_empty() {
+        LineMethod::ALL.to_vec()
+    } else {
+        Vec::new()
+    }
+}
+
 /// One line method on one view.
 #[derive(Debug, Clone)]
 pub struct LineRow {

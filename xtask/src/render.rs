@@ -399,17 +399,6 @@ pub fn trace_options(a: &RenderArgs) -> raytrace::TraceOptions {
 
 /// Runs `render --global raytrace`.
 fn run_raytrace(a: &RenderArgs) -> Result<ExitCode> {
-    if let Some(o) = &a.output {
-        let ext = o
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        anyhow::ensure!(
-            matches!(ext.as_deref(), Some("png" | "exr")),
-            "{}: unsupported image type: use .png (8-bit sRGB, clamped) or .exr (linear, unclamped)",
-            o.display()
-        );
-    }
     anyhow::ensure!(
         a.svg.is_none() && !a.transparency && a.ids.is_none() && a.depth.is_none(),
         "--svg, --transparency, --ids and --depth belong to surface methods, not to --global raytrace"
@@ -421,6 +410,7 @@ fn run_raytrace(a: &RenderArgs) -> Result<ExitCode> {
     if let Some(h) = a.height {
         s.shot.height = h;
     }
+    let out = image_output(a, &s.name)?;
     let tracer = raytrace::Tracer::new(&s.shot.scene, trace_options(a))?;
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
     let bar = indicatif::ProgressBar::new(u64::from(view.height()));
@@ -441,13 +431,6 @@ fn run_raytrace(a: &RenderArgs) -> Result<ExitCode> {
             })
             .collect();
         out!("{}", timing_line(&s.name, "raytrace", &view, t));
-    }
-    let out = a
-        .output
-        .clone()
-        .unwrap_or_else(|| crate::out_dir().join(format!("{}.png", s.name)));
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     raster_io::write_image(&out, &traced.image)?;
     let c = &traced.counts;

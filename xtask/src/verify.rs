@@ -70,13 +70,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
     } else {
         crate::chosen(&a.methods)
     };
-    let line_methods: Vec<crate::methods::LineMethod> = if !a.lines.is_empty() {
-        a.lines.clone()
-    } else if a.methods.is_empty() {
-        crate::methods::LineMethod::ALL.to_vec()
-    } else {
-        Vec::new()
-    };
+    let line_methods = crate::lines::chosen(&a.methods, &a.lines);
     let mut line_rows = Vec::new();
     let out = a
         .out
