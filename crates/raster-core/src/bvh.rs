@@ -756,13 +756,56 @@ impl Bvh {
         tmax: f64,
         exclude: Option<u32>,
     ) -> bool {
+        self.occluded_in_front(leaves, origin, dir, tmin, tmax, exclude, None)
+    }
+
+    /// [`Bvh::occluded_in`] for a ray leaving a surface: `plane`, a unit normal with
+    /// `plane . dir > 0` (the surface's own, turned to the side the ray goes), skips leaves
+    /// and triangles lying wholly behind the plane through `origin` by more than 1e-9 of
+    /// their distance to it, which no point `origin + t dir` with `t >= 0` can reach (the
+    /// margin is far beyond the triangle test's rounding, so the answer is the same).
+    #[must_use]
+    #[allow(clippy::too_many_arguments)]
+    pub fn occluded_in_front(
+        &self,
+        leaves: &LeafList,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+        exclude: Option<u32>,
+        plane: Option<DVec3>,
+    ) -> bool {
         let wr = WatertightRay::new(origin, dir);
         let inv = DVec3::ONE / dir;
+        let behind = |p: DVec3, m: DVec3| -> bool {
+            let d = p - origin;
+            m.dot(d) < -1e-9 * d.abs().max_element()
+        };
         leaves.leaves.iter().any(|leaf| {
+            if let Some(m) = plane {
+                // The box corner farthest along the normal.
+                let c = DVec3::new(
+                    if m.x >= 0.0 { leaf.hi.x } else { leaf.lo.x },
+                    if m.y >= 0.0 { leaf.hi.y } else { leaf.lo.y },
+                    if m.z >= 0.0 { leaf.hi.z } else { leaf.lo.z },
+                );
+                if behind(c, m) {
+                    return false;
+                }
+            }
             slab(origin, dir, inv, leaf.lo, leaf.hi, tmin, tmax)
                 && (leaf.first..leaf.first + leaf.count).any(|slot| {
                     let (v, face, _) = &self.tris[slot as usize];
-                    Some(*face) != exclude && wr.intersect(v[0], v[1], v[2], tmin, tmax).is_some()
+                    if Some(*face) == exclude {
+                        return false;
+                    }
+                    if let Some(m) = plane
+                        && v.iter().all(|&p| behind(p, m))
+                    {
+                        return false;
+                    }
+                    wr.intersect(v[0], v[1], v[2], tmin, tmax).is_some()
                 })
         })
     }
@@ -1057,13 +1100,15 @@ mod tests {
             for _ in 0..40 {
                 // A cluster of origins on triangles, as a 4x4 block of hits would be.
                 let t0 = rng.random_range(0..set.len());
-                let points: Vec<DVec3> = (0..16)
+                let (points, normals): (Vec<DVec3>, Vec<DVec3>) = (0..16)
                     .map(|_| {
                         let t = set.vertices[(t0 + rng.random_range(0..8)) % set.len()];
                         let (a, b) = (rng.random::<f64>() * 0.5, rng.random::<f64>() * 0.5);
-                        t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b
+                        let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
+                        (t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b, n)
                     })
-                    .collect();
+                    .unzip();
+                let toward = |n: DVec3, d: DVec3| if n.dot(d) >= 0.0 { n } else { -n };
                 let light = centre
                     + DVec3::new(
                         rng.random_range(-2.0..3.0),
@@ -1078,21 +1123,44 @@ mod tests {
                 let mut list = LeafList::new();
                 if let Some(f) = Frustum::toward_point(light, &points) {
                     bvh.leaves_in(&f, f64::NEG_INFINITY, f64::INFINITY, &mut list);
-                    for &p in &points {
+                    for (&p, &n) in points.iter().zip(&normals) {
                         let a = bvh.occluded(p, light - p, 1e-9, 1.0, None);
                         blocked += usize::from(a);
                         differ +=
                             usize::from(a != bvh.occluded_in(&list, p, light - p, 1e-9, 1.0, None));
+                        let m = toward(n, light - p);
+                        differ += usize::from(
+                            a != bvh.occluded_in_front(
+                                &list,
+                                p,
+                                light - p,
+                                1e-9,
+                                1.0,
+                                None,
+                                Some(m),
+                            ),
+                        );
                     }
                 }
                 let f = Frustum::along(dir, &points).expect("a direction");
                 bvh.leaves_in(&f, f64::NEG_INFINITY, f64::INFINITY, &mut list);
-                for &p in &points {
+                for (&p, &n) in points.iter().zip(&normals) {
                     let a = bvh.occluded(p, dir, 1e-9 * scale, f64::INFINITY, None);
                     blocked += usize::from(a);
                     differ += usize::from(
                         a != bvh.occluded_in(&list, p, dir, 1e-9 * scale, f64::INFINITY, None),
                     );
+                    let m = toward(n, dir);
+                    let b = bvh.occluded_in_front(
+                        &list,
+                        p,
+                        dir,
+                        1e-9 * scale,
+                        f64::INFINITY,
+                        None,
+                        Some(m),
+                    );
+                    differ += usize::from(a != b);
                 }
             }
             assert_eq!(differ, 0, "scale {scale}");

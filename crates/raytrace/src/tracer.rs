@@ -683,7 +683,14 @@ impl Tracer {
             return pass;
         }
         let blocked = match shadows.and_then(|s| s.get(i)).and_then(Option::as_ref) {
-            Some(list) => ctx.bvh.occluded_in(list, o, sdir, 0.0, tmax, None),
+            Some(list) => {
+                // The surface's own plane, turned toward the light: nothing behind it can
+                // block a ray leaving it.
+                let n = info.sp.normal;
+                let m = if n.dot(sdir) >= 0.0 { n } else { -n };
+                ctx.bvh
+                    .occluded_in_front(list, o, sdir, 0.0, tmax, None, Some(m))
+            }
             None => ctx.bvh.occluded(o, sdir, 0.0, tmax, None),
         };
         if blocked { 0.0 } else { 1.0 }
