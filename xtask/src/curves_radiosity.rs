@@ -230,8 +230,8 @@ pub fn radiosity_curve(ctx: &Ctx) -> Result<Curve> {
     })
 }
 
-/// Hierarchical radiosity: elements, links and time against epsilon (root patches of area
-/// 8000, elements down to 30).
+/// Hierarchical radiosity: time against elements, one point per epsilon (root patches of
+/// area 8000, elements down to 30), with links and errors in each point's setting.
 pub fn hierarchical_curve(ctx: &Ctx) -> Result<Curve> {
     let r = reference(ctx)?;
     let eps: &[f64] = if ctx.quick {

@@ -479,6 +479,10 @@ fn image_output(a: &RenderArgs, name: &str) -> Result<PathBuf> {
 /// The radiosity options from the arguments, for `scene`.
 pub fn radiosity_options(a: &RenderArgs, scene: &raster_core::Scene) -> Result<radiosity::Options> {
     let total = radiosity::Mesh::new(scene, &radiosity::MeshOptions::default()).area();
+    anyhow::ensure!(
+        total > 0.0,
+        "the scene has no face with an area: nothing for radiosity to solve"
+    );
     let max_area = match a.max_area {
         Some(m) => {
             anyhow::ensure!(
@@ -587,8 +591,9 @@ fn run_radiosity(a: &RenderArgs) -> Result<ExitCode> {
         let tris: Vec<[u32; 3]> = file.patches.iter().map(|p| p.vertices).collect();
         let corners: Vec<[[f32; 3]; 3]> = file.patches.iter().map(|p| p.corners).collect();
         let start = Instant::now();
-        let scene = radiosity::display::patch_scene(&positions, &tris);
-        let img = radiosity::display::render(&scene, &corners, &s.shot.camera, w, h)?;
+        let img =
+            radiosity::display::render_patches(&positions, &tris, &corners, &s.shot.camera, w, h)
+                .with_context(|| format!("{}", load.display()))?;
         raster_io::write_image(&out, &img)?;
         out!(
             "displayed {} ({} patches) at {w}x{h} in {:.1} ms, without solving",

@@ -16,17 +16,48 @@ use crate::mesh::Mesh;
 /// A scene with one triangular face per patch (face id = patch index), its positions in
 /// f32, for z-buffer visibility of patches (the hemicube, the display).
 ///
-/// # Panics
-/// Never for a mesh made by [`Mesh::new`] (its corners are finite f32-range values).
-#[must_use]
-pub fn patch_scene(positions: &[DVec3], patches: &[[u32; 3]]) -> Scene {
+/// # Errors
+/// When there are no patches, or a corner does not fit f32 (a scene's own positions always
+/// do; a saved solution's may not).
+pub fn patch_scene(
+    positions: &[DVec3],
+    patches: &[[u32; 3]],
+) -> Result<Scene, raster_core::SceneError> {
     let mut b = SceneBuilder::new();
     let m = b.material(Material::default());
     let ids: Vec<u32> = positions.iter().map(|p| b.position(p.as_vec3())).collect();
     for t in patches {
         b.face(&t.map(|i| ids[i as usize]), m);
     }
-    b.build().expect("patch corners are valid scene positions")
+    b.build()
+}
+
+/// Why a display cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DisplayError {
+    /// The patches do not make a scene.
+    #[error("the patches: {0}")]
+    Patches(#[from] raster_core::SceneError),
+    /// The view cannot be made.
+    #[error("{0}")]
+    View(#[from] raster_core::ViewError),
+}
+
+/// Renders patches (corners `positions`, triangles `patches`, display values `corners`)
+/// seen by `camera`: [`patch_scene`] then [`render`]; black where no patch is seen.
+///
+/// # Errors
+/// When there are no patches, a corner does not fit f32, or the view cannot be made.
+pub fn render_patches(
+    positions: &[DVec3],
+    patches: &[[u32; 3]],
+    corners: &[[[f32; 3]; 3]],
+    camera: &Camera,
+    width: u32,
+    height: u32,
+) -> Result<Buffer<[f32; 3]>, DisplayError> {
+    let scene = patch_scene(positions, patches)?;
+    Ok(render(&scene, corners, camera, width, height)?)
 }
 
 /// The value at every patch corner (`corner[p][k]` for corner `k` of patch `p`): the

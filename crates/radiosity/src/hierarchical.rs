@@ -12,7 +12,8 @@
 //! the source reaches.
 //! The system is solved by gathering over links with push-pull (what an element gathers is
 //! pushed down to its leaves, leaves' radiosities are pulled up area-weighted) until the
-//! residual, relative to the largest emission, is below the tolerance.
+//! change of one sweep (the residual of the previous iterate, as for Jacobi iteration),
+//! relative to the largest emission, is below the tolerance.
 //!
 //! Cost: O(n + l) memory for n elements and l links, l growing close to linearly in n for a
 //! fixed `epsilon`; O(l) per iteration; refinement is serial and in patch order (the links'

@@ -89,6 +89,12 @@ pub enum RadiosityError {
     /// A maximum area that is not a positive number.
     #[error("the maximum patch area must be a positive number, not {0}")]
     BadArea(f64),
+    /// No face has an area, so there is nothing to solve.
+    #[error("the scene has no face with an area: no patches to solve")]
+    NoPatches,
+    /// The patches do not make a scene for the hemicube (corners out of the f32 range).
+    #[error("the patches: {0}")]
+    Patches(#[from] raster_core::SceneError),
 }
 
 /// Most patches of a solution (its dense matrix holds the square of this many f32).
@@ -207,6 +213,9 @@ impl Solution {
         if n > MAX_PATCHES {
             return Err(RadiosityError::TooManyPatches(n));
         }
+        if n == 0 {
+            return Err(RadiosityError::NoPatches);
+        }
         report.add("patches", n as u64);
         report.add("degenerate_faces", u64::from(mesh.degenerate_faces));
         report.add("fallback_faces", u64::from(mesh.fallback_faces));
@@ -214,7 +223,7 @@ impl Solution {
         progress("form factors");
         let t = Instant::now();
         let tris: Vec<[u32; 3]> = mesh.patches.iter().map(|p| p.vertices).collect();
-        let ps = display::patch_scene(&mesh.positions, &tris);
+        let ps = display::patch_scene(&mesh.positions, &tris)?;
         let f = form_factor::matrix(&mesh, &ps, options.form_factors);
         report.add("form_factor_ms", t.elapsed().as_millis() as u64);
         let checks = f.check(&mesh);
@@ -311,6 +320,9 @@ impl Solution {
         report.add("refine_ms", t.elapsed().as_millis() as u64);
         let (mesh, leaf_roots) = hr.leaf_mesh();
         let n = mesh.patches.len();
+        if n == 0 {
+            return Err(RadiosityError::NoPatches);
+        }
         report.add("patches", n as u64);
         progress("direct light");
         let (e, rho_leaf, shadow_rays) = sources(scene, &basis, &mesh);
@@ -356,10 +368,16 @@ impl Solution {
         camera: &Camera,
         width: u32,
         height: u32,
-    ) -> Result<Buffer<[f32; 3]>, raster_core::ViewError> {
+    ) -> Result<Buffer<[f32; 3]>, display::DisplayError> {
         let tris: Vec<[u32; 3]> = self.mesh.patches.iter().map(|p| p.vertices).collect();
-        let scene = display::patch_scene(&self.mesh.positions, &tris);
-        display::render(&scene, &self.corners, camera, width, height)
+        display::render_patches(
+            &self.mesh.positions,
+            &tris,
+            &self.corners,
+            camera,
+            width,
+            height,
+        )
     }
 
     /// Per scene face (`faces` of them): its patches' area and their area-weighted mean

@@ -36,7 +36,7 @@ fn ff(scene: &Scene, method: FormFactors, max_area: f64) -> f64 {
         },
     );
     let tris: Vec<[u32; 3]> = mesh.patches.iter().map(|p| p.vertices).collect();
-    let ps = radiosity::display::patch_scene(&mesh.positions, &tris);
+    let ps = radiosity::display::patch_scene(&mesh.positions, &tris).unwrap();
     let f = form_factor::matrix(&mesh, &ps, method);
     face_ff(&mesh, &f, 0, 1)
 }
@@ -436,4 +436,38 @@ fn hierarchical_radiosity_approaches_the_dense_solution_as_epsilon_falls() {
         fine < coarse && fine < 0.25,
         "per-face differences {coarse} then {fine}"
     );
+}
+
+#[test]
+fn a_scene_with_no_area_is_refused_not_a_panic() {
+    let mut b = SceneBuilder::new();
+    let m = b.material(Material::default());
+    let v =
+        [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]].map(|p| b.position(Vec3::from(p)));
+    b.face(&v, m);
+    let scene = b.build().unwrap();
+    for hierarchy in [
+        None,
+        Some(radiosity::Hierarchy {
+            epsilon: 0.1,
+            min_area: 0.01,
+            visibility_rays: 1,
+        }),
+    ] {
+        let o = Options {
+            mesh: MeshOptions {
+                max_area: 1.0,
+                ..MeshOptions::default()
+            },
+            hierarchy,
+            ..Options::default()
+        };
+        assert_eq!(
+            Solution::solve(&scene, &o).unwrap_err(),
+            radiosity::RadiosityError::NoPatches
+        );
+    }
+    // A display of no patches is an error too.
+    let cam = testkit::scenes::cornell_box(8, 8).camera;
+    assert!(radiosity::display::render_patches(&[], &[], &[], &cam, 8, 8).is_err());
 }

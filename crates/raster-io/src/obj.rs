@@ -471,7 +471,8 @@ pub fn load_obj(
 }
 
 /// The OBJ and MTL text of `scene` (positions, faces in id order with their materials and
-/// objects, every material), so that [`load_obj`] gives the scene back: positions print in
+/// objects, every material; not OBJ corner normals), so that [`load_obj`] gives its faces,
+/// materials and objects back: positions print in
 /// Rust's shortest form that parses back to the same `f32`, faces keep their vertex order,
 /// each face names its material (`usemtl` where it changes), objects become `o` records.
 /// `mtl_name` is the MTL file the OBJ names in `mtllib`. Material names must be unique

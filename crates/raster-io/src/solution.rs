@@ -126,6 +126,12 @@ pub fn read_solution(source: &dyn Source, path: &Path) -> Result<SolutionFile, I
                 if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
                     return Err(bad(ln, "a vertex needs 3 finite numbers"));
                 }
+                if v.iter().any(|x| x.abs() > f64::from(f32::MAX)) {
+                    return Err(bad(
+                        ln,
+                        "a vertex coordinate is beyond the f32 range of scenes",
+                    ));
+                }
                 s.positions.push([v[0], v[1], v[2]]);
             }
             Some("p") => {
@@ -213,6 +219,10 @@ mod tests {
         let m = Memory::new().with("s.rad", broken.as_str());
         let e = read_solution(&m, Path::new("s.rad")).unwrap_err();
         assert_eq!(e.line, Some(7), "{e}");
+        let far = text.replacen("v 0 0.1", "v 1e300 0.1", 1);
+        let m = Memory::new().with("s.rad", far.as_str());
+        let e = read_solution(&m, Path::new("s.rad")).unwrap_err();
+        assert!(e.line == Some(4) && e.message.contains("f32"), "{e}");
         let m = Memory::new().with("s.rad", "hello\n");
         assert_eq!(
             read_solution(&m, Path::new("s.rad")).unwrap_err().line,

@@ -676,11 +676,15 @@ impl Tracer {
             _ => (l, f64::INFINITY),
         };
         if self.options.shadow_transmission {
-            let mut pass = 1.0f32;
-            ctx.bvh.all_hits(o, sdir, 0.0, tmax, |h| {
-                pass *= self.face_transmit[h.face as usize];
-            });
-            return pass;
+            // Each face once: a ray through a face's own diagonal meets both its triangles.
+            let mut faces: Vec<u32> = Vec::new();
+            ctx.bvh.all_hits(o, sdir, 0.0, tmax, |h| faces.push(h.face));
+            faces.sort_unstable();
+            faces.dedup();
+            return faces
+                .iter()
+                .map(|&f| self.face_transmit[f as usize])
+                .product();
         }
         let blocked = match shadows.and_then(|s| s.get(i)).and_then(Option::as_ref) {
             Some(list) => {
@@ -763,7 +767,7 @@ impl Tracer {
                 .filter(through)
                 .or_else(|| refract(d, facing, eta).filter(through));
             if t_dir.is_none() {
-                if wt > 0.0 {
+                if optic.transmit > 0.0 {
                     c.total_internal += 1;
                 }
                 wr = wr + Spectrum::splat(samples, wt);

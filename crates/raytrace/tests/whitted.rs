@@ -455,3 +455,60 @@ fn bad_options_are_refused_with_a_reason() {
         .contains("at most")
     );
 }
+
+/// A glass cube (illum 7) seen obliquely: light that enters one face and meets the next
+/// reflects totally (inside angles past 41.8 degrees), and the counter says so.
+#[test]
+fn total_internal_reflection_is_counted_for_fresnel_glass() {
+    let mut b = SceneBuilder::new();
+    let glass = b.material(Material {
+        ka: Vec3::ZERO,
+        kd: Vec3::ZERO,
+        ni: 1.5,
+        dissolve: 0.0,
+        illum: 7,
+        ..Material::default()
+    });
+    let floor = b.material(Material {
+        ke: Vec3::splat(0.5),
+        ..Material::default()
+    });
+    b.object("cube");
+    testkit::meshes::add_box(&mut b, Vec3::splat(-1.0), Vec3::splat(1.0), glass);
+    b.object("floor");
+    quad(
+        &mut b,
+        [
+            [-9.0, -1.5, -9.0],
+            [-9.0, -1.5, 9.0],
+            [9.0, -1.5, 9.0],
+            [9.0, -1.5, -9.0],
+        ],
+        floor,
+    );
+    let shot = Shot {
+        scene: b.build().unwrap(),
+        camera: Camera::new(
+            DVec3::new(3.0, 2.5, 4.0),
+            DVec3::ZERO,
+            DVec3::Y,
+            Projection::Perspective { fovy_deg: 40.0 },
+            0.5,
+            50.0,
+        )
+        .unwrap(),
+        width: 48,
+        height: 48,
+    };
+    let t = Tracer::new(
+        &shot.scene,
+        TraceOptions {
+            normals: NormalSource::Face,
+            ..TraceOptions::default()
+        },
+    )
+    .unwrap()
+    .render(&shot.view().unwrap());
+    assert!(t.counts.total_internal > 0, "{:?}", t.counts);
+    assert!(t.counts.refraction > 0);
+}
