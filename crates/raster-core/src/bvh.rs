@@ -969,8 +969,9 @@ impl Frustum {
 
     /// The frustum with its apex at `apex` that holds every segment from `apex` to one of
     /// `points` (shadow rays toward a point light, from several surface points): four planes
-    /// through the apex around the points' directions, widened by 1e-6 of their spread (and
-    /// 1e-9 radians) against rounding. None when the points do not all lie strictly on one
+    /// through the apex around the points' directions, widened against rounding by 1e-6 of
+    /// their spread, 1e-9 radians and 1e-12 of the coordinates' size over the nearest
+    /// point's distance. None when the points do not all lie strictly on one
     /// side of a plane through the apex (no such frustum), or there are none.
     #[must_use]
     pub fn toward_point(apex: DVec3, points: &[DVec3]) -> Option<Self> {
@@ -981,6 +982,8 @@ impl Frustum {
         }
         let (u, v) = c.any_orthonormal_pair();
         let (mut lo, mut hi) = (glam::DVec2::INFINITY, glam::DVec2::NEG_INFINITY);
+        let mut nearest = f64::INFINITY;
+        let mut extent = apex.abs().max_element();
         for &p in points {
             let e = p - apex;
             let z = e.dot(c);
@@ -990,8 +993,12 @@ impl Frustum {
             let q = glam::DVec2::new(e.dot(u), e.dot(v)) / z;
             lo = lo.min(q);
             hi = hi.max(q);
+            nearest = nearest.min(z);
+            extent = extent.max(p.abs().max_element());
         }
-        let m = (hi - lo).max_element() * 1e-6 + 1e-9;
+        // Widened against rounding: relative to the spread, absolutely, and by the rounding
+        // of coordinates far from the origin seen at the nearest point's distance.
+        let m = (hi - lo).max_element() * 1e-6 + 1e-9 + extent / nearest * 1e-12;
         let (lo, hi) = (lo - m, hi + m);
         if !(lo.is_finite() && hi.is_finite()) {
             return None;
