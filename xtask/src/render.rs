@@ -295,17 +295,11 @@ fn timing_line(scene: &str, method: &str, view: &raster_core::View<'_>, t: Vec<f
 
 /// Runs `render --lines`: a line drawing as SVG.
 fn run_lines(a: &RenderArgs, lm: crate::methods::LineMethod) -> Result<ExitCode> {
-    if let Some(o) = &a.output {
-        let ext = o
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        anyhow::ensure!(
-            matches!(ext.as_deref(), Some("svg" | "png")),
-            "{}: a line drawing is written as SVG (-o FILE.svg) or as an image of it (-o FILE.png)",
-            o.display()
-        );
-    }
+    check_output(
+        a,
+        &["svg", "png"],
+        "a line drawing is written as SVG (-o FILE.svg) or as an image of it (-o FILE.png)",
+    )?;
     anyhow::ensure!(
         a.svg.is_none() && !a.transparency,
         "--svg and --transparency draw surfaces; --lines draws lines"
@@ -328,23 +322,10 @@ fn run_lines(a: &RenderArgs, lm: crate::methods::LineMethod) -> Result<ExitCode>
     let start = Instant::now();
     let mut rendered = method.render_checked(&view)?;
     let first_ms = start.elapsed().as_secs_f64() * 1e3;
-    if let Some(n) = a.time {
-        let t: Vec<f64> = (0..n.max(1))
-            .map(|_| {
-                let s = Instant::now();
-                rendered = method.render(&view);
-                s.elapsed().as_secs_f64() * 1e3
-            })
-            .collect();
-        out!("{}", timing_line(&s.name, method.name(), &view, t));
-    }
-    let out = a
-        .output
-        .clone()
-        .unwrap_or_else(|| crate::out_dir().join(format!("{}.svg", s.name)));
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
+    time_runs(a, &s.name, method.name(), &view, &mut rendered, || {
+        method.render(&view)
+    });
+    let out = output_path(a, &s.name, "svg")?;
     let visible = rendered.lines.polylines(true);
     if out
         .extension()
@@ -422,16 +403,9 @@ fn run_raytrace(a: &RenderArgs) -> Result<ExitCode> {
     let mut traced = tracer.render_with_progress(&view, &|rows| bar.inc(rows));
     let first_ms = start.elapsed().as_secs_f64() * 1e3;
     bar.finish_and_clear();
-    if let Some(n) = a.time {
-        let t: Vec<f64> = (0..n.max(1))
-            .map(|_| {
-                let s = Instant::now();
-                traced = tracer.render(&view);
-                s.elapsed().as_secs_f64() * 1e3
-            })
-            .collect();
-        out!("{}", timing_line(&s.name, "raytrace", &view, t));
-    }
+    time_runs(a, &s.name, "raytrace", &view, &mut traced, || {
+        tracer.render(&view)
+    });
     raster_io::write_image(&out, &traced.image)?;
     let c = &traced.counts;
     let secs = first_ms / 1e3;
@@ -453,27 +427,63 @@ fn run_raytrace(a: &RenderArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The output image path of a render (checked: PNG or EXR).
-fn image_output(a: &RenderArgs, name: &str) -> Result<PathBuf> {
+/// Refuses an `-o` whose extension is not one of `exts`, with `why` after the path.
+fn check_output(a: &RenderArgs, exts: &[&str], why: &str) -> Result<()> {
     if let Some(o) = &a.output {
         let ext = o
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
         anyhow::ensure!(
-            matches!(ext.as_deref(), Some("png" | "exr")),
-            "{}: unsupported image type: use .png (8-bit sRGB, clamped) or .exr (linear, unclamped)",
+            ext.as_deref().is_some_and(|e| exts.contains(&e)),
+            "{}: {why}",
             o.display()
         );
     }
+    Ok(())
+}
+
+/// The output path: `-o`, or out/NAME.EXT in the workspace; its folder made.
+fn output_path(a: &RenderArgs, name: &str, ext: &str) -> Result<PathBuf> {
     let out = a
         .output
         .clone()
-        .unwrap_or_else(|| crate::out_dir().join(format!("{name}.png")));
+        .unwrap_or_else(|| crate::out_dir().join(format!("{name}.{ext}")));
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     Ok(out)
+}
+
+const IMAGE_TYPES: &str =
+    "unsupported image type: use .png (8-bit sRGB, clamped) or .exr (linear, unclamped)";
+
+/// The output image path of a render (checked: PNG or EXR).
+fn image_output(a: &RenderArgs, name: &str) -> Result<PathBuf> {
+    check_output(a, &["png", "exr"], IMAGE_TYPES)?;
+    output_path(a, name, "png")
+}
+
+/// `--time N`: N more runs of `again` after the first (`last` keeps the latest result),
+/// and the JSON timing line.
+fn time_runs<T>(
+    a: &RenderArgs,
+    scene: &str,
+    method: &str,
+    view: &raster_core::View<'_>,
+    last: &mut T,
+    mut again: impl FnMut() -> T,
+) {
+    if let Some(n) = a.time {
+        let t: Vec<f64> = (0..n.max(1))
+            .map(|_| {
+                let s = Instant::now();
+                *last = again();
+                s.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        out!("{}", timing_line(scene, method, view, t));
+    }
 }
 
 /// The radiosity options from the arguments, for `scene`.
@@ -711,17 +721,7 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
             "--load, --save, --faces, --eye and --target belong to --global radiosity"
         ),
     }
-    if let Some(o) = &a.output {
-        let ext = o
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        anyhow::ensure!(
-            matches!(ext.as_deref(), Some("png" | "exr")),
-            "{}: unsupported image type: use .png (8-bit sRGB, clamped) or .exr (linear)",
-            o.display()
-        );
-    }
+    check_output(a, &["png", "exr"], IMAGE_TYPES)?;
     if a.transparency {
         anyhow::ensure!(
             a.method == Method::OBuffer,
@@ -755,23 +755,10 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     let start = Instant::now();
     let mut rendered = method.render_checked(&view)?;
     let first_ms = start.elapsed().as_secs_f64() * 1e3;
-    if let Some(n) = a.time {
-        let t: Vec<f64> = (0..n.max(1))
-            .map(|_| {
-                let s = Instant::now();
-                rendered = method.render(&view);
-                s.elapsed().as_secs_f64() * 1e3
-            })
-            .collect();
-        out!("{}", timing_line(&s.name, method.name(), &view, t));
-    }
-    let out = a
-        .output
-        .clone()
-        .unwrap_or_else(|| crate::out_dir().join(format!("{}.png", s.name)));
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
+    time_runs(a, &s.name, method.name(), &view, &mut rendered, || {
+        method.render(&view)
+    });
+    let out = output_path(a, &s.name, "png")?;
     let shade_start = Instant::now();
     let shaded = if a.transparency {
         let lists =

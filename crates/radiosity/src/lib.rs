@@ -247,16 +247,38 @@ impl Solution {
         }
         report.add("solve_ms", t.elapsed().as_millis() as u64);
         report.add("iterations", iterations);
-        let rgb = to_rgb(&basis, &b, n);
+        Ok(Self::from_radiosity(
+            mesh,
+            &basis,
+            &b,
+            options,
+            report,
+            Some(checks),
+            residual,
+        ))
+    }
+
+    /// The solution from radiosity `b[sample][patch]`: RGB per patch and the display's
+    /// corner values.
+    fn from_radiosity(
+        mesh: Mesh,
+        basis: &SpectralBasis,
+        b: &[Vec<f64>],
+        options: &Options,
+        report: Report,
+        checks: Option<Checks>,
+        residual: f64,
+    ) -> Self {
+        let rgb = to_rgb(basis, b, mesh.patches.len());
         let corners = display::corner_values(&mesh, &rgb, options.crease_deg);
-        Ok(Self {
+        Self {
             mesh,
             rgb,
             corners,
             report,
-            checks: Some(checks),
+            checks,
             residual,
-        })
+        }
     }
 
     fn solve_hierarchical(
@@ -347,16 +369,9 @@ impl Solution {
         }
         report.add("solve_ms", t.elapsed().as_millis() as u64);
         report.add("iterations", iterations);
-        let rgb = to_rgb(&basis, &b, n);
-        let corners = display::corner_values(&mesh, &rgb, options.crease_deg);
-        Ok(Self {
-            mesh,
-            rgb,
-            corners,
-            report,
-            checks: None,
-            residual,
-        })
+        Ok(Self::from_radiosity(
+            mesh, &basis, &b, options, report, None, residual,
+        ))
     }
 
     /// The solution seen by `camera` at `width` x `height` (linear RGB radiance).
