@@ -121,6 +121,9 @@ pub struct RenderArgs {
     /// Radiosity: largest patch area (default: the scene's area / 1500).
     #[arg(long, value_name = "A")]
     max_area: Option<f64>,
+    /// Radiosity: cut four-sided faces into a regular grid instead of refining them.
+    #[arg(long)]
+    regular_quads: bool,
     /// Radiosity: write one row per face (face id, area, mean radiosity R G B) as CSV.
     #[arg(long, value_name = "FILE.csv")]
     faces: Option<PathBuf>,
@@ -536,6 +539,7 @@ pub fn radiosity_options(a: &RenderArgs, scene: &raster_core::Scene) -> Result<r
     Ok(radiosity::Options {
         mesh: radiosity::MeshOptions {
             max_area,
+            regular_quads: a.regular_quads,
             ..radiosity::MeshOptions::default()
         },
         form_factors: match a.form_factors {
