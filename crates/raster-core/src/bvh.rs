@@ -20,12 +20,14 @@
 //! brute-force loop ([`TriangleSet::closest_hit_brute`]) return the same hit, bit for bit,
 //! whatever the traversal order.
 
+use std::sync::OnceLock;
 use std::time::Duration;
 
 use glam::{DVec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::{Boundable, BvhBuildParams};
+use rayon::prelude::*;
 
 use crate::polygon::gamma;
 use crate::ray::{SurfacePoint, TriangleHit, WatertightRay};
@@ -301,6 +303,8 @@ pub struct Bvh {
     // Node boxes hold coordinates times `scale` (a power of two); `inv_scale` undoes it.
     inv_scale: f64,
     build_time: Duration,
+    // Projected bounds of the triangles for primary rays, built on first use.
+    primary: [OnceLock<PrimaryBounds>; 2],
 }
 
 impl std::fmt::Debug for Bvh {
@@ -342,6 +346,7 @@ impl Bvh {
             slot_of,
             inv_scale: 1.0 / scale,
             build_time: start.elapsed(),
+            primary: [OnceLock::new(), OnceLock::new()],
         }
     }
 
@@ -562,30 +567,217 @@ impl Bvh {
         }
     }
 
+    /// [`Bvh::test_leaf`] (no exclusion) for a primary ray with its key in `key`: triangles
+    /// whose projected bounds leave the key out are rejected before the full test (they
+    /// cannot be hit: [`PrimaryBounds`]).
+    #[inline]
+    fn test_leaf_keyed(
+        &self,
+        wr: &WatertightRay,
+        slots: std::ops::Range<u32>,
+        tmin: f64,
+        limit: &mut f64,
+        best: &mut Option<Hit>,
+        key: Option<(&PrimaryBounds, [f64; 2])>,
+    ) {
+        let Some((bounds, [kx, ky])) = key else {
+            self.test_leaf(wr, slots, tmin, limit, best, None);
+            return;
+        };
+        for slot in slots {
+            let r = bounds.rects[slot as usize];
+            if kx < f64::from(r[0])
+                || kx > f64::from(r[2])
+                || ky < f64::from(r[1])
+                || ky > f64::from(r[3])
+            {
+                continue;
+            }
+            if let Some(c) = self.test(wr, slot as usize, tmin, *limit)
+                && c.better_than(best)
+            {
+                *limit = c.t;
+                *best = Some(c);
+            }
+        }
+    }
+
+    /// Tests the triangles in BVH slots `slots` against a grid of primary rays: each
+    /// triangle's projected rectangle selects the grid's columns and rows it can reach (eight
+    /// comparisons for up to 16 rays), and only those rays run the full test. Rays whose
+    /// current hit is nearer than `near` (the leaf's nearest depth) are left out. The same
+    /// hits as testing every ray against every triangle.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn test_leaf_grid<P: PreparedRay>(
+        &self,
+        slots: std::ops::Range<u32>,
+        bounds: &PrimaryBounds,
+        grid: &RayGrid,
+        near: f64,
+        tmin: f64,
+        prepared: &[P],
+        limit: &mut [f64],
+        out: &mut [Option<Hit>],
+        stats: &mut TraversalStats,
+    ) {
+        let (cols, rows) = (grid.cols, grid.rows);
+        for slot in slots {
+            stats.rect_tests += 1;
+            let r = bounds.rects[slot as usize];
+            let (x0, y0, x1, y1) = (
+                f64::from(r[0]),
+                f64::from(r[1]),
+                f64::from(r[2]),
+                f64::from(r[3]),
+            );
+            let mut cm = 0u32;
+            for c in 0..cols {
+                cm |= u32::from(grid.xs[c] >= x0 && grid.xs[c] <= x1) << c;
+            }
+            if cm == 0 {
+                continue;
+            }
+            let mut rm = 0u32;
+            for row in 0..rows {
+                rm |= u32::from(grid.ys[row] >= y0 && grid.ys[row] <= y1) << row;
+            }
+            while rm != 0 {
+                let row = rm.trailing_zeros() as usize;
+                rm &= rm - 1;
+                let mut bits = cm;
+                while bits != 0 {
+                    let c = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let i = row * cols + c;
+                    if near > limit[i] {
+                        continue;
+                    }
+                    stats.triangle_tests += 1;
+                    if let Some(h) = self.test(prepared[i].ray(), slot as usize, tmin, limit[i])
+                        && h.better_than(&out[i])
+                    {
+                        limit[i] = h.t;
+                        out[i] = Some(h);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Closest hits of a block of primary rays among `leaves` (as [`Bvh::closest_hit_in`]
+    /// for each ray): `rays` row-major with `cols` columns. When the rays form a grid of
+    /// primary rays for `primary` (every ray of a column shares its key's x, of a row its
+    /// y: pixel rays do), each leaf's triangles are tested only against the rays their
+    /// projected rectangles can reach ([`PrimaryBounds`]); otherwise ray by ray. Writes
+    /// `out[i]` for `rays[i]`; the same hits as [`Bvh::closest_hit_in`].
+    ///
+    /// # Panics
+    /// When `out` is shorter than `rays`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn closest_hits_in(
+        &self,
+        leaves: &LeafList,
+        rays: &[(DVec3, DVec3)],
+        cols: usize,
+        tmin: f64,
+        tmax: f64,
+        primary: Option<&PrimaryBounds>,
+        out: &mut [Option<Hit>],
+    ) -> TraversalStats {
+        assert!(out.len() >= rays.len(), "one output per ray");
+        let mut stats = TraversalStats::default();
+        let grid = primary.and_then(|p| {
+            let keys: Vec<(WatertightRay, Option<[f64; 2]>)> = rays
+                .iter()
+                .map(|&(o, d)| (WatertightRay::new(o, d), p.key(o, d)))
+                .collect();
+            RayGrid::of(&keys, cols, |k: &(_, _)| k.1).map(|g| (p, g, keys))
+        });
+        let Some((bounds, grid, keys)) = grid else {
+            for (i, &(o, d)) in rays.iter().enumerate() {
+                out[i] = self.closest_hit_in(leaves, o, d, tmin, tmax, primary);
+            }
+            return stats;
+        };
+        let out = &mut out[..rays.len()];
+        out.fill(None);
+        let mut limit = vec![tmax; rays.len()];
+        let mut farthest = tmax;
+        for leaf in &leaves.leaves {
+            if leaf.near > farthest {
+                break;
+            }
+            stats.leaves += 1;
+            self.test_leaf_grid(
+                leaf.first..leaf.first + leaf.count,
+                bounds,
+                &grid,
+                leaf.near,
+                tmin,
+                &keys,
+                &mut limit,
+                out,
+                &mut stats,
+            );
+            farthest = limit.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        }
+        stats
+    }
+
+    /// The projected bounds of the triangles for primary rays ([`PrimaryBounds`]), for a
+    /// BVH over view-space triangles: of perspective rays from the eye when `perspective`,
+    /// of orthographic rays along -z otherwise. Built on first use (in parallel) and kept.
+    pub fn primary_bounds(&self, perspective: bool) -> &PrimaryBounds {
+        self.primary[usize::from(perspective)].get_or_init(|| PrimaryBounds {
+            perspective,
+            rects: self
+                .tris
+                .par_iter()
+                .map(|(v, _, _)| PrimaryBounds::rect(v, perspective))
+                .collect(),
+        })
+    }
+
     /// Closest hits of a bundle of rays traversed together near to far, with occlusion:
     /// the rays come in groups, each inside its frustum (`groups[g] = (frustum, range of
     /// rays)`), and a node is skipped once it starts beyond the farthest current hit of every
     /// group whose frustum it meets. Writes `out[i]` for `rays[i]`; the same hits as
-    /// [`Bvh::closest_hit`] per ray. Returns the number of leaves visited.
+    /// [`Bvh::closest_hit`] per ray. Returns what the traversal did.
     pub fn closest_hits_ordered(
         &self,
-        groups: &[(Frustum, std::ops::Range<usize>)],
+        groups: &[RayGroup],
         rays: &[(DVec3, DVec3)],
         tmin: f64,
         tmax: f64,
         out: &mut [Option<Hit>],
-    ) -> usize {
+        primary: Option<&PrimaryBounds>,
+    ) -> TraversalStats {
         let nodes = &self.bvh.nodes;
         let mut limit: Vec<f64> = vec![tmax; rays.len()];
-        let prepared: Vec<(WatertightRay, DVec3)> = rays
+        let prepared: Vec<(WatertightRay, DVec3, Option<[f64; 2]>)> = rays
             .iter()
-            .map(|&(o, d)| (WatertightRay::new(o, d), DVec3::ONE / d))
+            .map(|&(o, d)| {
+                (
+                    WatertightRay::new(o, d),
+                    DVec3::ONE / d,
+                    primary.and_then(|p| p.key(o, d)),
+                )
+            })
             .collect();
         for o in out.iter_mut() {
             *o = None;
         }
         // Farthest current limit per group.
         let mut bound: Vec<f64> = vec![tmax; groups.len()];
+        let grids: Vec<Option<RayGrid>> = groups
+            .iter()
+            .map(|g| {
+                primary.and_then(|_| {
+                    RayGrid::of(&prepared[g.rays.clone()], g.cols, |p: &(_, _, _)| p.2)
+                })
+            })
+            .collect();
         // Each stacked node carries the groups whose frusta its parent met (a child's box lies
         // inside its parent's, so no other group can meet it).
         assert!(groups.len() <= 32, "at most 32 groups per bundle");
@@ -599,28 +791,38 @@ impl Bvh {
             .map(|(o, _)| o.abs().max_element())
             .fold(0.0, f64::max);
         let mut stack: Vec<(u32, u32)> = Vec::with_capacity(64);
-        let mut visited = 0;
+        let mut stats = TraversalStats::default();
         if !nodes.is_empty() {
             stack.push((0, all));
         }
         while let Some((n, parent_mask)) = stack.pop() {
+            stats.nodes += 1;
             let node = &nodes[n as usize];
             let (lo, hi) = self.node_box(node);
             let pad = depth_pad(lo, hi, origin_extent);
             if -lo.z + pad < tmin {
+                stats.outside += 1;
                 continue;
             }
             let near = -hi.z - pad;
             let mut mask = 0u32;
+            let mut occluded = false;
             let mut bits = parent_mask;
             while bits != 0 {
                 let g = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                if near <= bound[g] && groups[g].0.may_contain(lo, hi) {
+                if near > bound[g] {
+                    occluded = true;
+                } else if groups[g].frustum.may_contain(lo, hi) {
                     mask |= 1 << g;
                 }
             }
             if mask == 0 {
+                if occluded {
+                    stats.occluded += 1;
+                } else {
+                    stats.outside += 1;
+                }
                 continue;
             }
             if node.prim_count == 0 {
@@ -636,29 +838,48 @@ impl Bvh {
                 }
                 continue;
             }
-            visited += 1;
+            stats.leaves += 1;
             let (lo_p, hi_p) = (lo - DVec3::splat(pad), hi + DVec3::splat(pad));
             let mut bits = mask;
             while bits != 0 {
                 let g = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                let range = &groups[g].1;
+                let range = &groups[g].rays;
+                if let (Some(grid), Some(bounds)) = (&grids[g], primary) {
+                    self.test_leaf_grid(
+                        node.first_index..node.first_index + node.prim_count,
+                        bounds,
+                        grid,
+                        near,
+                        tmin,
+                        &prepared[range.clone()],
+                        &mut limit[range.clone()],
+                        &mut out[range.clone()],
+                        &mut stats,
+                    );
+                    bound[g] = limit[range.clone()]
+                        .iter()
+                        .copied()
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    continue;
+                }
                 for r in range.clone() {
                     if near > limit[r] {
                         continue;
                     }
                     let (o, d) = rays[r];
-                    let (wr, inv) = &prepared[r];
+                    let (wr, inv, key) = &prepared[r];
                     if !slab(o, d, *inv, lo_p, hi_p, tmin, limit[r]) {
                         continue;
                     }
-                    self.test_leaf(
+                    stats.triangle_tests += u64::from(node.prim_count);
+                    self.test_leaf_keyed(
                         wr,
                         node.first_index..node.first_index + node.prim_count,
                         tmin,
                         &mut limit[r],
                         &mut out[r],
-                        None,
+                        primary.zip(*key),
                     );
                 }
                 bound[g] = range
@@ -667,7 +888,7 @@ impl Bvh {
                     .fold(f64::NEG_INFINITY, f64::max);
             }
         }
-        visited
+        stats
     }
 
     /// The leaves of the BVH that a bundle of rays inside `frustum`, limited to depths in
@@ -715,9 +936,11 @@ impl Bvh {
         dir: DVec3,
         tmin: f64,
         tmax: f64,
+        primary: Option<&PrimaryBounds>,
     ) -> Option<Hit> {
         let wr = WatertightRay::new(origin, dir);
         let inv = DVec3::ONE / dir;
+        let key = primary.and_then(|p| p.key(origin, dir).map(|k| (p, k)));
         let mut best: Option<Hit> = None;
         let mut limit = tmax;
         for leaf in &leaves.leaves {
@@ -727,13 +950,13 @@ impl Bvh {
             if !slab(origin, dir, inv, leaf.lo, leaf.hi, tmin, limit) {
                 continue;
             }
-            self.test_leaf(
+            self.test_leaf_keyed(
                 &wr,
                 leaf.first..leaf.first + leaf.count,
                 tmin,
                 &mut limit,
                 &mut best,
-                None,
+                key,
             );
         }
         best
@@ -883,6 +1106,179 @@ fn slab(o: DVec3, d: DVec3, inv: DVec3, lo: DVec3, hi: DVec3, tmin: f64, tmax: f
 #[inline]
 fn depth_pad(lo: DVec3, hi: DVec3, origin_extent: f64) -> f64 {
     gamma(8) * (lo.abs().max(hi.abs()).max_element() + origin_extent)
+}
+
+/// What a bundle traversal did ([`Bvh::closest_hits_ordered`], [`Bvh::closest_hits_in`]):
+/// the counters that show what was skipped.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TraversalStats {
+    /// Nodes taken from the stack.
+    pub nodes: u64,
+    /// Nodes skipped because no group's frustum meets them (or they end before `tmin`):
+    /// view-frustum culling of whole subtrees.
+    pub outside: u64,
+    /// Nodes skipped because they start beyond the farthest current hit of every group
+    /// whose frustum may meet them: occlusion culling.
+    pub occluded: u64,
+    /// Leaves whose triangles were tested.
+    pub leaves: u64,
+    /// Triangles checked against a grid's rays by their projected rectangles.
+    pub rect_tests: u64,
+    /// Full ray-triangle tests.
+    pub triangle_tests: u64,
+}
+
+impl std::ops::AddAssign for TraversalStats {
+    fn add_assign(&mut self, o: Self) {
+        self.nodes += o.nodes;
+        self.outside += o.outside;
+        self.occluded += o.occluded;
+        self.leaves += o.leaves;
+        self.rect_tests += o.rect_tests;
+        self.triangle_tests += o.triangle_tests;
+    }
+}
+
+/// A group of rays of a bundle ([`Bvh::closest_hits_ordered`]): their frustum, their range
+/// in the bundle's ray list, and, when they are pixel rays laid out row-major, the number of
+/// columns (0 otherwise).
+#[derive(Debug, Clone)]
+pub struct RayGroup {
+    /// A frustum holding every ray of the group.
+    pub frustum: Frustum,
+    /// The group's rays in the bundle's list.
+    pub rays: std::ops::Range<usize>,
+    /// Columns of the row-major layout (0: no layout known).
+    pub cols: usize,
+}
+
+/// The keys of a grid of at most 4 x 4 primary rays (row-major), one per column and row.
+#[derive(Debug, Clone, Copy)]
+struct RayGrid {
+    cols: usize,
+    rows: usize,
+    xs: [f64; 4],
+    ys: [f64; 4],
+}
+
+impl RayGrid {
+    /// The grid of `rays` laid out in `cols` columns, when every ray has a key and the keys
+    /// of each column share x and of each row share y (None otherwise).
+    fn of<T>(rays: &[T], cols: usize, key: impl Fn(&T) -> Option<[f64; 2]>) -> Option<Self> {
+        if cols == 0 || cols > 4 || rays.is_empty() || !rays.len().is_multiple_of(cols) {
+            return None;
+        }
+        let rows = rays.len() / cols;
+        if rows > 4 {
+            return None;
+        }
+        let mut g = Self {
+            cols,
+            rows,
+            xs: [0.0; 4],
+            ys: [0.0; 4],
+        };
+        for (i, r) in rays.iter().enumerate() {
+            let [x, y] = key(r)?;
+            let (row, c) = (i / cols, i % cols);
+            if row == 0 {
+                g.xs[c] = x;
+            }
+            if c == 0 {
+                g.ys[row] = y;
+            }
+            if x != g.xs[c] || y != g.ys[row] {
+                return None;
+            }
+        }
+        Some(g)
+    }
+}
+
+/// A ray prepared for the watertight test, as the bundle routines keep it.
+trait PreparedRay {
+    fn ray(&self) -> &WatertightRay;
+}
+
+impl<A, B> PreparedRay for (WatertightRay, A, B) {
+    #[inline]
+    fn ray(&self) -> &WatertightRay {
+        &self.0
+    }
+}
+
+impl<A> PreparedRay for (WatertightRay, A) {
+    #[inline]
+    fn ray(&self) -> &WatertightRay {
+        &self.0
+    }
+}
+
+/// Conservative bounds, per BVH slot, of each triangle's projection as primary rays see it:
+/// for perspective rays from the eye (the view-space origin), the rectangle of `x / -z`,
+/// `y / -z` over its vertices; for orthographic rays along -z, the rectangle of `x, y`. A
+/// primary ray can hit a triangle only if its key (the direction's `x / -z, y / -z`, or the
+/// origin's `x, y`) lies in the rectangle, so testing it first rejects most triangles of a
+/// leaf with four comparisons (the screen-space enclosures of Roth 1982). Rectangles are
+/// widened by 1e-7 of their coordinates' magnitude (the triangle test's rounding is a few
+/// units of 1e-16 of it) and rounded outward to f32; triangles reaching the eye plane (or
+/// beyond f32) get the whole plane, so the filter never rejects a triangle the watertight
+/// test would hit and no result changes.
+#[derive(Debug, Clone)]
+pub struct PrimaryBounds {
+    perspective: bool,
+    rects: Vec<[f32; 4]>,
+}
+
+impl PrimaryBounds {
+    const ALL: [f32; 4] = [
+        f32::NEG_INFINITY,
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+        f32::INFINITY,
+    ];
+
+    fn rect(v: &[DVec3; 3], perspective: bool) -> [f32; 4] {
+        let p = if perspective {
+            if !v.iter().all(|q| q.z < 0.0) {
+                return Self::ALL;
+            }
+            v.map(|q| [q.x / -q.z, q.y / -q.z])
+        } else {
+            v.map(|q| [q.x, q.y])
+        };
+        let lo = [0, 1].map(|a| p[0][a].min(p[1][a]).min(p[2][a]));
+        let hi = [0, 1].map(|a| p[0][a].max(p[1][a]).max(p[2][a]));
+        let m = 1e-7 * lo.iter().chain(&hi).fold(0.0f64, |m, c| m.max(c.abs()));
+        let r = [lo[0] - m, lo[1] - m, hi[0] + m, hi[1] + m];
+        if !r
+            .iter()
+            .all(|c| c.is_finite() && c.abs() < f64::from(f32::MAX))
+        {
+            return Self::ALL;
+        }
+        let down = |c: f64| {
+            let f = c as f32;
+            if f64::from(f) > c { f.next_down() } else { f }
+        };
+        let up = |c: f64| {
+            let f = c as f32;
+            if f64::from(f) < c { f.next_up() } else { f }
+        };
+        [down(r[0]), down(r[1]), up(r[2]), up(r[3])]
+    }
+
+    /// The key of ray `(origin, dir)`, when it is a primary ray of this kind (from the exact
+    /// origin with `dir.z < 0`, or along exactly -z); None otherwise (no filtering).
+    #[must_use]
+    #[inline]
+    pub fn key(&self, origin: DVec3, dir: DVec3) -> Option<[f64; 2]> {
+        if self.perspective {
+            (origin == DVec3::ZERO && dir.z < 0.0).then(|| [dir.x / -dir.z, dir.y / -dir.z])
+        } else {
+            (dir.x == 0.0 && dir.y == 0.0 && dir.z < 0.0).then_some([origin.x, origin.y])
+        }
+    }
 }
 
 /// A BVH leaf reached by a tile: its nearest depth and box (widened by the slack of
@@ -1070,6 +1466,70 @@ impl Frustum {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every hit of the watertight test on a primary ray lies in the triangle's projected
+    /// rectangle, for rays aimed exactly at vertices and along edges (where rounding is
+    /// worst), at scales from 1e-6 to 1e6, perspective and orthographic.
+    #[test]
+    fn primary_rectangles_hold_every_hit() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut hits = 0;
+        for round in 0..400 {
+            let scale = 10f64.powi(rng.random_range(-6..=6));
+            let v: [DVec3; 3] = std::array::from_fn(|_| {
+                DVec3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-3.0..-0.5),
+                ) * scale
+            });
+            let perspective = round % 2 == 0;
+            let rect = PrimaryBounds::rect(&v, perspective);
+            let bounds = PrimaryBounds {
+                perspective,
+                rects: vec![rect],
+            };
+            for k in 0..60 {
+                // Aim at a vertex, a point on an edge, or inside.
+                let (a, b) = (v[k % 3], v[(k + 1) % 3]);
+                let f = [0.0, 1.0, 0.5, 1e-12, 1.0 - 1e-12][k % 5];
+                let target = a + (b - a) * f;
+                let (o, d) = if perspective {
+                    (DVec3::ZERO, target / -target.z)
+                } else {
+                    (DVec3::new(target.x, target.y, 0.0), DVec3::NEG_Z)
+                };
+                let wr = WatertightRay::new(o, d);
+                if wr.intersect(v[0], v[1], v[2], 0.0, f64::INFINITY).is_some() {
+                    hits += 1;
+                    let [x, y] = bounds.key(o, d).expect("a primary ray");
+                    assert!(
+                        x >= f64::from(rect[0])
+                            && x <= f64::from(rect[2])
+                            && y >= f64::from(rect[1])
+                            && y <= f64::from(rect[3]),
+                        "hit outside {rect:?}: key ({x}, {y}), triangle {v:?}"
+                    );
+                }
+            }
+        }
+        assert!(hits > 5000, "the rays hit: {hits}");
+    }
+
+    /// Triangles reaching the eye plane get the whole plane; others a finite rectangle.
+    #[test]
+    fn triangles_at_the_eye_plane_are_never_filtered() {
+        let v = [
+            DVec3::new(0.0, 0.0, -1.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, -1.0),
+        ];
+        assert_eq!(PrimaryBounds::rect(&v, true), PrimaryBounds::ALL);
+        let r = PrimaryBounds::rect(&v, false);
+        assert!(r.iter().all(|c| c.is_finite()));
+    }
+
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 

@@ -43,6 +43,7 @@ pub mod method;
 pub mod normals;
 pub mod polygon;
 pub mod predicates;
+pub mod prepare;
 pub mod raster;
 pub mod ray;
 pub mod scene;
@@ -53,7 +54,9 @@ pub mod view;
 pub mod visible;
 
 pub use bounds::{Aabb, Dop8, Dop14, Interval, Rect, Sphere};
-pub use bvh::{BuildPreset, Bvh, Frustum, Hit, LeafList, TriangleSet};
+pub use bvh::{
+    BuildPreset, Bvh, Frustum, Hit, LeafList, PrimaryBounds, RayGroup, TraversalStats, TriangleSet,
+};
 pub use camera::{Camera, CameraError, Projection};
 pub use clip2d::Region;
 pub use framebuffer::{Buffer, Framebuffer, MaskBuffer};
@@ -65,6 +68,7 @@ pub use method::{Domain, DomainError, HiddenSurface, Rendered, Report, Requireme
 pub use normals::{CornerNormals, NormalSource, NormalWeighting, face_normals};
 pub use polygon::{ClipScratch, Plane, Polygon, ScreenPolygon, Split};
 pub use predicates::Side;
+pub use prepare::{BinnedTriangles, PixelFragment, ScreenVertex};
 pub use raster::{FillRule, RasterPolygon, RasterTriangle, RectCover, SUBPIXEL_BITS, ScreenPlane};
 pub use ray::{SurfacePoint, TriangleHit, WatertightRay};
 pub use scene::{

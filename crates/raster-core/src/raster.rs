@@ -99,51 +99,120 @@ pub fn setup_triangle(
     width: u32,
     height: u32,
 ) -> Option<RasterTriangle> {
-    let mut p = v.map(|q| [snap(q.x), snap(q.y)]);
-    let area =
-        (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
-    if area == 0 {
-        return None;
+    let s = SnappedTriangle::new(v.map(|q| [snap(q.x), snap(q.y)]), width, height).ok()?;
+    Some(s.setup(nearness, triangle, face))
+}
+
+/// Why a snapped triangle has no setup ([`SnappedTriangle::new`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum NoCentres {
+    /// Zero area after snapping.
+    ZeroArea,
+    /// No pixel centre of the image lies in its bounding box.
+    Empty,
+}
+
+/// A triangle on the fixed-point grid, wound clockwise on screen (interior where every edge
+/// function is `>= 0`), with the inclusive pixel bounds of the centres that can be inside:
+/// the part of a setup that needs no nearness, so that triangles covering no centre are
+/// rejected before any other work (the dense-mesh fast path of [`crate::View`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SnappedTriangle {
+    p: [[i64; 2]; 3],
+    /// Inclusive pixel bounds `x0, y0, x1, y1` of the centres that can be inside.
+    pub bbox: [u32; 4],
+}
+
+impl SnappedTriangle {
+    /// Orients and bounds snapped vertices `p` ([`snap`]) in a `width` x `height` image.
+    ///
+    /// # Errors
+    /// [`NoCentres::ZeroArea`] for zero snapped area, [`NoCentres::Empty`] when no pixel
+    /// centre lies in the bounding box.
+    #[inline]
+    pub fn new(mut p: [[i64; 2]; 3], width: u32, height: u32) -> Result<Self, NoCentres> {
+        let area =
+            (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0]);
+        if area == 0 {
+            return Err(NoCentres::ZeroArea);
+        }
+        if area < 0 {
+            p.swap(1, 2);
+        }
+        // Bounding box of the centres: x + 0.5 in [min, max].
+        let minx = p[0][0].min(p[1][0]).min(p[2][0]);
+        let maxx = p[0][0].max(p[1][0]).max(p[2][0]);
+        let miny = p[0][1].min(p[1][1]).min(p[2][1]);
+        let maxy = p[0][1].max(p[1][1]).max(p[2][1]);
+        let lo = |m: i64| (m - HALF + ONE - 1).div_euclid(ONE).max(0);
+        let hi = |m: i64, n: u32| (m - HALF).div_euclid(ONE).min(i64::from(n) - 1);
+        let (x0, x1, y0, y1) = (lo(minx), hi(maxx, width), lo(miny), hi(maxy, height));
+        if x0 > x1 || y0 > y1 {
+            return Err(NoCentres::Empty);
+        }
+        Ok(Self {
+            p,
+            bbox: [x0 as u32, y0 as u32, x1 as u32, y1 as u32],
+        })
     }
-    if area < 0 {
-        p.swap(1, 2);
+
+    /// Number of pixel centres in the bounding box.
+    #[must_use]
+    #[inline]
+    pub fn bbox_pixels(&self) -> u64 {
+        let [x0, y0, x1, y1] = self.bbox;
+        u64::from(x1 - x0 + 1) * u64::from(y1 - y0 + 1)
     }
-    // Bounding box of the centres: x + 0.5 in [min, max].
-    let minx = p.iter().map(|q| q[0]).min()?;
-    let maxx = p.iter().map(|q| q[0]).max()?;
-    let miny = p.iter().map(|q| q[1]).min()?;
-    let maxy = p.iter().map(|q| q[1]).max()?;
-    let lo = |m: i64| (m - HALF + ONE - 1).div_euclid(ONE).max(0);
-    let hi = |m: i64, n: u32| (m - HALF).div_euclid(ONE).min(i64::from(n) - 1);
-    let (x0, x1, y0, y1) = (lo(minx), hi(maxx, width), lo(miny), hi(maxy, height));
-    if x0 > x1 || y0 > y1 {
-        return None;
+
+    /// Is the centre of pixel `(x, y)` inside (top-left rule)? The same answer as the
+    /// setup's edge functions give, evaluated directly.
+    #[must_use]
+    #[inline]
+    pub fn covers(&self, x: u32, y: u32) -> bool {
+        let (cx, cy) = (i64::from(x) * ONE + HALF, i64::from(y) * ONE + HALF);
+        let mut all = 0i64;
+        for i in 0..3 {
+            let a = self.p[i];
+            let b = self.p[(i + 1) % 3];
+            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+            let e = ex * (cy - a[1]) - ey * (cx - a[0]);
+            let top_left = ey < 0 || (ey == 0 && ex > 0);
+            all |= if top_left { e } else { e - 1 };
+        }
+        all >= 0
     }
-    let cx = x0 * ONE + HALF;
-    let cy = y0 * ONE + HALF;
-    let mut e0 = [0; 3];
-    let mut dx = [0; 3];
-    let mut dy = [0; 3];
-    for i in 0..3 {
-        let a = p[i];
-        let b = p[(i + 1) % 3];
-        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-        // E(q) = ex (qy - ay) - ey (qx - ax): positive inside (clockwise on screen).
-        let e = ex * (cy - a[1]) - ey * (cx - a[0]);
-        let top_left = ey < 0 || (ey == 0 && ex > 0);
-        e0[i] = if top_left { e } else { e - 1 };
-        dx[i] = -ey * ONE;
-        dy[i] = ex * ONE;
+
+    /// The full setup for scan conversion.
+    #[must_use]
+    #[inline]
+    pub fn setup(&self, nearness: ScreenPlane, triangle: u32, face: u32) -> RasterTriangle {
+        let [x0, y0, _, _] = self.bbox;
+        let cx = i64::from(x0) * ONE + HALF;
+        let cy = i64::from(y0) * ONE + HALF;
+        let mut e0 = [0; 3];
+        let mut dx = [0; 3];
+        let mut dy = [0; 3];
+        for i in 0..3 {
+            let a = self.p[i];
+            let b = self.p[(i + 1) % 3];
+            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+            // E(q) = ex (qy - ay) - ey (qx - ax): positive inside (clockwise on screen).
+            let e = ex * (cy - a[1]) - ey * (cx - a[0]);
+            let top_left = ey < 0 || (ey == 0 && ex > 0);
+            e0[i] = if top_left { e } else { e - 1 };
+            dx[i] = -ey * ONE;
+            dy[i] = ex * ONE;
+        }
+        RasterTriangle {
+            triangle,
+            face,
+            nearness,
+            bbox: self.bbox,
+            e0,
+            dx,
+            dy,
+        }
     }
-    Some(RasterTriangle {
-        triangle,
-        face,
-        nearness,
-        bbox: [x0 as u32, y0 as u32, x1 as u32, y1 as u32],
-        e0,
-        dx,
-        dy,
-    })
 }
 
 /// How a triangle covers a rectangle of pixel centres ([`RasterTriangle::cover_rect`]).
@@ -240,6 +309,54 @@ impl RasterTriangle {
             all &= c.iter().all(|&v| v >= 0);
         }
         if all { RectCover::All } else { RectCover::Some }
+    }
+
+    /// Calls `f(y, x0, x1)` for every row `y` of `y_lo..y_hi` with centres inside, `x0..=x1`
+    /// being exactly the pixels [`RasterTriangle::for_each_pixel`] visits in that row. Narrow
+    /// triangles are walked without branches on the edge values (the covered run's ends are
+    /// kept with conditional moves), wide ones divide as [`RasterTriangle::row_span`] does.
+    #[inline]
+    pub fn for_each_span(&self, y_lo: u32, y_hi: u32, mut f: impl FnMut(u32, u32, u32)) {
+        let [bx0, by0, bx1, by1] = self.bbox;
+        if y_hi == 0 {
+            return;
+        }
+        let (ys, ye) = (by0.max(y_lo), by1.min(y_hi - 1));
+        if ys > ye {
+            return;
+        }
+        if bx1 - bx0 >= 16 {
+            for y in ys..=ye {
+                if let Some((x0, x1)) = self.row_span(y) {
+                    f(y, x0, x1);
+                }
+            }
+            return;
+        }
+        let k = i64::from(ys - by0);
+        let mut e = [
+            self.e0[0] + self.dy[0] * k,
+            self.e0[1] + self.dy[1] * k,
+            self.e0[2] + self.dy[2] * k,
+        ];
+        for y in ys..=ye {
+            let mut v = e;
+            let (mut lo, mut hi) = (u32::MAX, 0u32);
+            for x in bx0..=bx1 {
+                let inside = (v[0] | v[1] | v[2]) >= 0;
+                lo = if inside { lo.min(x) } else { lo };
+                hi = if inside { x } else { hi };
+                v[0] += self.dx[0];
+                v[1] += self.dx[1];
+                v[2] += self.dx[2];
+            }
+            if lo <= hi {
+                f(y, lo, hi);
+            }
+            e[0] += self.dy[0];
+            e[1] += self.dy[1];
+            e[2] += self.dy[2];
+        }
     }
 
     /// Calls `f(x, y)` for every pixel whose centre is inside, for rows `y_lo..y_hi` only,
@@ -486,6 +603,45 @@ mod tests {
         b: 0.0,
         c: 1.0,
     };
+
+    /// The direct centre test of small triangles, the span walk and the pixel walk cover the
+    /// same centres, for triangles from sub-pixel to wide, with vertices on the grid (edges
+    /// through centres) or anywhere.
+    #[test]
+    fn covers_spans_and_pixels_agree() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for round in 0..3000 {
+            let size = [0.7, 2.0, 6.0, 40.0][round % 4];
+            let c = DVec2::new(rng.random_range(0.0..32.0), rng.random_range(0.0..24.0));
+            let v: [DVec2; 3] = std::array::from_fn(|_| {
+                let p =
+                    c + DVec2::new(rng.random_range(-size..size), rng.random_range(-size..size));
+                if round % 3 == 0 {
+                    (p * 2.0).round() / 2.0
+                } else {
+                    p
+                }
+            });
+            let p = v.map(|q| [snap(q.x), snap(q.y)]);
+            let Ok(s) = SnappedTriangle::new(p, 32, 24) else {
+                assert!(setup_triangle(v, FLAT, 0, 0, 32, 24).is_none());
+                continue;
+            };
+            let t = s.setup(FLAT, 0, 0);
+            let mut pixels = Vec::new();
+            t.for_each_pixel(0, 24, |x, y| pixels.push((x, y)));
+            let [x0, y0, x1, y1] = s.bbox;
+            let direct: Vec<(u32, u32)> = (y0..=y1)
+                .flat_map(|y| (x0..=x1).map(move |x| (x, y)))
+                .filter(|&(x, y)| s.covers(x, y))
+                .collect();
+            assert_eq!(direct, pixels, "{v:?}");
+            let mut spans = Vec::new();
+            t.for_each_span(0, 24, |y, a, b| spans.extend((a..=b).map(|x| (x, y))));
+            assert_eq!(spans, pixels, "{v:?}");
+        }
+    }
 
     fn covered(v: [DVec2; 3], w: u32, h: u32) -> Vec<(u32, u32)> {
         let mut out = Vec::new();

@@ -14,9 +14,7 @@ use rayon::prelude::*;
 
 use crate::bvh::{Bvh, Frustum, Hit, TriangleSet};
 use crate::camera::Camera;
-use crate::clip::ClipVolume;
-use crate::polygon::ClipScratch;
-use crate::raster::{RasterTriangle, ScreenPlane, setup_triangle};
+use crate::raster::ScreenPlane;
 use crate::scene::Scene;
 
 /// Largest image width or height accepted.
@@ -56,14 +54,31 @@ pub struct PrepareReport {
     pub culled: u64,
     /// Triangles that needed clipping.
     pub clipped: u64,
-    /// Triangles (or pieces) with zero area on screen, or edge-on to the eye: skipped.
+    /// Triangles with zero snapped area on screen, or edge-on to the eye: skipped.
     pub degenerate: u64,
-    /// Triangles that covered no pixel centre's bounding box.
+    /// Triangles (or clipped pieces) whose bounding box holds no pixel centre, or (small
+    /// triangles of [`View::binned_triangles`]) that cover none of the centres it holds.
     pub empty: u64,
     /// Raster triangles produced.
     pub raster_triangles: u64,
+    /// Small triangles resolved to the pixel fragments they cover
+    /// ([`View::binned_triangles`]).
+    pub small: u64,
     /// Back faces left out where culling is exact ([`View::backface_cullable`]).
     pub backfaces_culled: u64,
+}
+
+impl std::ops::AddAssign for PrepareReport {
+    fn add_assign(&mut self, r: Self) {
+        self.triangles += r.triangles;
+        self.culled += r.culled;
+        self.clipped += r.clipped;
+        self.degenerate += r.degenerate;
+        self.empty += r.empty;
+        self.raster_triangles += r.raster_triangles;
+        self.small += r.small;
+        self.backfaces_culled += r.backfaces_culled;
+    }
 }
 
 /// A point of a triangle seen through a pixel: its view depth and barycentrics.
@@ -341,137 +356,6 @@ impl<'s> View<'s> {
         } else {
             n.z < 0.0
         }
-    }
-
-    /// The screen-space triangles of the scene, clipped to the view volume and set up for
-    /// scan conversion, in scene triangle order (parallel, deterministic). Computed anew on
-    /// every call: it is the vertex stage of every rasterizing method and timed with it.
-    #[must_use]
-    pub fn raster_triangles(&self) -> (Vec<RasterTriangle>, PrepareReport) {
-        self.raster_triangles_culled(&[])
-    }
-
-    /// [`View::raster_triangles`], leaving out the back faces of the objects marked in
-    /// `cull` (by object index, as [`View::backface_cullable`] decides; missing means no).
-    #[must_use]
-    pub fn raster_triangles_culled(&self, cull: &[bool]) -> (Vec<RasterTriangle>, PrepareReport) {
-        self.raster_triangles_filtered(cull, None)
-    }
-
-    /// [`View::raster_triangles`] of the objects marked in `objects` only (by object index;
-    /// missing means no): for re-rendering the moving part of a scene over a saved static
-    /// part.
-    #[must_use]
-    pub fn raster_triangles_of(&self, objects: &[bool]) -> (Vec<RasterTriangle>, PrepareReport) {
-        self.raster_triangles_filtered(&[], Some(objects))
-    }
-
-    fn raster_triangles_filtered(
-        &self,
-        cull: &[bool],
-        only: Option<&[bool]>,
-    ) -> (Vec<RasterTriangle>, PrepareReport) {
-        let included: Vec<bool> = only.map_or_else(Vec::new, |o| {
-            self.scene
-                .faces()
-                .iter()
-                .map(|f| o.get(f.object as usize).copied().unwrap_or(false))
-                .collect()
-        });
-        let face_objects: Vec<bool> = if cull.iter().any(|&c| c) {
-            self.scene
-                .faces()
-                .iter()
-                .map(|f| cull.get(f.object as usize).copied().unwrap_or(false))
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let vol = ClipVolume {
-            near: self.camera.near(),
-            far: self.camera.far(),
-            sides: true,
-        };
-        let faces = self.scene.triangle_faces();
-        const CHUNK: usize = 2048;
-        let n = self.scene.triangles().len();
-        let per_chunk: Vec<(Vec<RasterTriangle>, PrepareReport)> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|ci| {
-                let mut out = Vec::with_capacity(CHUNK);
-                let mut rep = PrepareReport::default();
-                let mut scratch = ClipScratch::default();
-                for t in ci * CHUNK..((ci + 1) * CHUNK).min(n) {
-                    if !included.is_empty() && !included[faces[t] as usize] {
-                        continue;
-                    }
-                    rep.triangles += 1;
-                    let v = self.triangle(t as u32);
-                    if !face_objects.is_empty()
-                        && face_objects[faces[t] as usize]
-                        && self.is_back_facing(&v)
-                    {
-                        rep.backfaces_culled += 1;
-                        continue;
-                    }
-                    let Some(plane) = self.nearness_plane(v) else {
-                        rep.degenerate += 1;
-                        continue;
-                    };
-                    let c = v.map(|p| self.to_clip(p));
-                    let codes = c.map(|q| vol.outcode(q));
-                    let face = faces[t];
-                    let mut emit = |s: [DVec2; 3], rep: &mut PrepareReport| match setup_triangle(
-                        s,
-                        plane,
-                        t as u32,
-                        face,
-                        self.width,
-                        self.height,
-                    ) {
-                        Some(r) => {
-                            rep.raster_triangles += 1;
-                            out.push(r);
-                        }
-                        None => rep.empty += 1,
-                    };
-                    if codes[0] & codes[1] & codes[2] != 0 {
-                        rep.culled += 1;
-                    } else if codes[0] | codes[1] | codes[2] == 0 {
-                        emit(c.map(|q| self.clip_to_screen(q)), &mut rep);
-                    } else {
-                        rep.clipped += 1;
-                        if let Some(poly) = self.clip_polygon(v, true, &mut scratch) {
-                            let s0 = self.clip_to_screen(poly[0]);
-                            for i in 1..poly.len() - 1 {
-                                let s = [
-                                    s0,
-                                    self.clip_to_screen(poly[i]),
-                                    self.clip_to_screen(poly[i + 1]),
-                                ];
-                                emit(s, &mut rep);
-                            }
-                        } else {
-                            rep.culled += 1;
-                        }
-                    }
-                }
-                (out, rep)
-            })
-            .collect();
-        let mut tris = Vec::with_capacity(n);
-        let mut rep = PrepareReport::default();
-        for (o, r) in per_chunk {
-            tris.extend(o);
-            rep.triangles += r.triangles;
-            rep.culled += r.culled;
-            rep.clipped += r.clipped;
-            rep.degenerate += r.degenerate;
-            rep.empty += r.empty;
-            rep.raster_triangles += r.raster_triangles;
-            rep.backfaces_culled += r.backfaces_culled;
-        }
-        (tris, rep)
     }
 
     /// The BVH over the view-space triangles, built on first use and kept. Preset `Fast`:

@@ -34,8 +34,8 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use raster_core::{
-    Buffer, Bvh, CornerNormals, Frustum, Hit, LeafList, NormalSource, NormalWeighting, Report,
-    Scene, SurfacePoint, View,
+    Buffer, Bvh, CornerNormals, Frustum, Hit, LeafList, NormalSource, NormalWeighting,
+    PrimaryBounds, Report, Scene, SurfacePoint, View,
 };
 use shading_local::model::SpectralLight;
 use shading_local::{LocalModel, ModelOptions, SpectralBasis, Spectrum, TermCounts};
@@ -263,6 +263,8 @@ pub fn primary_hit(view: &View<'_>, bvh: &Bvh, px: f64, py: f64) -> Option<Hit> 
 struct Ctx<'a> {
     view: &'a View<'a>,
     bvh: &'a Bvh,
+    /// The primary rays' projected bounds of the triangles ([`Bvh::primary_bounds`]).
+    primary: &'a PrimaryBounds,
     model: LocalModel,
 }
 
@@ -362,6 +364,7 @@ impl Tracer {
         let ctx = Ctx {
             view,
             bvh: view.bvh(),
+            primary: view.bvh().primary_bounds(view.camera().is_perspective()),
             model: self.model.in_view(view.camera()),
         };
         let (w, h) = (view.width(), view.height());
@@ -509,7 +512,8 @@ impl Tracer {
                             let hit = if s.block.is_empty() {
                                 None
                             } else {
-                                ctx.bvh.closest_hit_in(&s.block, o, d, near, far)
+                                ctx.bvh
+                                    .closest_hit_in(&s.block, o, d, near, far, Some(ctx.primary))
                             };
                             s.hits.push(hit.map(|hit| self.info(ctx, hit, d)));
                         }

@@ -14,7 +14,8 @@ use rayon::prelude::*;
 
 use raster_core::visible::NO_TRIANGLE;
 use raster_core::{
-    BACKGROUND, Buffer, Bvh, HiddenSurface, Hit, LeafList, Rendered, Report, View, VisibleSet,
+    BACKGROUND, Buffer, Bvh, HiddenSurface, Hit, LeafList, RayGroup, Rendered, Report,
+    TraversalStats, View, VisibleSet,
 };
 
 /// Ray casting through the BVH.
@@ -57,8 +58,8 @@ impl Band<'_> {
 fn cast_bands(
     view: &View<'_>,
     rows: u32,
-    cast: impl Fn(&mut Band<'_>, u32, u32) -> u64 + Sync,
-) -> (VisibleSet, u64, u64) {
+    cast: impl Fn(&mut Band<'_>, u32, u32) -> TraversalStats + Sync,
+) -> (VisibleSet, u64, TraversalStats) {
     let (w, h) = (view.width(), view.height());
     let mut ids = Buffer::new(w, h, BACKGROUND);
     let mut depth = Buffer::new(w, h, f32::INFINITY);
@@ -84,7 +85,14 @@ fn cast_bands(
             let extra = cast(&mut band, y0, y1);
             (band.hits, extra)
         })
-        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        .reduce(
+            || (0, TraversalStats::default()),
+            |mut a, b| {
+                a.0 += b.0;
+                a.1 += b.1;
+                a
+            },
+        );
     (
         VisibleSet::from_parts(ids, depth)
             .and_then(|v| v.with_triangles(triangles))
@@ -104,7 +112,7 @@ fn cast_per_pixel(
             let (o, d) = view.pixel_ray(x, y);
             band.put(x, y, hit(o, d, near, far));
         }
-        0
+        TraversalStats::default()
     });
     (visible, hits)
 }
@@ -112,16 +120,18 @@ fn cast_per_pixel(
 /// Casts the pixel rays in bundles: one BVH traversal per [`TILE`] x [`TILE`] block with
 /// its frustum, then the block's leaf list narrowed for each 8 x 8 and 4 x 4 sub-block, so
 /// each ray tests only the leaves its own small frustum can reach.
-fn cast_tiles(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, u64) {
+fn cast_tiles(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, TraversalStats) {
     let w = view.width();
+    let primary = Some(bvh.primary_bounds(view.camera().is_perspective()));
     let (near, far) = (view.camera().near(), view.camera().far());
     cast_bands(view, TILE, |band, y0, y1| {
-        let mut leaves = 0u64;
+        let mut stats = TraversalStats::default();
         let [mut big, mut mid, mut small] = [LeafList::new(), LeafList::new(), LeafList::new()];
+        let mut rays = Vec::with_capacity(16);
+        let mut out = vec![None; 16];
         for x0 in (0..w).step_by(TILE as usize) {
             let x1 = (x0 + TILE).min(w) - 1;
             bvh.leaves_in(&view.tile_frustum(x0, y0, x1, y1), near, far, &mut big);
-            leaves += big.len() as u64;
             if big.is_empty() {
                 continue;
             }
@@ -139,30 +149,38 @@ fn cast_tiles(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, u64) {
                             if small.is_empty() {
                                 continue;
                             }
+                            rays.clear();
                             for y in sy..=sey {
                                 for x in sx..=sex {
-                                    let (o, d) = view.pixel_ray(x, y);
-                                    band.put(x, y, bvh.closest_hit_in(&small, o, d, near, far));
+                                    rays.push(view.pixel_ray(x, y));
                                 }
+                            }
+                            let cols = (sex - sx + 1) as usize;
+                            stats += bvh
+                                .closest_hits_in(&small, &rays, cols, near, far, primary, &mut out);
+                            for (i, &hit) in out[..rays.len()].iter().enumerate() {
+                                let (x, y) = (sx + (i % cols) as u32, sy + (i / cols) as u32);
+                                band.put(x, y, hit);
                             }
                         }
                     }
                 }
             }
         }
-        leaves
+        stats
     })
 }
 
 /// Casts the pixel rays of dense views (see [`RayCast::render_with`]) in 8 x 8 bundles of
 /// four 4 x 4 groups, traversed near to far with occlusion ([`Bvh::closest_hits_ordered`]).
-fn cast_ordered(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, u64) {
+fn cast_ordered(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, TraversalStats) {
     const B: u32 = 8;
     const G: u32 = 4;
     let w = view.width();
+    let primary = bvh.primary_bounds(view.camera().is_perspective());
     let (near, far) = (view.camera().near(), view.camera().far());
     cast_bands(view, B, |band, y0, y1| {
-        let mut leaves = 0u64;
+        let mut stats = TraversalStats::default();
         let mut rays = Vec::with_capacity((B * B) as usize);
         let mut pixels = Vec::with_capacity((B * B) as usize);
         let mut groups = Vec::with_capacity(4);
@@ -182,16 +200,26 @@ fn cast_ordered(view: &View<'_>, bvh: &Bvh) -> (VisibleSet, u64, u64) {
                             pixels.push((x, y));
                         }
                     }
-                    groups.push((view.tile_frustum(gx, gy, ex, ey), start..rays.len()));
+                    groups.push(RayGroup {
+                        frustum: view.tile_frustum(gx, gy, ex, ey),
+                        rays: start..rays.len(),
+                        cols: (ex - gx + 1) as usize,
+                    });
                 }
             }
-            leaves +=
-                bvh.closest_hits_ordered(&groups, &rays, near, far, &mut out[..rays.len()]) as u64;
+            stats += bvh.closest_hits_ordered(
+                &groups,
+                &rays,
+                near,
+                far,
+                &mut out[..rays.len()],
+                Some(primary),
+            );
             for (&(x, y), &hit) in pixels.iter().zip(&out) {
                 band.put(x, y, hit);
             }
         }
-        leaves
+        stats
     })
 }
 
@@ -216,21 +244,30 @@ impl RayCast {
     /// Casts the view's rays through a given BVH of the view (for example one built with
     /// another [`raster_core::BuildPreset`]): the result is the same for every BVH. Views
     /// with more than 0.1 triangle per pixel are cast in near-to-far bundles with occlusion,
-    /// others with per-block leaf lists; the counter `tile_leaves` sums the leaves reached.
+    /// others with per-block leaf lists. Inside a leaf, each triangle's projected rectangle
+    /// ([`raster_core::PrimaryBounds`]) picks the rays of a 4 x 4 group it can reach before
+    /// any full test. Counters ([`TraversalStats`]): `nodes` visited, `nodes_outside` and
+    /// `nodes_occluded` skipped by the frusta and by the hits so far, `leaves`, `rect_tests`
+    /// and `triangle_tests`.
     #[must_use]
     pub fn render_with(view: &View<'_>, bvh: &Bvh) -> Rendered {
         // Bundles traversed near to far with occlusion win where triangles are dense on the
         // screen; collected leaf lists win on sparse views (measured on the bunny and dragon).
         let dense = view.scene().triangles().len() as f64
             > 0.1 * f64::from(view.width()) * f64::from(view.height());
-        let (visible, hits, leaves) = if dense {
+        let (visible, hits, stats) = if dense {
             cast_ordered(view, bvh)
         } else {
             cast_tiles(view, bvh)
         };
         let mut report = report(view, hits);
         report.add("bvh_nodes", bvh.node_count() as u64);
-        report.add("tile_leaves", leaves);
+        report.add("nodes", stats.nodes);
+        report.add("nodes_outside", stats.outside);
+        report.add("nodes_occluded", stats.occluded);
+        report.add("leaves", stats.leaves);
+        report.add("rect_tests", stats.rect_tests);
+        report.add("triangle_tests", stats.triangle_tests);
         Rendered { visible, report }
     }
 }

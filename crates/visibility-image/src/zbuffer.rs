@@ -14,9 +14,10 @@
 //! exact (closed, outward-oriented objects wholly beyond the near plane), decided once per
 //! view from the scene's traits and counted (`backfaces_culled`).
 
+use raster_core::visible::NO_TRIANGLE;
 use raster_core::{Domain, HiddenSurface, Rendered, Report, Requirement, View};
 
-use raster_core::bands::{BAND, Bins, clamp_depth, render_bands};
+use raster_core::bands::{BandOut, clamp_depth, render_bands_of};
 
 /// How depth is stored in the buffer (the z-buffer's quality knob).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -134,45 +135,88 @@ impl HiddenSurface for ZBuffer {
         } else {
             Vec::new()
         };
-        render_with(view, &cull, q)
+        render_with(view, self.depth == DepthStorage::F64, &cull, q)
+    }
+}
+
+/// Rows per stripe of the binned triangle stage and of the parallel raster pass: 32 rows of
+/// a 1920-pixel image keep the stripe's nearness and triangle buffers (740 KB) in L2.
+const STRIPE: u32 = 32;
+
+/// One stripe's depth test: the stored (quantized) nearness per pixel beside the band's
+/// output; with f64 storage (`near` empty) the band's own exact nearness is the stored value.
+struct StripeDepth<'o, 'b, Q> {
+    near: Vec<f64>,
+    out: &'o mut BandOut<'b>,
+    kmin: f64,
+    kmax: f64,
+    quantize: Q,
+    fragments: u64,
+}
+
+impl<Q: Fn(f64) -> f64> StripeDepth<'_, '_, Q> {
+    /// Tests the fragment of triangle `t` at pixel `(x, y)` with exact nearness `k`.
+    #[inline(always)]
+    fn test(&mut self, x: u32, y: u32, t: u32, k: f64) {
+        self.fragments += 1;
+        if !(k >= self.kmin && k <= self.kmax) {
+            return;
+        }
+        let p = ((y - self.out.y0) * self.out.width + x) as usize;
+        // Ties: the smaller triangle index, so the smaller face id (triangles are in face
+        // order).
+        if self.near.is_empty() {
+            let old = self.out.triangle[p];
+            let n = self.out.nearness[p];
+            if old == NO_TRIANGLE || k > n || (k == n && t < old) {
+                self.out.put(x, y, t, k);
+            }
+            return;
+        }
+        let s = (self.quantize)(k);
+        if s > self.near[p] || (s == self.near[p] && t < self.out.triangle[p]) {
+            self.near[p] = s;
+            self.out.put(x, y, t, k);
+        }
     }
 }
 
 fn render_with(
     view: &View<'_>,
+    exact: bool,
     cull: &[bool],
     quantize: impl Fn(f64) -> f64 + Sync + Send + Copy,
 ) -> Rendered {
     let h = view.height();
-    let (tris, prep) = view.raster_triangles_culled(cull);
-    let bins = Bins::new(&tris, h);
+    let (binned, prep) = view.binned_triangles(cull, STRIPE);
     let (kmin, kmax) = view.nearness_range();
-    let (visible, fragments) = render_bands(view, |b, out| {
+    let (visible, fragments) = render_bands_of(view, STRIPE, |b, out| {
         let y_lo = out.y0;
-        let y_hi = (y_lo + BAND).min(h);
-        let w = out.width;
-        let mut near = vec![f64::NEG_INFINITY; out.triangle.len()];
-        let mut frags = 0u64;
-        for &i in bins.band(b) {
-            let t = &tris[i as usize];
+        let y_hi = (y_lo + STRIPE).min(h);
+        let mut depth = StripeDepth {
+            near: if exact {
+                Vec::new()
+            } else {
+                vec![f64::NEG_INFINITY; out.triangle.len()]
+            },
+            out,
+            kmin,
+            kmax,
+            quantize,
+            fragments: 0,
+        };
+        for f in binned.fragments(b) {
+            depth.test(f.x, f.y, f.triangle, f.nearness);
+        }
+        for t in binned.triangles(b) {
             let plane = t.nearness;
-            t.for_each_pixel(y_lo, y_hi, |x, y| {
-                frags += 1;
-                let k = plane.at_centre(x, y);
-                if !(k >= kmin && k <= kmax) {
-                    return;
-                }
-                let s = quantize(k);
-                let p = ((y - y_lo) * w + x) as usize;
-                // Ties: the smaller triangle index, so the smaller face id (triangles are in
-                // face order).
-                if s > near[p] || (s == near[p] && t.triangle < out.triangle[p]) {
-                    near[p] = s;
-                    out.put(x, y, t.triangle, k);
+            t.for_each_span(y_lo, y_hi, |y, x0, x1| {
+                for x in x0..=x1 {
+                    depth.test(x, y, t.triangle, plane.at_centre(x, y));
                 }
             });
         }
-        frags
+        depth.fragments
     });
     let mut report = Report::default();
     report.add("triangles", prep.triangles);
@@ -182,6 +226,7 @@ fn render_with(
     report.add("degenerate", prep.degenerate);
     report.add("empty", prep.empty);
     report.add("raster_triangles", prep.raster_triangles);
+    report.add("small", prep.small);
     report.add("fragments", fragments);
     Rendered { visible, report }
 }
