@@ -28,6 +28,8 @@ pub enum Target {
     Lines,
     /// radiosity: form factors, solvers, mesh size and the hierarchy on the Cornell box.
     Radiosity,
+    /// The z-buffer and ray casting beside llvmpipe and Embree ([`crate::speed`]).
+    Speed,
 }
 
 /// Every target: the registry's methods, then the shading curves.
@@ -35,7 +37,12 @@ static ALL: std::sync::LazyLock<Vec<Target>> = std::sync::LazyLock::new(|| {
     Method::ALL
         .iter()
         .map(|&m| Target::Method(m))
-        .chain([Target::Lines, Target::Radiosity, Target::Shading])
+        .chain([
+            Target::Lines,
+            Target::Radiosity,
+            Target::Shading,
+            Target::Speed,
+        ])
         .collect()
 });
 
@@ -46,6 +53,7 @@ impl Target {
             Target::Shading => "shading",
             Target::Lines => "lines",
             Target::Radiosity => "radiosity",
+            Target::Speed => "speed",
         }
     }
     fn curves(self, ctx: &Ctx) -> Result<Vec<Curve>> {
@@ -57,6 +65,7 @@ impl Target {
                 crate::curves_radiosity::radiosity_curve(ctx)?,
                 crate::curves_radiosity::hierarchical_curve(ctx)?,
             ]),
+            Target::Speed => Ok(crate::speed::measure(ctx)?.1),
         }
     }
 }
@@ -77,8 +86,8 @@ pub struct BenchArgs {
     #[arg(long)]
     quick: bool,
     /// Only these curves: method names (their quality knobs), `lines` (the hidden-line
-    /// methods), `radiosity` or `shading` (the shading curves of shading-local). Default:
-    /// all.
+    /// methods), `radiosity`, `shading` (the shading curves of shading-local) or `speed`
+    /// (the z-buffer and ray casting beside llvmpipe and Embree, same run). Default: all.
     targets: Vec<Target>,
     /// Also run every crate's criterion benches (`cargo bench --workspace --bench '*'`).
     #[arg(long)]
@@ -129,8 +138,38 @@ fn tick(v: f64) -> String {
     }
 }
 
-/// Draws a curve as a PNG: y on a log axis, one line per variant, its points joined in the
-/// order they were measured.
+/// Ticks of a log axis over `[lo, hi]`: 1, 2 and 5 times the powers of ten inside it (every
+/// integer multiple where that gives fewer than four).
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let ticks = |mults: &[f64]| -> Vec<f64> {
+        let (a, b) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+        (a..=b)
+            .flat_map(|k| mults.iter().map(move |m| m * 10f64.powi(k)))
+            .filter(|&v| v >= lo && v <= hi)
+            .collect()
+    };
+    let t = ticks(&[1.0, 2.0, 5.0]);
+    if t.len() >= 4 {
+        t
+    } else {
+        ticks(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+    }
+}
+
+/// A point's label: its setting, cut to 28 characters.
+fn short(s: &str) -> String {
+    if s.chars().count() <= 28 {
+        s.to_owned()
+    } else {
+        let mut t: String = s.chars().take(27).collect();
+        t.push('…');
+        t
+    }
+}
+
+/// Draws a curve as a PNG: one line per variant, its points joined in the order they were
+/// measured and each labelled with its setting; an axis is logarithmic where its values span
+/// more than a decade (and, for x, the curve asks for it), with eight value ticks a side.
 pub fn chart(curve: &Curve, path: &Path) -> Result<()> {
     register_font()?;
     let (w, h) = (900u32, 560u32);
@@ -147,7 +186,15 @@ pub fn chart(curve: &Curve, path: &Path) -> Result<()> {
         let (y0, y1) = ys
             .iter()
             .fold((f64::INFINITY, 0.0f64), |(a, b), &y| (a.min(y), b.max(y)));
-        let yr = (y0 / 2.0)..(y1 * 2.0);
+        // Log axes only over more than a decade: a narrower log range gets one tick or none.
+        let y_log = y1 / y0 > 10.0;
+        let x_log = curve.x_log && x1 / x0 > 10.0;
+        let ypad = ((y1 - y0) * 0.1).max(y1 * 0.05).max(1e-6);
+        let yr = if y_log {
+            (y0 / 1.5)..(y1 * 1.5)
+        } else {
+            (y0 - ypad).max(0.0)..(y1 + ypad)
+        };
         let mut variants: Vec<String> = Vec::new();
         for p in &curve.points {
             if !variants.contains(&p.variant) {
@@ -161,6 +208,8 @@ pub fn chart(curve: &Curve, path: &Path) -> Result<()> {
                     .configure_mesh()
                     .x_desc(curve.x_label)
                     .y_desc(curve.y_label)
+                    .x_labels(8)
+                    .y_labels(8)
                     .x_label_formatter(&|v| tick(*v))
                     .y_label_formatter(&|v| tick(*v))
                     .draw()
@@ -184,12 +233,29 @@ pub fn chart(curve: &Curve, path: &Path) -> Result<()> {
                     chart
                         .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
                         .map_err(|e| anyhow::anyhow!("{e}"))?;
+                    // Every point labelled with its setting.
+                    let labels: Vec<((f64, f64), String)> = curve
+                        .points
+                        .iter()
+                        .filter(|p| &p.variant == v)
+                        .map(|p| ((pos(p.x), pos(p.y)), short(&p.setting)))
+                        .collect();
+                    chart
+                        .draw_series(labels.into_iter().map(|(p, s)| {
+                            EmptyElement::at(p)
+                                + Text::new(
+                                    s,
+                                    (5, -12),
+                                    ("sans-serif", 11).into_font().color(&color),
+                                )
+                        }))
+                        .map_err(|e| anyhow::anyhow!("{e}"))?;
                 }
                 chart
                     .configure_series_labels()
                     .background_style(WHITE.mix(0.8))
                     .border_style(BLACK)
-                    .position(SeriesLabelPosition::UpperRight)
+                    .position(SeriesLabelPosition::LowerRight)
                     .draw()
                     .map_err(|e| anyhow::anyhow!("{e}"))?;
             }};
@@ -200,19 +266,31 @@ pub fn chart(curve: &Curve, path: &Path) -> Result<()> {
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(70);
-        if curve.x_log {
-            draw!(
+        let xpad = ((x1 - x0) * 0.1).max(x1 * 0.05).max(1e-3);
+        let xr = (x0 - xpad).max(0.0)..x1 + xpad;
+        let xl = (x0 / 1.5)..(x1 * 1.5);
+        let e = |e: plotters::drawing::DrawingAreaErrorKind<_>| anyhow::anyhow!("{e}");
+        let (xt, yt) = (log_ticks(xl.start, xl.end), log_ticks(yr.start, yr.end));
+        match (x_log, y_log) {
+            (true, true) => draw!(
                 builder
-                    .build_cartesian_2d((x0 / 1.5..x1 * 1.5).log_scale(), yr.log_scale())
-                    .map_err(|e| anyhow::anyhow!("{e}"))?
-            );
-        } else {
-            let pad = ((x1 - x0) * 0.1).max(x1 * 0.05).max(1e-3);
-            draw!(
+                    .build_cartesian_2d(
+                        xl.log_scale().with_key_points(xt),
+                        yr.log_scale().with_key_points(yt)
+                    )
+                    .map_err(e)?
+            ),
+            (true, false) => draw!(
                 builder
-                    .build_cartesian_2d((x0 - pad).max(0.0)..x1 + pad, yr.log_scale())
-                    .map_err(|e| anyhow::anyhow!("{e}"))?
-            );
+                    .build_cartesian_2d(xl.log_scale().with_key_points(xt), yr)
+                    .map_err(e)?
+            ),
+            (false, true) => draw!(
+                builder
+                    .build_cartesian_2d(xr, yr.log_scale().with_key_points(yt))
+                    .map_err(e)?
+            ),
+            (false, false) => draw!(builder.build_cartesian_2d(xr, yr).map_err(e)?),
         }
         root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
     }
@@ -252,7 +330,14 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
         a.targets.clone()
     };
     for m in targets {
-        for curve in m.curves(&ctx)? {
+        let curves = if m == Target::Speed {
+            let (table, curves) = crate::speed::measure(&ctx)?;
+            md.push_str(&table);
+            curves
+        } else {
+            m.curves(&ctx)?
+        };
+        for curve in curves {
             let _ = writeln!(
                 md,
                 "\n## {} ({})\n\nReference: {}. Chart: `{}.png` ({} against {}).\n\n| variant | setting | {} | {} | time ms | error |\n|---|---|---:|---:|---:|---:|",

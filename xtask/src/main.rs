@@ -27,6 +27,7 @@ mod lines;
 mod methods;
 mod render;
 mod scenes;
+mod speed;
 mod stress;
 mod verify;
 

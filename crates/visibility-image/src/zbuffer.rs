@@ -1,10 +1,13 @@
 //! The z-buffer (Catmull 1974; Straßer 1974): for every polygon, every pixel centre inside
 //! it, keep the nearest.
 //!
-//! Triangles come clipped and set up from [`View::raster_triangles`] (fixed-point edge
-//! functions, top-left rule). They are binned into bands of rows, and bands are rasterized in
-//! parallel, each visiting its triangles in scene order. Cost: O(n) setup plus O(covered
-//! pixels); memory O(pixels). Depth is compared as nearness (1/depth, or -depth for
+//! Triangles come clipped, set up and binned by stripes of 32 rows from
+//! [`View::binned_triangles`] (fixed-point edge functions, top-left rule; one vertex stage
+//! for all triangles; triangles whose bounds hold no centre rejected before any set-up; small
+//! triangles, at most four centres in their bounds, already resolved to the pixel fragments
+//! they cover, which is most of a dense mesh). Stripes are rasterized in parallel, each
+//! testing its fragments, then walking its triangles' spans (branch-free for narrow ones).
+//! Cost: O(n) setup plus O(covered pixels); memory O(pixels) plus the binned triangles. Depth is compared as nearness (1/depth, or -depth for
 //! orthographic views) evaluated exactly in f64 from the plane of the unclipped triangle,
 //! then rounded to the chosen [`DepthStorage`], so the other storages show the classic
 //! precision loss. Ties: equal stored depth keeps the smaller triangle index (so the smaller
