@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use image::{DynamicImage, ImageBuffer, ImageFormat, Rgb, Rgba};
 use raster_core::{Buffer, Framebuffer};
 
-use crate::IoError;
+use crate::{IoError, IoErrorKind};
 
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
@@ -19,7 +19,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     };
     let name = path
         .file_name()
-        .ok_or_else(|| IoError::file(path, "not a file path"))?
+        .ok_or_else(|| IoError::file(path, "not a file path").with_kind(IoErrorKind::Unsupported))?
         .to_string_lossy()
         .into_owned();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
@@ -31,14 +31,14 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     })();
     result.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
-        IoError::file(path, format!("cannot write: {e}"))
+        IoError::os(path, "cannot write", &e)
     })
 }
 
 fn encode(path: &Path, img: DynamicImage, format: ImageFormat) -> Result<Vec<u8>, IoError> {
     let mut out = Cursor::new(Vec::new());
     img.write_to(&mut out, format)
-        .map_err(|e| IoError::file(path, format!("cannot encode: {e}")))?;
+        .map_err(|e| IoError::image(path, "cannot encode", &e))?;
     Ok(out.into_inner())
 }
 
@@ -75,7 +75,8 @@ pub fn write_image(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
         _ => Err(IoError::file(
             path,
             "unsupported image type: use .png (8-bit sRGB, clamped) or .exr (linear)",
-        )),
+        )
+        .with_kind(IoErrorKind::Unsupported)),
     }
 }
 
@@ -105,13 +106,13 @@ pub fn write_ids_png(path: &Path, ids: &Buffer<u32>) -> Result<(), IoError> {
 
 /// Reads an id map written by [`write_ids_png`] (or any RGBA8 PNG in that encoding).
 pub fn read_ids_png(path: &Path) -> Result<Buffer<u32>, IoError> {
-    let img =
-        image::open(path).map_err(|e| IoError::file(path, format!("cannot read PNG: {e}")))?;
+    let img = image::open(path).map_err(|e| IoError::image(path, "cannot read PNG", &e))?;
     if img.color() != image::ColorType::Rgba8 {
         return Err(IoError::file(
             path,
             format!("an id map must be RGBA 8-bit, this is {:?}", img.color()),
-        ));
+        )
+        .with_kind(IoErrorKind::Unsupported));
     }
     let img = img.to_rgba8();
     let (w, h) = img.dimensions();
@@ -131,7 +132,7 @@ pub fn write_depth(path: &Path, depth: &Buffer<f32>) -> Result<(), IoError> {
 
 /// Reads a raw f32 depth map of a known size.
 pub fn read_depth(path: &Path, width: u32, height: u32) -> Result<Buffer<f32>, IoError> {
-    let raw = std::fs::read(path).map_err(|e| IoError::file(path, format!("cannot read: {e}")))?;
+    let raw = std::fs::read(path).map_err(|e| IoError::os(path, "cannot read", &e))?;
     let n = width as usize * height as usize;
     if raw.len() != 4 * n {
         return Err(IoError::file(
@@ -151,7 +152,34 @@ pub fn read_depth(path: &Path, width: u32, height: u32) -> Result<Buffer<f32>, I
 }
 
 /// Writes linear RGB as OpenEXR (f32).
+///
+/// # Errors
+/// Of kind [`IoErrorKind::Unsupported`] when raster-io was built without its `exr`
+/// feature; otherwise as [`write_atomic`].
 pub fn write_exr(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
+    #[cfg(not(feature = "exr"))]
+    {
+        let _ = img;
+        Err(no_exr(path))
+    }
+    #[cfg(feature = "exr")]
+    {
+        write_exr_with(path, img)
+    }
+}
+
+/// The error of the EXR functions in a build without the `exr` feature.
+#[cfg(not(feature = "exr"))]
+fn no_exr(path: &Path) -> IoError {
+    IoError::file(
+        path,
+        "OpenEXR: raster-io was built without its `exr` feature",
+    )
+    .with_kind(IoErrorKind::Unsupported)
+}
+
+#[cfg(feature = "exr")]
+fn write_exr_with(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
     let raw: Vec<f32> = img.as_slice().iter().flatten().copied().collect();
     let buf = ImageBuffer::<Rgb<f32>, _>::from_raw(img.width(), img.height(), raw).expect("size");
     write_atomic(
@@ -161,9 +189,25 @@ pub fn write_exr(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
 }
 
 /// Reads an OpenEXR file as linear RGB.
+///
+/// # Errors
+/// The operating system's kind when the file cannot be read, [`IoErrorKind::Syntax`] when
+/// it is not a valid OpenEXR file, [`IoErrorKind::Unsupported`] for a layout the decoder
+/// does not support or in a build without the `exr` feature.
 pub fn read_exr(path: &Path) -> Result<Buffer<[f32; 3]>, IoError> {
-    let img =
-        image::open(path).map_err(|e| IoError::file(path, format!("cannot read EXR: {e}")))?;
+    #[cfg(not(feature = "exr"))]
+    {
+        Err(no_exr(path))
+    }
+    #[cfg(feature = "exr")]
+    {
+        read_exr_with(path)
+    }
+}
+
+#[cfg(feature = "exr")]
+fn read_exr_with(path: &Path) -> Result<Buffer<[f32; 3]>, IoError> {
+    let img = image::open(path).map_err(|e| IoError::image(path, "cannot read EXR", &e))?;
     let img = img.to_rgb32f();
     let (w, h) = img.dimensions();
     Ok(Buffer::from_vec(w, h, img.pixels().map(|p| p.0).collect()).expect("size"))
@@ -188,10 +232,19 @@ mod tests {
         assert!(read_depth(&p, 2, 2).is_err());
         let hdr = Buffer::from_vec(2, 1, vec![[0.0, 0.5, 1.0], [2.0, 10.0, 0.125]]).unwrap();
         let p = dir.path().join("c.exr");
-        write_exr(&p, &hdr).unwrap();
-        assert_eq!(read_exr(&p).unwrap(), hdr);
+        if cfg!(feature = "exr") {
+            write_exr(&p, &hdr).unwrap();
+            assert_eq!(read_exr(&p).unwrap(), hdr);
+        } else {
+            assert_eq!(
+                write_exr(&p, &hdr).unwrap_err().kind,
+                IoErrorKind::Unsupported
+            );
+            assert_eq!(read_exr(&p).unwrap_err().kind, IoErrorKind::Unsupported);
+        }
         // No temporary files left behind.
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+        let files = if cfg!(feature = "exr") { 3 } else { 2 };
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), files);
     }
 
     #[test]

@@ -44,7 +44,7 @@ pub mod solution;
 pub mod source;
 pub mod svg;
 
-pub use error::IoError;
+pub use error::{IoError, IoErrorKind};
 pub use images::{
     read_depth, read_exr, read_ids_png, write_atomic, write_depth, write_exr, write_ids_png,
     write_image, write_png_linear, write_png_rgb8,

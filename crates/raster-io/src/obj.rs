@@ -21,8 +21,8 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use raster_core::{Material, SceneBuilder};
 
-use crate::IoError;
 use crate::source::{Source, read_text};
+use crate::{IoError, IoErrorKind};
 
 /// What the pre-scan found.
 struct Scan {
@@ -358,8 +358,9 @@ pub fn load_obj(
             ..e
         })?;
         scan_mtl(&mpath, &mtext)?;
-        let (mats, _) = tobj::load_mtl_buf(&mut BufReader::new(mtext.as_bytes()))
-            .map_err(|e| IoError::file(&mpath, format!("MTL error: {e}")))?;
+        let (mats, _) = tobj::load_mtl_buf(&mut BufReader::new(mtext.as_bytes())).map_err(|e| {
+            IoError::file(&mpath, format!("MTL error: {e}")).with_kind(IoErrorKind::Syntax)
+        })?;
         for m in mats {
             by_name.entry(m.name.clone()).or_insert(materials.len());
             materials.push(m);
@@ -386,7 +387,7 @@ pub fn load_obj(
     let (models, _) = tobj::load_obj_buf(&mut BufReader::new(text.as_bytes()), &opts, |_| {
         Ok((Vec::new(), Default::default()))
     })
-    .map_err(|e| IoError::file(path, format!("OBJ error: {e}")))?;
+    .map_err(|e| IoError::file(path, format!("OBJ error: {e}")).with_kind(IoErrorKind::Syntax))?;
     // Only the first definition of each name is a material of the scene.
     let mut local: Vec<u32> = vec![u32::MAX; materials.len()];
     for (i, m) in materials.iter().enumerate() {

@@ -11,10 +11,10 @@ use raster_core::{Camera, Light, Projection, SceneBuilder, Shot};
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::IoError;
 use crate::error::line_of;
 use crate::obj::load_obj;
 use crate::source::{FileSystem, Source, read_text};
+use crate::{IoError, IoErrorKind};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -103,6 +103,7 @@ pub fn load_scene_from(source: &dyn Source, path: &Path) -> Result<LoadedScene, 
     let doc: SceneToml = toml::from_str(&text).map_err(|e| {
         let line = e.span().map(|s| line_of(&text, s.start));
         IoError {
+            kind: IoErrorKind::Syntax,
             path: path.to_path_buf(),
             line,
             message: e.message().trim().to_owned(),
@@ -182,6 +183,7 @@ pub fn load_scene_from(source: &dyn Source, path: &Path) -> Result<LoadedScene, 
                     mspan.clone(),
                     format!("mesh {}: {}", mp.display(), e.message),
                 )
+                .with_kind(e.kind)
             } else {
                 e
             }

@@ -18,8 +18,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::IoError;
 use crate::source::{Source, read_text};
+use crate::{IoError, IoErrorKind};
 
 /// One saved patch.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,12 +98,15 @@ pub fn read_solution(source: &dyn Source, path: &Path) -> Result<SolutionFile, I
                 &format!("not a radiosity solution: expected `{MAGIC}`"),
             ));
         }
-        None => return Err(IoError::file(path, "empty file: not a radiosity solution")),
+        None => {
+            return Err(IoError::file(path, "empty file: not a radiosity solution")
+                .with_kind(IoErrorKind::Syntax));
+        }
     }
     let mut count = |key: &str| -> Result<usize, IoError> {
-        let (ln, l) = lines
-            .next()
-            .ok_or_else(|| IoError::file(path, format!("missing `{key} N`")))?;
+        let (ln, l) = lines.next().ok_or_else(|| {
+            IoError::file(path, format!("missing `{key} N`")).with_kind(IoErrorKind::Syntax)
+        })?;
         l.strip_prefix(key)
             .and_then(|r| r.trim().parse().ok())
             .filter(|&n: &usize| n <= 50_000_000)
@@ -127,10 +130,10 @@ pub fn read_solution(source: &dyn Source, path: &Path) -> Result<SolutionFile, I
                     return Err(bad(ln, "a vertex needs 3 finite numbers"));
                 }
                 if v.iter().any(|x| x.abs() > f64::from(f32::MAX)) {
-                    return Err(bad(
-                        ln,
-                        "a vertex coordinate is beyond the f32 range of scenes",
-                    ));
+                    return Err(
+                        bad(ln, "a vertex coordinate is beyond the f32 range of scenes")
+                            .with_kind(IoErrorKind::Limit),
+                    );
                 }
                 s.positions.push([v[0], v[1], v[2]]);
             }

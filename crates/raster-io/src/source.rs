@@ -22,7 +22,7 @@ impl Source for FileSystem {
         let len = std::fs::metadata(path)?.len();
         if len > MAX_INPUT_BYTES {
             return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidData,
+                std::io::ErrorKind::FileTooLarge,
                 format!("the file is {len} bytes, over the {MAX_INPUT_BYTES}-byte input cap"),
             ));
         }
@@ -60,10 +60,15 @@ impl Source for Memory {
 }
 
 /// Reads `path` as UTF-8 text, naming the first line that is not.
+///
+/// # Errors
+/// An [`crate::IoError`] of the operating system's kind when the file cannot be read (not
+/// found, permission, over [`MAX_INPUT_BYTES`]: limit), of kind syntax with the line when
+/// it is not UTF-8.
 pub fn read_text(source: &dyn Source, path: &Path) -> Result<String, crate::IoError> {
     let bytes = source
         .read(path)
-        .map_err(|e| crate::IoError::file(path, format!("cannot read: {e}")))?;
+        .map_err(|e| crate::IoError::os(path, "cannot read", &e))?;
     String::from_utf8(bytes).map_err(|e| {
         let line = crate::error::line_of(
             &String::from_utf8_lossy(&e.as_bytes()[..e.utf8_error().valid_up_to()]),
