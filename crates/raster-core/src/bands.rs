@@ -80,8 +80,9 @@ pub struct BandOut<'a> {
     pub width: u32,
     /// Scene triangle per pixel ([`NO_TRIANGLE`] for none).
     pub triangle: &'a mut [u32],
-    /// Nearness per pixel, where a triangle is seen.
-    pub nearness: Vec<f64>,
+    /// Nearness per pixel, where a triangle is seen (scratch reused between bands: read
+    /// only where `triangle` is set).
+    pub nearness: &'a mut [f64],
 }
 
 impl BandOut<'_> {
@@ -142,29 +143,35 @@ fn assemble<C: Send + Default + std::ops::AddAssign>(
         .zip(depth.as_mut_slice().par_chunks_mut(band_px))
         .zip(triangles.as_mut_slice().par_chunks_mut(band_px))
         .enumerate()
-        .map(|(b, ((id_band, depth_band), tri_band))| {
-            let n = tri_band.len();
-            let mut out = BandOut {
-                y0: b as u32 * rows,
-                width: w,
-                triangle: tri_band,
-                nearness: vec![0.0; n],
-            };
-            let c = fill(b, &mut out);
-            for p in 0..n {
-                let t = out.triangle[p];
-                if t != NO_TRIANGLE {
-                    id_band[p] = if triangles_put {
-                        tri_faces[t as usize]
-                    } else {
-                        out.triangle[p] = NO_TRIANGLE;
-                        t
-                    };
-                    depth_band[p] = clamp_depth(view.nearness_to_depth(out.nearness[p]));
+        .map_init(
+            Vec::new,
+            |scratch: &mut Vec<f64>, (b, ((id_band, depth_band), tri_band))| {
+                let n = tri_band.len();
+                // One nearness buffer per worker, reused from band to band (a fresh one per band
+                // cost page faults on every frame).
+                scratch.resize(band_px, 0.0);
+                let mut out = BandOut {
+                    y0: b as u32 * rows,
+                    width: w,
+                    triangle: tri_band,
+                    nearness: &mut scratch[..n],
+                };
+                let c = fill(b, &mut out);
+                for p in 0..n {
+                    let t = out.triangle[p];
+                    if t != NO_TRIANGLE {
+                        id_band[p] = if triangles_put {
+                            tri_faces[t as usize]
+                        } else {
+                            out.triangle[p] = NO_TRIANGLE;
+                            t
+                        };
+                        depth_band[p] = clamp_depth(view.nearness_to_depth(out.nearness[p]));
+                    }
                 }
-            }
-            c
-        })
+                c
+            },
+        )
         .reduce(C::default, |mut a, b| {
             a += b;
             a

@@ -736,6 +736,24 @@ impl Bvh {
                 .par_iter()
                 .map(|(v, _, _)| PrimaryBounds::rect(v, perspective))
                 .collect(),
+            // A node's box holds its triangles, so its projected corners bound theirs (the
+            // projection is monotone along each axis over a box in front of the eye).
+            nodes: self
+                .bvh
+                .nodes
+                .par_iter()
+                .map(|n| {
+                    let (lo, hi) = self.node_box(n);
+                    let corners: [DVec3; 8] = std::array::from_fn(|i| {
+                        DVec3::new(
+                            if i & 1 == 0 { lo.x } else { hi.x },
+                            if i & 2 == 0 { lo.y } else { hi.y },
+                            if i & 4 == 0 { lo.z } else { hi.z },
+                        )
+                    });
+                    PrimaryBounds::rect(&corners, perspective)
+                })
+                .collect(),
         })
     }
 
@@ -778,6 +796,13 @@ impl Bvh {
                 })
             })
             .collect();
+        // Each grid's keys as a rectangle, met by a node exactly when the node's projected
+        // rectangle overlaps it (four comparisons in place of four planes).
+        let key_rects: Vec<Option<[f64; 4]>> = grids
+            .iter()
+            .map(|g| g.as_ref().map(RayGrid::rect))
+            .collect();
+        let node_rects = primary.map(|p| &p.nodes[..]);
         // Each stacked node carries the groups whose frusta its parent met (a child's box lies
         // inside its parent's, so no other group can meet it).
         assert!(groups.len() <= 32, "at most 32 groups per bundle");
@@ -813,7 +838,16 @@ impl Bvh {
                 bits &= bits - 1;
                 if near > bound[g] {
                     occluded = true;
-                } else if groups[g].frustum.may_contain(lo, hi) {
+                } else if match (key_rects[g], node_rects) {
+                    (Some(k), Some(nr)) => {
+                        let r = nr[n as usize];
+                        k[2] >= f64::from(r[0])
+                            && k[0] <= f64::from(r[2])
+                            && k[3] >= f64::from(r[1])
+                            && k[1] <= f64::from(r[3])
+                    }
+                    _ => groups[g].frustum.may_contain(lo, hi),
+                } {
                     mask |= 1 << g;
                 }
             }
@@ -1162,6 +1196,15 @@ struct RayGrid {
 }
 
 impl RayGrid {
+    /// The rectangle of the grid's keys, `[x0, y0, x1, y1]`.
+    fn rect(&self) -> [f64; 4] {
+        let xs = &self.xs[..self.cols];
+        let ys = &self.ys[..self.rows];
+        let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        [min(xs), min(ys), max(xs), max(ys)]
+    }
+
     /// The grid of `rays` laid out in `cols` columns, when every ray has a key and the keys
     /// of each column share x and of each row share y (None otherwise).
     fn of<T>(rays: &[T], cols: usize, key: impl Fn(&T) -> Option<[f64; 2]>) -> Option<Self> {
@@ -1228,6 +1271,8 @@ impl<A> PreparedRay for (WatertightRay, A) {
 pub struct PrimaryBounds {
     perspective: bool,
     rects: Vec<[f32; 4]>,
+    /// The same for each node's box.
+    nodes: Vec<[f32; 4]>,
 }
 
 impl PrimaryBounds {
@@ -1238,17 +1283,25 @@ impl PrimaryBounds {
         f32::INFINITY,
     ];
 
-    fn rect(v: &[DVec3; 3], perspective: bool) -> [f32; 4] {
-        let p = if perspective {
-            if !v.iter().all(|q| q.z < 0.0) {
-                return Self::ALL;
+    fn rect(v: &[DVec3], perspective: bool) -> [f32; 4] {
+        if perspective && !v.iter().all(|q| q.z < 0.0) {
+            return Self::ALL;
+        }
+        let proj = |q: &DVec3| {
+            if perspective {
+                [q.x / -q.z, q.y / -q.z]
+            } else {
+                [q.x, q.y]
             }
-            v.map(|q| [q.x / -q.z, q.y / -q.z])
-        } else {
-            v.map(|q| [q.x, q.y])
         };
-        let lo = [0, 1].map(|a| p[0][a].min(p[1][a]).min(p[2][a]));
-        let hi = [0, 1].map(|a| p[0][a].max(p[1][a]).max(p[2][a]));
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for q in v {
+            let p = proj(q);
+            for a in 0..2 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
         let m = 1e-7 * lo.iter().chain(&hi).fold(0.0f64, |m, c| m.max(c.abs()));
         let r = [lo[0] - m, lo[1] - m, hi[0] + m, hi[1] + m];
         if !r
@@ -1489,6 +1542,7 @@ mod tests {
             let bounds = PrimaryBounds {
                 perspective,
                 rects: vec![rect],
+                nodes: Vec::new(),
             };
             for k in 0..60 {
                 // Aim at a vertex, a point on an edge, or inside.

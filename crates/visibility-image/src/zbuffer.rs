@@ -18,7 +18,7 @@
 //! view from the scene's traits and counted (`backfaces_culled`).
 
 use raster_core::visible::NO_TRIANGLE;
-use raster_core::{Domain, HiddenSurface, Rendered, Report, Requirement, View};
+use raster_core::{Domain, HiddenSurface, Rendered, Report, Requirement, ScreenPlane, View};
 
 use raster_core::bands::{BandOut, clamp_depth, render_bands_of};
 
@@ -158,6 +158,39 @@ struct StripeDepth<'o, 'b, Q> {
 }
 
 impl<Q: Fn(f64) -> f64> StripeDepth<'_, '_, Q> {
+    /// Tests the run `x0..=x1` of row `y` covered by triangle `t` with nearness plane
+    /// `plane`: with f64 storage one tight loop over the row's slices, the nearness of each
+    /// centre evaluated as [`ScreenPlane::at_centre`] does (the same operations in the same
+    /// order, so the same bits).
+    #[inline(always)]
+    fn span(&mut self, y: u32, x0: u32, x1: u32, t: u32, plane: &ScreenPlane) {
+        if !self.near.is_empty() {
+            for x in x0..=x1 {
+                self.test(x, y, t, plane.at_centre(x, y));
+            }
+            return;
+        }
+        self.fragments += u64::from(x1 - x0 + 1);
+        let row = ((y - self.out.y0) * self.out.width) as usize;
+        let (a, c) = (row + x0 as usize, row + x1 as usize);
+        let yb = plane.b * (f64::from(y) + 0.5);
+        let (kmin, kmax) = (self.kmin, self.kmax);
+        let tri = &mut self.out.triangle[a..=c];
+        let near = &mut self.out.nearness[a..=c];
+        for (i, (tp, np)) in tri.iter_mut().zip(near.iter_mut()).enumerate() {
+            let x = x0 + i as u32;
+            let k = plane.a * (f64::from(x) + 0.5) + yb + plane.c;
+            if !(k >= kmin && k <= kmax) {
+                continue;
+            }
+            let old = *tp;
+            if old == NO_TRIANGLE || k > *np || (k == *np && t < old) {
+                *tp = t;
+                *np = k;
+            }
+        }
+    }
+
     /// Tests the fragment of triangle `t` at pixel `(x, y)` with exact nearness `k`.
     #[inline(always)]
     fn test(&mut self, x: u32, y: u32, t: u32, k: f64) {
@@ -213,11 +246,7 @@ fn render_with(
         }
         for t in binned.triangles(b) {
             let plane = t.nearness;
-            t.for_each_span(y_lo, y_hi, |y, x0, x1| {
-                for x in x0..=x1 {
-                    depth.test(x, y, t.triangle, plane.at_centre(x, y));
-                }
-            });
+            t.for_each_span(y_lo, y_hi, |y, x0, x1| depth.span(y, x0, x1, t.triangle, &plane));
         }
         depth.fragments
     });
