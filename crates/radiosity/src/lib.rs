@@ -431,3 +431,8 @@ impl Solution {
         (s / a).as_vec3()
     }
 }
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -762,6 +762,9 @@ impl Bvh {
     /// rays)`), and a node is skipped once it starts beyond the farthest current hit of every
     /// group whose frustum it meets. Writes `out[i]` for `rays[i]`; the same hits as
     /// [`Bvh::closest_hit`] per ray. Returns what the traversal did.
+    ///
+    /// # Panics
+    /// When there are more than 32 groups, or `out` is shorter than `rays`.
     pub fn closest_hits_ordered(
         &self,
         groups: &[RayGroup],

@@ -77,6 +77,11 @@ pub struct Camera {
 
 impl Camera {
     /// A validated camera.
+    ///
+    /// # Errors
+    /// [`CameraError`]: a vector that is not finite, the eye equal to the target, `up` zero or
+    /// parallel to the view direction, a field of view or orthographic height out of range, or
+    /// not `0 < near < far` (`far` may be infinite).
     pub fn new(
         eye: DVec3,
         target: DVec3,
@@ -202,10 +207,16 @@ impl Camera {
         }
     }
     /// The same camera with another near and far plane.
+    ///
+    /// # Errors
+    /// [`CameraError`] as [`Camera::new`] gives it for the new range (`0 < near < far`).
     pub fn with_range(&self, near: f64, far: f64) -> Result<Self, CameraError> {
         Self::new(self.eye, self.target, self.up, self.projection, near, far)
     }
     /// The same camera moved by `offset` (eye and target).
+    ///
+    /// # Errors
+    /// [`CameraError`] when the moved eye or target is not finite.
     pub fn translated(&self, offset: DVec3) -> Result<Self, CameraError> {
         Self::new(
             self.eye + offset,

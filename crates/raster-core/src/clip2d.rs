@@ -122,27 +122,42 @@ impl Region {
     }
 
     /// This region normalised (self-intersections resolved by the even-odd rule).
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate is beyond the fixed-point range of the exact overlay.
     pub fn normalized(&self) -> Result<Region, RangeError> {
         overlay(self, &Region::default(), OverlayRule::Subject)
     }
 
     /// The part of `self` inside `other`.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate is beyond the fixed-point range of the exact overlay.
     pub fn intersection(&self, other: &Region) -> Result<Region, RangeError> {
         overlay(self, other, OverlayRule::Intersect)
     }
 
     /// The part of `self` outside `other`.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate is beyond the fixed-point range of the exact overlay.
     pub fn difference(&self, other: &Region) -> Result<Region, RangeError> {
         overlay(self, other, OverlayRule::Difference)
     }
 
     /// Everything in `self` or `other`.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate is beyond the fixed-point range of the exact overlay.
     pub fn union(&self, other: &Region) -> Result<Region, RangeError> {
         overlay(self, other, OverlayRule::Union)
     }
 
     /// The inside and outside parts of `self` against `other` (Weiler and Atherton's two
     /// lists), in one call.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate is beyond the fixed-point range of the exact overlay.
     pub fn split_by(&self, other: &Region) -> Result<(Region, Region), RangeError> {
         Ok((self.intersection(other)?, self.difference(other)?))
     }

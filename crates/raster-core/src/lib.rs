@@ -94,7 +94,16 @@ pub struct Shot {
 
 impl Shot {
     /// Prepares the view of this shot.
+    ///
+    /// # Errors
+    /// [`ViewError`] when the image size is zero or over the caps ([`MAX_DIMENSION`],
+    /// [`MAX_PIXELS`]).
     pub fn view(&self) -> Result<View<'_>, ViewError> {
         View::new(&self.scene, &self.camera, self.width, self.height)
     }
 }
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -142,6 +142,9 @@ impl VisibleLines {
 
     /// The visible (or hidden) pieces joined into maximal polylines: pieces whose end points
     /// are bit-identical are chained, walking forward from each unused piece in order.
+    ///
+    /// # Panics
+    /// Never: the chaining only follows pieces it has found (an internal invariant).
     #[must_use]
     pub fn polylines(&self, visible: bool) -> Vec<Vec<DVec2>> {
         let segs: Vec<&LineSegment> = self
@@ -256,6 +259,9 @@ pub trait HiddenLine: Send + Sync {
         Domain::ANY
     }
     /// [`HiddenLine::render`] after checking the domain.
+    ///
+    /// # Errors
+    /// [`DomainError`] naming the requirement the view's scene breaks (nothing is drawn).
     fn render_checked(&self, view: &View<'_>) -> Result<RenderedLines, DomainError> {
         match self.domain().violation_in(view) {
             Some(requirement) => Err(DomainError {

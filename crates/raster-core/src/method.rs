@@ -171,6 +171,9 @@ pub trait HiddenSurface: Send + Sync {
         self.domain().violation_in(view)
     }
     /// [`HiddenSurface::render`] after checking the domain (scene and view).
+    ///
+    /// # Errors
+    /// [`DomainError`] naming the requirement the view breaks (nothing is rendered).
     fn render_checked(&self, view: &View<'_>) -> Result<Rendered, DomainError> {
         match self.violation(view) {
             Some(requirement) => Err(DomainError {

@@ -269,6 +269,9 @@ impl SceneBuilder {
         });
     }
     /// Adds a face (its id is the number of faces added before it).
+    ///
+    /// # Panics
+    /// Never: a face added before any object starts the default object.
     pub fn face(&mut self, vertices: &[u32], material: u32) -> u32 {
         if self.objects.is_empty() {
             self.object("default");
@@ -310,6 +313,11 @@ impl SceneBuilder {
     }
 
     /// Validates, welds positions exactly and triangulates every face.
+    ///
+    /// # Errors
+    /// [`SceneError`]: no faces, a non-finite coordinate, a face with fewer than 3 vertices or
+    /// an index, normal or material out of range, or a CSG pair that is not two different
+    /// objects.
     pub fn build(self) -> Result<Scene, SceneError> {
         if self.faces.is_empty() {
             return Err(SceneError::Empty);
@@ -623,6 +631,9 @@ impl Scene {
     }
     /// The same scene with every position mapped by `f` (used by stress tests:
     /// translation, scaling). Topology, ids and materials are kept.
+    ///
+    /// # Errors
+    /// [`SceneError`] when `f` maps a position to a non-finite one.
     pub fn map_positions(&self, f: impl Fn(Vec3) -> Vec3) -> Result<Scene, SceneError> {
         let mut b = SceneBuilder::new();
         for p in &self.positions {

@@ -105,6 +105,10 @@ pub struct View<'s> {
 
 impl<'s> View<'s> {
     /// Prepares `scene` seen by `camera` at `width` x `height` pixels.
+    ///
+    /// # Errors
+    /// [`ViewError`] when the image size is zero or over the caps ([`MAX_DIMENSION`],
+    /// [`MAX_PIXELS`]).
     pub fn new(
         scene: &'s Scene,
         camera: &Camera,
@@ -131,6 +135,9 @@ impl<'s> View<'s> {
     }
 
     /// Checks an image size against the caps.
+    ///
+    /// # Errors
+    /// [`ViewError::Empty`] for a zero width or height, [`ViewError::TooLarge`] over the caps.
     pub fn check_size(width: u32, height: u32) -> Result<(), ViewError> {
         if width == 0 || height == 0 {
             return Err(ViewError::Empty { width, height });

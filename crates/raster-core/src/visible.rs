@@ -182,6 +182,9 @@ impl VisibleSet {
     /// barycentric distance where the ray passes between them at an edge tie) and its
     /// perspective-correct barycentrics at the pixel centre ([`View::fragment`]). O(pixels x
     /// triangles per face), in parallel.
+    ///
+    /// # Panics
+    /// When `view` is not a view of the same size as this visible set.
     pub fn attach_surface(&mut self, view: &View<'_>) {
         let (w, h) = (self.width(), self.height());
         if self.triangles.is_none() {

@@ -12,6 +12,11 @@ use raster_core::{Buffer, Framebuffer};
 use crate::{IoError, IoErrorKind};
 
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
+///
+/// # Errors
+/// [`IoErrorKind::Unsupported`] when `path` has no file name, the operating system's kind
+/// (not found for a missing folder, permission denied, ...) when the file cannot be written;
+/// the temporary file is removed and an existing file at `path` is left untouched.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -55,6 +60,9 @@ pub fn linear_to_srgb8(v: f32) -> u8 {
 }
 
 /// Writes linear RGB as an 8-bit sRGB PNG.
+///
+/// # Errors
+/// As [`write_atomic`].
 pub fn write_png_linear(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
     write_png_rgb8(path, &img.map(|p| p.map(linear_to_srgb8)))
 }
@@ -63,6 +71,10 @@ pub fn write_png_linear(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoErr
 /// clamped to [0, 1], then encoded with the sRGB transfer function of IEC 61966-2-1), `.exr`
 /// as OpenEXR with the linear values unchanged (f32, unclamped). Any other extension is an
 /// error that names the file, and nothing is written.
+///
+/// # Errors
+/// [`IoErrorKind::Unsupported`] for another extension (or `.exr` without the `exr`
+/// feature); otherwise as [`write_atomic`].
 pub fn write_image(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
     match path
         .extension()
@@ -81,6 +93,12 @@ pub fn write_image(path: &Path, img: &Buffer<[f32; 3]>) -> Result<(), IoError> {
 }
 
 /// Writes 8-bit RGB (already encoded) as a PNG.
+///
+/// # Errors
+/// As [`write_atomic`].
+///
+/// # Panics
+/// Never: the raw buffer always has `width * height` pixels.
 pub fn write_png_rgb8(path: &Path, img: &Buffer<[u8; 3]>) -> Result<(), IoError> {
     let raw: Vec<u8> = img.as_slice().iter().flatten().copied().collect();
     let buf = ImageBuffer::<Rgb<u8>, _>::from_raw(img.width(), img.height(), raw).expect("size");
@@ -91,6 +109,12 @@ pub fn write_png_rgb8(path: &Path, img: &Buffer<[u8; 3]>) -> Result<(), IoError>
 }
 
 /// Writes an id map: RGBA 8-bit, each pixel's id as little-endian u32 (BACKGROUND is white).
+///
+/// # Errors
+/// As [`write_atomic`].
+///
+/// # Panics
+/// Never: the raw buffer always has `width * height` pixels.
 pub fn write_ids_png(path: &Path, ids: &Buffer<u32>) -> Result<(), IoError> {
     let raw: Vec<u8> = ids
         .as_slice()
@@ -105,6 +129,13 @@ pub fn write_ids_png(path: &Path, ids: &Buffer<u32>) -> Result<(), IoError> {
 }
 
 /// Reads an id map written by [`write_ids_png`] (or any RGBA8 PNG in that encoding).
+///
+/// # Errors
+/// The operating system's kind when the file cannot be read, [`IoErrorKind::Syntax`] when
+/// it is not a valid PNG, [`IoErrorKind::Unsupported`] when it is not RGBA 8-bit.
+///
+/// # Panics
+/// Never: the decoded buffer always has `width * height` pixels.
 pub fn read_ids_png(path: &Path) -> Result<Buffer<u32>, IoError> {
     let img = image::open(path).map_err(|e| IoError::image(path, "cannot read PNG", &e))?;
     if img.color() != image::ColorType::Rgba8 {
@@ -121,6 +152,9 @@ pub fn read_ids_png(path: &Path) -> Result<Buffer<u32>, IoError> {
 }
 
 /// Writes a depth map: raw little-endian f32, rows top first.
+///
+/// # Errors
+/// As [`write_atomic`]; nothing is written on error.
 pub fn write_depth(path: &Path, depth: &Buffer<f32>) -> Result<(), IoError> {
     let raw: Vec<u8> = depth
         .as_slice()
@@ -131,6 +165,13 @@ pub fn write_depth(path: &Path, depth: &Buffer<f32>) -> Result<(), IoError> {
 }
 
 /// Reads a raw f32 depth map of a known size.
+///
+/// # Errors
+/// The operating system's kind when the file cannot be read, [`IoErrorKind::Invalid`] when
+/// its size is not `4 * width * height` bytes.
+///
+/// # Panics
+/// Never: the size is checked before the buffer is made.
 pub fn read_depth(path: &Path, width: u32, height: u32) -> Result<Buffer<f32>, IoError> {
     let raw = std::fs::read(path).map_err(|e| IoError::os(path, "cannot read", &e))?;
     let n = width as usize * height as usize;

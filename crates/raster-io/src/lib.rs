@@ -54,3 +54,8 @@ pub use scene_toml::{LoadedScene, load_scene, load_scene_from};
 pub use solution::{SolutionFile, SolutionPatch, read_solution, write_solution};
 pub use source::{FileSystem, MAX_INPUT_BYTES, Memory, Source};
 pub use svg::{SvgRegion, write_svg_lines, write_svg_polygons};
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -339,6 +339,12 @@ pub struct ObjStats {
 
 /// Loads the OBJ at `path` (and its MTL files) into `builder`, numbering its faces after
 /// those already there.
+///
+/// # Errors
+/// The operating system's kind when the OBJ or an MTL file cannot be read,
+/// [`IoErrorKind::Syntax`] with the file and line for a malformed record,
+/// [`IoErrorKind::Invalid`] for an inconsistency (an index out of range, a face count that
+/// does not match).
 pub fn load_obj(
     source: &dyn Source,
     path: &Path,
@@ -528,6 +534,9 @@ pub fn obj_text(scene: &raster_core::Scene, mtl_name: &str) -> (String, String) 
 
 /// Writes `scene` as `obj_path` and, beside it, the MTL file of the same stem
 /// ([`obj_text`]); each file is written whole or not at all.
+///
+/// # Errors
+/// As [`crate::write_atomic`], for either file.
 pub fn write_obj(obj_path: &Path, scene: &raster_core::Scene) -> Result<(), IoError> {
     let mtl_path = obj_path.with_extension("mtl");
     let mtl_name = mtl_path

@@ -92,11 +92,20 @@ pub struct LoadedScene {
 }
 
 /// Loads a scene file from the file system.
+///
+/// # Errors
+/// As [`load_scene_from`].
 pub fn load_scene(path: &Path) -> Result<LoadedScene, IoError> {
     load_scene_from(&FileSystem, path)
 }
 
 /// Loads a scene file from `source` (mesh paths are relative to the scene file).
+///
+/// # Errors
+/// The operating system's kind when the scene file, a mesh or an MTL file cannot be read
+/// (a missing mesh is reported at the scene file's line that names it),
+/// [`IoErrorKind::Syntax`] with the line for malformed TOML, OBJ or MTL or an unknown key,
+/// [`IoErrorKind::Invalid`] for a scene the scene builder refuses or one without meshes.
 pub fn load_scene_from(source: &dyn Source, path: &Path) -> Result<LoadedScene, IoError> {
     let text = read_text(source, path)?;
     let at = |span: Range<usize>, msg: String| IoError::at(path, line_of(&text, span.start), msg);

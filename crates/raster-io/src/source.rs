@@ -6,6 +6,10 @@ use std::path::{Path, PathBuf};
 /// A place to read files from, by path.
 pub trait Source {
     /// The bytes of the file at `path`.
+    ///
+    /// # Errors
+    /// The operating system's error; [`FileSystem`] gives `FileTooLarge` over
+    /// [`MAX_INPUT_BYTES`].
     fn read(&self, path: &Path) -> std::io::Result<Vec<u8>>;
 }
 

@@ -54,6 +54,9 @@ fn colour(face: u32) -> String {
 }
 
 /// Writes `regions` as an SVG of a `width` x `height` image.
+///
+/// # Errors
+/// As [`crate::write_atomic`].
 pub fn write_svg_polygons(
     path: &Path,
     width: u32,
@@ -94,6 +97,9 @@ pub fn write_svg_polygons(
 
 /// Writes polylines as an SVG of a `width` x `height` image: `visible` in `<g
 /// id="visible">`, and `hidden`, when given, dashed in `<g id="hidden">`.
+///
+/// # Errors
+/// As [`crate::write_atomic`].
 pub fn write_svg_lines(
     path: &Path,
     width: u32,

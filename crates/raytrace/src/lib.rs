@@ -75,3 +75,8 @@ impl HiddenSurface for PrimaryRays {
         Rendered { visible, report }
     }
 }
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

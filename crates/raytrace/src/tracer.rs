@@ -270,6 +270,10 @@ struct Ctx<'a> {
 
 impl Tracer {
     /// Prepares ray tracing of `scene`.
+    ///
+    /// # Errors
+    /// [`TraceError`] for options out of range: no samples or more than the cap, a depth over
+    /// the cap, a negative or NaN weight or threshold, a wavelength sample count outside 3 to 9.
     pub fn new(scene: &Scene, options: TraceOptions) -> Result<Self, TraceError> {
         if options.spp == 0 {
             return Err(TraceError::NoSamples);

@@ -33,6 +33,9 @@ pub use spectrum::{SampleCountError, SpectralBasis, Spectrum};
 
 /// Flat shading with the default model (RGB, Phong specular): the image of
 /// [`Shader::shade`] with [`Shading::Flat`].
+///
+/// # Panics
+/// Never: the default options are valid.
 #[must_use]
 pub fn flat(
     view: &raster_core::View<'_>,
@@ -43,3 +46,8 @@ pub fn flat(
         .shade(view, visible)
         .image
 }
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -136,6 +136,9 @@ struct Poly {
 
 impl Shader {
     /// Prepares the shading of `scene`.
+    ///
+    /// # Errors
+    /// [`SampleCountError`] when `options.samples` is outside 3 to 9.
     pub fn new(
         scene: &raster_core::Scene,
         options: ShadeOptions,
@@ -168,6 +171,9 @@ impl Shader {
     /// Shades `visible`, a visible set of `view` from any method. Uses the triangle ids the
     /// method provided, or finds them ([`VisibleSet::attach_surface`]). Everything is
     /// evaluated in view space (the model's lights moved there once: [`LocalModel::in_view`]).
+    ///
+    /// # Panics
+    /// When `visible` is not the size of `view`.
     #[must_use]
     pub fn shade(&self, view: &View<'_>, visible: &VisibleSet) -> Shaded {
         let owned;
@@ -339,6 +345,9 @@ impl Shader {
     /// and composited front to back by its material's opacity `d` (MTL `d`, 1 - `Tr`):
     /// `C = sum_k T_k d_k C_k`, `T_0 = 1`, `T_{k+1} = T_k (1 - d_k)`. A pixel is done at
     /// its first opaque surface; layers past every pixel's are not shaded.
+    ///
+    /// # Panics
+    /// When a layer is not the size of `view`.
     #[must_use]
     pub fn shade_layers(&self, view: &View<'_>, layers: &[VisibleSet]) -> Shaded {
         let Some(first) = layers.first() else {

@@ -245,6 +245,9 @@ impl SpectralBasis {
     }
 
     /// `n` samples: 3 is [`SpectralBasis::rgb`]; 4 to 9 sample 380-720 nm.
+    ///
+    /// # Errors
+    /// [`SampleCountError`] when `n` is outside 3 to 9.
     pub fn new(n: usize) -> Result<Self, SampleCountError> {
         if !(MIN_SAMPLES..=MAX_SAMPLES).contains(&n) {
             return Err(SampleCountError(n));

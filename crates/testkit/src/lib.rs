@@ -17,3 +17,8 @@ pub mod scenes;
 pub mod stress;
 
 pub use scenes::Case;
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

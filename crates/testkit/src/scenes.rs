@@ -69,6 +69,9 @@ fn shot(b: SceneBuilder, camera: Camera, width: u32, height: u32) -> Shot {
 }
 
 /// The embedded Cornell box at the given size.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn cornell_box(width: u32, height: u32) -> Shot {
     embedded("cornell_box", width, height).expect("embedded")
@@ -193,6 +196,9 @@ pub fn near_far_crossing(width: u32, height: u32) -> Shot {
 
 /// An orthographic camera with one world unit per pixel: vertices and edges lie exactly on
 /// pixel centres and edges run through rows and columns of centres.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn edges_through_centres(width: u32, height: u32) -> Shot {
     let mut b = SceneBuilder::new();
@@ -244,6 +250,9 @@ pub fn edges_through_centres(width: u32, height: u32) -> Shot {
 }
 
 /// The platonic solids through an orthographic camera.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn orthographic(width: u32, height: u32) -> Shot {
     let mut s = embedded("platonic_solids", width, height).expect("embedded");
@@ -332,6 +341,9 @@ pub fn csg_pair(op: raster_core::CsgOp, width: u32, height: u32) -> Shot {
 /// 7, `Ni` 1.5, `d` 0) floating above the short block, closed by a blue wall just behind
 /// the camera (seen only in reflections): the ray tracer's scene. The same
 /// scene is in the repository as `scenes/cornell_mirror_glass.toml` (with its OBJ and MTL).
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn cornell_mirror_glass(width: u32, height: u32) -> Shot {
     let base = crate::embedded::load("cornell_box").expect("embedded").shot;
@@ -446,6 +458,9 @@ pub fn transparent_panes(width: u32, height: u32) -> Shot {
 /// The embedded Cornell box with Spot flying around inside it: `t` in [0, 1) goes once
 /// round a circle under the light. The Cornell box's objects come first (the static part:
 /// [`cornell_box_objects`]), Spot is the last object.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn spot_in_cornell_box(t: f64, width: u32, height: u32) -> Shot {
     let cb = crate::embedded::load("cornell_box").expect("embedded").shot;
@@ -501,6 +516,9 @@ pub fn spot_in_cornell_box(t: f64, width: u32, height: u32) -> Shot {
 }
 
 /// The static objects of [`spot_in_cornell_box`]: the Cornell box's, not Spot.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn cornell_box_objects() -> Vec<bool> {
     let n = crate::embedded::load("cornell_box")
@@ -579,6 +597,9 @@ pub fn generated(width: u32, height: u32) -> Vec<Case> {
 }
 
 /// The embedded models and the generated cases, at one size.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn suite(width: u32, height: u32) -> Vec<Case> {
     let mut v: Vec<Case> = crate::embedded::MODELS

@@ -83,6 +83,9 @@ pub fn slivers(width_px: f64, w: u32, h: u32) -> Shot {
 /// z = dz (dz = `gap_rel` times the largest depth of the back quad, rounded to f32, exactly
 /// representable near 0), seen obliquely, so that along every pixel ray the front quad (id
 /// 1) is nearer by at least `gap_rel` of the depth. Returns the shot and the front face id.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn coplanar_pair(gap_rel: f64, w: u32, h: u32) -> (Shot, u32) {
     let cam = Camera::new(
@@ -112,6 +115,9 @@ pub fn coplanar_pair(gap_rel: f64, w: u32, h: u32) -> (Shot, u32) {
 }
 
 /// The Cornell-box-like layout of boxes seen with `far / near = ratio`: far stays, near moves.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn far_near_ratio(ratio: f64, w: u32, h: u32) -> Shot {
     let mut s = crate::scenes::interpenetrating_boxes(2, w, h);
@@ -124,6 +130,9 @@ pub fn far_near_ratio(ratio: f64, w: u32, h: u32) -> Shot {
 /// length `huge` in the plane z = 0 (up to the f32 limit, 3e38), an ordinary one at z = -5
 /// partly behind it, and a tiny one (legs 1e-38) at the origin, seen from z = 10 with the
 /// given far plane.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn extreme_triangles(huge: f32, far: f64, w: u32, h: u32) -> Shot {
     let mut b = SceneBuilder::new();
@@ -164,6 +173,9 @@ pub fn grazing_near(near: f64, far: f64, w: u32, h: u32) -> Shot {
 }
 
 /// [`grazing_near`] with the floor's plane `below` under the eye.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn floor_through_eye_plane(below: f64, near: f64, far: f64, w: u32, h: u32) -> Shot {
     let mut s = crate::scenes::interpenetrating_boxes(2, w, h);
@@ -193,6 +205,9 @@ pub fn floor_through_eye_plane(below: f64, near: f64, far: f64, w: u32, h: u32) 
 }
 
 /// The boxes of [`far_near_ratio`] seen with the given near and far planes.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn clip_planes(near: f64, far: f64, w: u32, h: u32) -> Shot {
     let mut s = crate::scenes::interpenetrating_boxes(2, w, h);

@@ -33,3 +33,8 @@ pub use scanline::Scanline;
 pub use warnock::Warnock;
 pub use weiler_atherton::WeilerAtherton;
 pub use zbuffer::{DepthStorage, ZBuffer};
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

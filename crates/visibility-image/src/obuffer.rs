@@ -8,7 +8,7 @@
 //! ray through a closed mesh the surfaces alternate between front and back faces, so a closed
 //! mesh gives every pixel an even count. Two uses of the seed are built on the lists:
 //! transparency (composited front to back by the runner with shading-local, over
-//! [`OBufferLists::layers`]), and boolean operations of closed objects ([`OBufferCsg`]): the
+//! [`OBufferLists::layer`]), and boolean operations of closed objects ([`OBufferCsg`]): the
 //! in/out intervals of the two operands along each ray, from the facing of their surfaces,
 //! combined by the operation; the first surface where the result is entered is visible. The
 //! same intervals from ray casting's list of every hit along the ray ([`RayCastCsg`]) is the
@@ -199,6 +199,9 @@ pub struct OBufferLists {
 
 impl OBufferLists {
     /// Builds the lists of `view`; refuses when they would take more than `cap` bytes.
+    ///
+    /// # Errors
+    /// [`OBufferError`] when the lists would take more than `cap` bytes.
     pub fn build(view: &View<'_>, cap: u64) -> Result<Self, OBufferError> {
         let (w, h) = (view.width(), view.height());
         let (tris, _) = view.raster_triangles();
@@ -287,6 +290,9 @@ impl OBufferLists {
 
     /// Layer `k` of every pixel as a visible set: the `k`-th surface along each ray (the
     /// first layer is the visible set), BACKGROUND where a list is shorter.
+    ///
+    /// # Panics
+    /// Never for a view of the lists' size (the buffers are made at that size).
     #[must_use]
     pub fn layer(&self, view: &View<'_>, k: usize) -> VisibleSet {
         let (w, h) = (self.width, self.height);

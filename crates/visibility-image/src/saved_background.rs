@@ -113,6 +113,10 @@ impl SavedBackground {
     /// The visible set of a frame: `view` is the frame's scene (the static part unchanged,
     /// numbered as before, the moving objects anywhere) seen by the same camera. Returns the
     /// visible set and the number of fragments drawn.
+    ///
+    /// # Errors
+    /// [`BackgroundError`] when the frame's size or camera differs from the saved background's,
+    /// or its static part is not the saved one.
     pub fn frame(&self, view: &View<'_>) -> Result<(VisibleSet, u64), BackgroundError> {
         if (view.width(), view.height()) != (self.width, self.height) {
             return Err(BackgroundError(format!(
@@ -165,6 +169,9 @@ impl SavedBackground {
     }
 
     /// The saved static part's triangles per pixel.
+    ///
+    /// # Panics
+    /// Never: the saved buffer has `width * height` entries by construction.
     #[must_use]
     pub fn triangles(&self) -> Buffer<u32> {
         Buffer::from_vec(self.width, self.height, self.triangle.clone()).expect("size")

@@ -235,6 +235,10 @@ impl Grid {
 
 impl WeilerAtherton {
     /// The visible fragments of `view`, nearest clip polygon first, and the counters.
+    ///
+    /// # Panics
+    /// Never: every clip polygon comes from the view's own planar polygons (an internal
+    /// invariant).
     #[must_use]
     pub fn fragments(view: &View<'_>) -> (Vec<Fragment>, Counts) {
         let mut c = Counts::default();

@@ -246,7 +246,9 @@ fn render_with(
         }
         for t in binned.triangles(b) {
             let plane = t.nearness;
-            t.for_each_span(y_lo, y_hi, |y, x0, x1| depth.span(y, x0, x1, t.triangle, &plane));
+            t.for_each_span(y_lo, y_hi, |y, x0, x1| {
+                depth.span(y, x0, x1, t.triangle, &plane)
+            });
         }
         depth.fragments
     });

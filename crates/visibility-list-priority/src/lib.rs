@@ -1,6 +1,6 @@
 //! List-priority (painter's) visibility: the surfaces are put in priority order in object
 //! space, then painted in image space, back to front or front to back into a mask
-//! ([`paint`]). Every method is a [`raster_core::HiddenSurface`]:
+//! ([`paint()`]). Every method is a [`raster_core::HiddenSurface`]:
 //!
 //! - [`DepthSort`]: sort by a depth key, no splitting (the fast, approximate baseline);
 //! - [`Newell`]: Newell, Newell and Sancha's depth sort (1972), exact: the test sequence for
@@ -95,3 +95,8 @@ mod tests {
         }
     }
 }
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

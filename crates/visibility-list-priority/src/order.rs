@@ -201,6 +201,9 @@ pub struct Sources {
 
 impl Sources {
     /// The sources of `scene`.
+    ///
+    /// # Panics
+    /// Never: [`raster_core::Scene::polygons`] gives only polygons with a plane.
     #[must_use]
     pub fn new(scene: &raster_core::Scene) -> Sources {
         let polygons = scene.polygons();

@@ -22,3 +22,8 @@ pub mod roberts;
 pub use appel::Appel;
 pub use facing::{ConvexBackface, angle_test, plane_test};
 pub use roberts::Roberts;
+
+/// The README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
