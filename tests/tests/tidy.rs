@@ -223,3 +223,78 @@ fn no_crate_but_xtask_prints() {
         }
     }
 }
+
+/// The library crates: every member under `crates/`.
+fn library_crates() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(root().join("crates"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("Cargo.toml").exists())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn every_library_crate_is_a_package_of_its_own() {
+    let ws = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
+    for dir in library_crates() {
+        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        let manifest = std::fs::read_to_string(dir.join("Cargo.toml")).unwrap();
+        for key in [
+            "description = ",
+            "readme = \"README.md\"",
+            "keywords = ",
+            "categories = ",
+            "documentation = ",
+            "include = ",
+        ] {
+            assert!(manifest.contains(key), "{name}: Cargo.toml lacks `{key}`");
+        }
+        assert!(
+            !manifest.contains("publish = false"),
+            "{name} is a library crate"
+        );
+        let dep = ws
+            .lines()
+            .find(|l| l.starts_with(&format!("{name} = ")))
+            .unwrap_or_else(|| panic!("{name} is not in [workspace.dependencies]"));
+        assert!(
+            dep.contains("version = "),
+            "{name}: no version on its path dependency"
+        );
+        let readme = std::fs::read_to_string(dir.join("README.md"))
+            .unwrap_or_else(|_| panic!("{name} has no README.md"));
+        assert!(readme.contains("```rust"), "{name}: README has no example");
+        assert!(
+            readme.contains("**Features:**"),
+            "{name}: README says nothing of features"
+        );
+        let lib = std::fs::read_to_string(dir.join("src/lib.rs")).unwrap();
+        assert!(
+            lib.contains("include_str!(\"../README.md\")"),
+            "{name}: the README's example is not a doc test"
+        );
+        let examples: Vec<_> = std::fs::read_dir(dir.join("examples"))
+            .unwrap_or_else(|_| panic!("{name} has no examples/"))
+            .collect();
+        assert!(!examples.is_empty(), "{name}: examples/ is empty");
+    }
+    assert!(!ws.contains("example.invalid"), "a placeholder repository");
+    let ci = std::fs::read_to_string(root().join(".ci/run")).unwrap();
+    for cmd in [
+        "cargo package --workspace",
+        "--examples",
+        "--no-default-features",
+    ] {
+        assert!(ci.contains(cmd), ".ci/run does not run `{cmd}`");
+    }
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    assert!(
+        readme.contains("<!-- snippet:Cargo.toml -->")
+            && readme.contains("<!-- snippet:main.rs -->")
+    );
+    assert!(
+        root().join("RELEASING.md").exists() && root().join("scripts/try-packages.sh").exists()
+    );
+}
