@@ -133,9 +133,13 @@ fn assemble<C: Send + Default + std::ops::AddAssign>(
 ) -> (VisibleSet, C) {
     let (w, h) = (view.width(), view.height());
     let tri_faces = view.scene().triangle_faces();
-    let mut ids = Buffer::new(w, h, BACKGROUND);
-    let mut depth = Buffer::new(w, h, f32::INFINITY);
-    let mut triangles = Buffer::new(w, h, NO_TRIANGLE);
+    // Zeroed (lazily mapped) buffers, every pixel then written by its band in parallel: a
+    // serial fill of three full-size buffers cost more than a band's whole raster on large
+    // images.
+    let n_px = w as usize * h as usize;
+    let mut ids = Buffer::from_vec(w, h, vec![0u32; n_px]).expect("size");
+    let mut depth = Buffer::from_vec(w, h, vec![0f32; n_px]).expect("size");
+    let mut triangles = Buffer::from_vec(w, h, vec![0u32; n_px]).expect("size");
     let band_px = (rows * w) as usize;
     let total = ids
         .as_mut_slice()
@@ -150,6 +154,7 @@ fn assemble<C: Send + Default + std::ops::AddAssign>(
                 // One nearness buffer per worker, reused from band to band (a fresh one per band
                 // cost page faults on every frame).
                 scratch.resize(band_px, 0.0);
+                tri_band.fill(NO_TRIANGLE);
                 let mut out = BandOut {
                     y0: b as u32 * rows,
                     width: w,
@@ -167,6 +172,9 @@ fn assemble<C: Send + Default + std::ops::AddAssign>(
                             t
                         };
                         depth_band[p] = clamp_depth(view.nearness_to_depth(out.nearness[p]));
+                    } else {
+                        id_band[p] = BACKGROUND;
+                        depth_band[p] = f32::INFINITY;
                     }
                 }
                 c

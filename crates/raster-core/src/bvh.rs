@@ -567,6 +567,111 @@ impl Bvh {
         }
     }
 
+    /// [`Bvh::closest_hits_ordered`] for perspective pixel rays from the eye, every group a
+    /// grid: the traversal reads only the paired node records of [`PrimaryBounds`] (the
+    /// projected rectangle against each group's keys, the depth range against the hits so
+    /// far), 32 bytes a node with siblings in one cache line, never the BVH's own nodes. The
+    /// same decisions as the general loop, each at least as conservative (f32 depths rounded
+    /// outward), so the same hits.
+    #[allow(clippy::too_many_arguments)]
+    fn primary_hits_ordered(
+        &self,
+        groups: &[RayGroup],
+        pairs: &[NodePair],
+        bounds: &PrimaryBounds,
+        grids: &[Option<RayGrid>],
+        key_rects: &[Option<[f64; 4]>],
+        prepared: &[(WatertightRay, DVec3, Option<[f64; 2]>)],
+        tmin: f64,
+        mut limit: Vec<f64>,
+        bound: &mut [f64],
+        out: &mut [Option<Hit>],
+    ) -> TraversalStats {
+        let all: u32 = if groups.len() == 32 {
+            u32::MAX
+        } else {
+            (1u32 << groups.len()) - 1
+        };
+        let mut stats = TraversalStats::default();
+        let mut stack: Vec<(u32, u32)> = Vec::with_capacity(64);
+        stack.push((0, all));
+        while let Some((n, parent_mask)) = stack.pop() {
+            stats.nodes += 1;
+            let node = PrimaryBounds::pair_node(pairs, n);
+            if f64::from(node.far) < tmin {
+                stats.outside += 1;
+                continue;
+            }
+            let near = f64::from(node.near);
+            let r = node.rect;
+            let mut mask = 0u32;
+            let mut occluded = false;
+            let mut bits = parent_mask;
+            while bits != 0 {
+                let g = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if near > bound[g] {
+                    occluded = true;
+                } else if let Some(k) = key_rects[g]
+                    && k[2] >= f64::from(r[0])
+                    && k[0] <= f64::from(r[2])
+                    && k[3] >= f64::from(r[1])
+                    && k[1] <= f64::from(r[3])
+                {
+                    mask |= 1 << g;
+                }
+            }
+            if mask == 0 {
+                if occluded {
+                    stats.occluded += 1;
+                } else {
+                    stats.outside += 1;
+                }
+                continue;
+            }
+            if node.count == 0 {
+                // Visit the nearer child first: push it last (siblings share a line).
+                let (a, b) = (node.first, node.first + 1);
+                let (na, nb) = (
+                    PrimaryBounds::pair_node(pairs, a).near,
+                    PrimaryBounds::pair_node(pairs, b).near,
+                );
+                if na <= nb {
+                    stack.push((b, mask));
+                    stack.push((a, mask));
+                } else {
+                    stack.push((a, mask));
+                    stack.push((b, mask));
+                }
+                continue;
+            }
+            stats.leaves += 1;
+            let mut bits = mask;
+            while bits != 0 {
+                let g = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let range = groups[g].rays.clone();
+                let grid = grids[g].as_ref().expect("every group is a grid here");
+                self.test_leaf_grid(
+                    node.first..node.first + node.count,
+                    bounds,
+                    grid,
+                    near,
+                    tmin,
+                    &prepared[range.clone()],
+                    &mut limit[range.clone()],
+                    &mut out[range.clone()],
+                    &mut stats,
+                );
+                bound[g] = limit[range]
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max);
+            }
+        }
+        stats
+    }
+
     /// [`Bvh::test_leaf`] (no exclusion) for a primary ray with its key in `key`: triangles
     /// whose projected bounds leave the key out are rejected before the full test (they
     /// cannot be hit: [`PrimaryBounds`]).
@@ -754,7 +859,50 @@ impl Bvh {
                     PrimaryBounds::rect(&corners, perspective)
                 })
                 .collect(),
+            pairs: perspective.then(|| self.primary_pairs()).flatten(),
         })
+    }
+
+    /// The paired node records of [`PrimaryBounds`] (perspective), or None when some
+    /// node's children do not start at an odd index.
+    fn primary_pairs(&self) -> Option<Vec<NodePair>> {
+        let nodes = &self.bvh.nodes;
+        if nodes
+            .iter()
+            .any(|n| n.prim_count == 0 && n.first_index % 2 == 0)
+        {
+            return None;
+        }
+        let down = |c: f64| {
+            let f = c as f32;
+            if f64::from(f) > c { f.next_down() } else { f }
+        };
+        let up = |c: f64| {
+            let f = c as f32;
+            if f64::from(f) < c { f.next_up() } else { f }
+        };
+        let mut pairs = vec![NodePair::default(); nodes.len().div_ceil(2) + 1];
+        for (i, n) in nodes.iter().enumerate() {
+            let (lo, hi) = self.node_box(n);
+            // Rays from the eye: origin extent 0 in the slack ([`depth_pad`]).
+            let pad = depth_pad(lo, hi, 0.0);
+            let corners: [DVec3; 8] = std::array::from_fn(|c| {
+                DVec3::new(
+                    if c & 1 == 0 { lo.x } else { hi.x },
+                    if c & 2 == 0 { lo.y } else { hi.y },
+                    if c & 4 == 0 { lo.z } else { hi.z },
+                )
+            });
+            let k = i + 1;
+            pairs[k / 2].0[k % 2] = PrimaryNode {
+                rect: PrimaryBounds::rect(&corners, true),
+                near: down(-hi.z - pad),
+                far: up(-lo.z + pad),
+                first: n.first_index,
+                count: n.prim_count,
+            };
+        }
+        Some(pairs)
     }
 
     /// Closest hits of a bundle of rays traversed together near to far, with occlusion:
@@ -806,6 +954,17 @@ impl Bvh {
             .map(|g| g.as_ref().map(RayGrid::rect))
             .collect();
         let node_rects = primary.map(|p| &p.nodes[..]);
+        if let Some(p) = primary
+            && let Some(pairs) = &p.pairs
+            && key_rects.iter().all(Option::is_some)
+            && groups.len() <= 32
+            && rays.iter().all(|(o, _)| *o == DVec3::ZERO)
+            && !self.bvh.nodes.is_empty()
+        {
+            return self.primary_hits_ordered(
+                groups, pairs, p, &grids, &key_rects, &prepared, tmin, limit, &mut bound, out,
+            );
+        }
         // Each stacked node carries the groups whose frusta its parent met (a child's box lies
         // inside its parent's, so no other group can meet it).
         assert!(groups.len() <= 32, "at most 32 groups per bundle");
@@ -1274,8 +1433,39 @@ impl<A> PreparedRay for (WatertightRay, A) {
 pub struct PrimaryBounds {
     perspective: bool,
     rects: Vec<[f32; 4]>,
-    /// The same for each node's box.
+    /// The same for each node's box (indexed like the BVH's nodes).
     nodes: Vec<[f32; 4]>,
+    /// For perspective rays from the eye: each node's rectangle, depth range and children in
+    /// 32 bytes, siblings sharing one 64-byte line (None when the tree's layout does not
+    /// pair them).
+    pairs: Option<Vec<NodePair>>,
+}
+
+/// A node as perspective primary rays traverse it: its projected rectangle, its depths
+/// widened by the triangle test's slack for rays from the eye and rounded outward to f32,
+/// and its children (or primitives).
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C)]
+struct PrimaryNode {
+    rect: [f32; 4],
+    near: f32,
+    far: f32,
+    first: u32,
+    count: u32,
+}
+
+/// Two sibling nodes in one cache line (node `i` of the BVH is slot `(i + 1) % 2` of pair
+/// `(i + 1) / 2`: the root alone in pair 0, siblings `2k - 1, 2k` together).
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+struct NodePair([PrimaryNode; 2]);
+
+impl PrimaryBounds {
+    #[inline]
+    fn pair_node(pairs: &[NodePair], i: u32) -> &PrimaryNode {
+        let k = i as usize + 1;
+        &pairs[k / 2].0[k % 2]
+    }
 }
 
 impl PrimaryBounds {
@@ -1546,6 +1736,7 @@ mod tests {
                 perspective,
                 rects: vec![rect],
                 nodes: Vec::new(),
+                pairs: None,
             };
             for k in 0..60 {
                 // Aim at a vertex, a point on an edge, or inside.

@@ -61,9 +61,12 @@ fn cast_bands(
     cast: impl Fn(&mut Band<'_>, u32, u32) -> TraversalStats + Sync,
 ) -> (VisibleSet, u64, TraversalStats) {
     let (w, h) = (view.width(), view.height());
-    let mut ids = Buffer::new(w, h, BACKGROUND);
-    let mut depth = Buffer::new(w, h, f32::INFINITY);
-    let mut triangles = Buffer::new(w, h, NO_TRIANGLE);
+    // Zeroed (lazily mapped) buffers, each band filled with the background in parallel
+    // before its rays are cast (three serial full-size fills cost more than they should).
+    let n_px = w as usize * h as usize;
+    let mut ids = Buffer::from_vec(w, h, vec![0u32; n_px]).expect("size");
+    let mut depth = Buffer::from_vec(w, h, vec![0f32; n_px]).expect("size");
+    let mut triangles = Buffer::from_vec(w, h, vec![0u32; n_px]).expect("size");
     let band = (rows * w) as usize;
     let (hits, extra) = ids
         .as_mut_slice()
@@ -72,6 +75,9 @@ fn cast_bands(
         .zip(triangles.as_mut_slice().par_chunks_mut(band))
         .enumerate()
         .map(|(b, ((ids, depth), triangles))| {
+            ids.fill(BACKGROUND);
+            depth.fill(f32::INFINITY);
+            triangles.fill(NO_TRIANGLE);
             let y0 = b as u32 * rows;
             let y1 = (y0 + rows).min(h) - 1;
             let mut band = Band {
