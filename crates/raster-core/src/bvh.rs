@@ -214,14 +214,14 @@ impl Boundable for BoxPrim {
     }
 }
 
-/// The largest f32 not above `x` (x finite and within the f32 range).
+/// The largest f32 not above `x` (beyond the f32 range: `f32::MAX` above, -inf below).
 #[inline]
 fn f32_down(x: f64) -> f32 {
     let f = x as f32;
     if f64::from(f) > x { f.next_down() } else { f }
 }
 
-/// The smallest f32 not below `x`.
+/// The smallest f32 not below `x` (beyond the f32 range: inf above, `-f32::MAX` below).
 #[inline]
 fn f32_up(x: f64) -> f32 {
     let f = x as f32;
@@ -622,11 +622,7 @@ impl Bvh {
                 }
             }
             if mask == 0 {
-                if occluded {
-                    stats.occluded += 1;
-                } else {
-                    stats.outside += 1;
-                }
+                stats.skipped(occluded);
                 continue;
             }
             if node.count == 0 {
@@ -636,13 +632,7 @@ impl Bvh {
                     PrimaryBounds::pair_node(pairs, a).near,
                     PrimaryBounds::pair_node(pairs, b).near,
                 );
-                if na <= nb {
-                    stack.push((b, mask));
-                    stack.push((a, mask));
-                } else {
-                    stack.push((a, mask));
-                    stack.push((b, mask));
-                }
+                push_nearer_last(&mut stack, (a, na), (b, nb), mask);
                 continue;
             }
             stats.leaves += 1;
@@ -873,14 +863,6 @@ impl Bvh {
         {
             return None;
         }
-        let down = |c: f64| {
-            let f = c as f32;
-            if f64::from(f) > c { f.next_down() } else { f }
-        };
-        let up = |c: f64| {
-            let f = c as f32;
-            if f64::from(f) < c { f.next_up() } else { f }
-        };
         let mut pairs = vec![NodePair::default(); nodes.len().div_ceil(2) + 1];
         for (i, n) in nodes.iter().enumerate() {
             let (lo, hi) = self.node_box(n);
@@ -896,8 +878,8 @@ impl Bvh {
             let k = i + 1;
             pairs[k / 2].0[k % 2] = PrimaryNode {
                 rect: PrimaryBounds::rect(&corners, true),
-                near: down(-hi.z - pad),
-                far: up(-lo.z + pad),
+                near: f32_down(-hi.z - pad),
+                far: f32_up(-lo.z + pad),
                 first: n.first_index,
                 count: n.prim_count,
             };
@@ -1014,24 +996,14 @@ impl Bvh {
                 }
             }
             if mask == 0 {
-                if occluded {
-                    stats.occluded += 1;
-                } else {
-                    stats.outside += 1;
-                }
+                stats.skipped(occluded);
                 continue;
             }
             if node.prim_count == 0 {
                 // Visit the nearer child first: push it last.
                 let (a, b) = (node.first_index, node.first_index + 1);
                 let (na, nb) = (-nodes[a as usize].aabb.max.z, -nodes[b as usize].aabb.max.z);
-                if na <= nb {
-                    stack.push((b, mask));
-                    stack.push((a, mask));
-                } else {
-                    stack.push((a, mask));
-                    stack.push((b, mask));
-                }
+                push_nearer_last(&mut stack, (a, na), (b, nb), mask);
                 continue;
             }
             stats.leaves += 1;
@@ -1287,6 +1259,24 @@ fn slab_entry_padded(
     (t0 <= t1 * (1.0 + 2.0 * gamma(3))).then_some(t0)
 }
 
+/// Pushes two children of a bundle traversal so that the nearer (by the depth given with
+/// each) is popped first; ties keep `a` first.
+#[inline]
+fn push_nearer_last<T: PartialOrd>(
+    stack: &mut Vec<(u32, u32)>,
+    (a, na): (u32, T),
+    (b, nb): (u32, T),
+    mask: u32,
+) {
+    if na <= nb {
+        stack.push((b, mask));
+        stack.push((a, mask));
+    } else {
+        stack.push((a, mask));
+        stack.push((b, mask));
+    }
+}
+
 /// Does the ray meet box `[lo, hi]`, already widened ([`depth_pad`]), for some `t` in
 /// `[tmin, tmax]`? ([`slab_entry_padded`].)
 #[inline]
@@ -1322,6 +1312,19 @@ pub struct TraversalStats {
     pub rect_tests: u64,
     /// Full ray-triangle tests.
     pub triangle_tests: u64,
+}
+
+impl TraversalStats {
+    /// Counts a node no group needs: occluded when some group had it beyond its hits,
+    /// outside otherwise.
+    #[inline]
+    fn skipped(&mut self, occluded: bool) {
+        if occluded {
+            self.occluded += 1;
+        } else {
+            self.outside += 1;
+        }
+    }
 }
 
 impl std::ops::AddAssign for TraversalStats {
@@ -1503,15 +1506,7 @@ impl PrimaryBounds {
         {
             return Self::ALL;
         }
-        let down = |c: f64| {
-            let f = c as f32;
-            if f64::from(f) > c { f.next_down() } else { f }
-        };
-        let up = |c: f64| {
-            let f = c as f32;
-            if f64::from(f) < c { f.next_up() } else { f }
-        };
-        [down(r[0]), down(r[1]), up(r[2]), up(r[3])]
+        [f32_down(r[0]), f32_down(r[1]), f32_up(r[2]), f32_up(r[3])]
     }
 
     /// The key of ray `(origin, dir)`, when it is a primary ray of this kind (from the exact

@@ -227,6 +227,17 @@ pub enum RectCover {
 }
 
 impl RasterTriangle {
+    /// The three edge functions at the centre of pixel `(bbox x0, y)`.
+    #[inline]
+    fn edges_at_row(&self, y: u32) -> [i64; 3] {
+        let k = i64::from(y) - i64::from(self.bbox[1]);
+        [
+            self.e0[0] + self.dy[0] * k,
+            self.e0[1] + self.dy[1] * k,
+            self.e0[2] + self.dy[2] * k,
+        ]
+    }
+
     /// Edge function `i` at the centre of pixel `(x, y)` (inside when every one is `>= 0`).
     #[inline]
     fn edge_at(&self, i: usize, x: u32, y: u32) -> i64 {
@@ -245,12 +256,7 @@ impl RasterTriangle {
         if y < by0 || y > by1 {
             return None;
         }
-        let k = i64::from(y - by0);
-        let e = [
-            self.e0[0] + self.dy[0] * k,
-            self.e0[1] + self.dy[1] * k,
-            self.e0[2] + self.dy[2] * k,
-        ];
+        let e = self.edges_at_row(y);
         if bx1 - bx0 < 16 {
             // Narrow: walk the centres, as the pixel loop does (cheaper than dividing).
             let mut v = e;
@@ -333,12 +339,7 @@ impl RasterTriangle {
             }
             return;
         }
-        let k = i64::from(ys - by0);
-        let mut e = [
-            self.e0[0] + self.dy[0] * k,
-            self.e0[1] + self.dy[1] * k,
-            self.e0[2] + self.dy[2] * k,
-        ];
+        let mut e = self.edges_at_row(ys);
         for y in ys..=ye {
             let mut v = e;
             let (mut lo, mut hi) = (u32::MAX, 0u32);
@@ -373,12 +374,7 @@ impl RasterTriangle {
             return;
         }
         for y in ys..=ye {
-            let k = i64::from(y - y0);
-            let mut e = [
-                self.e0[0] + self.dy[0] * k,
-                self.e0[1] + self.dy[1] * k,
-                self.e0[2] + self.dy[2] * k,
-            ];
+            let mut e = self.edges_at_row(y);
             for x in x0..=x1 {
                 if (e[0] | e[1] | e[2]) >= 0 {
                     f(x, y);
