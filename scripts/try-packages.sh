@@ -34,7 +34,8 @@ TOML
 # The snippet of README.md ("Depending on one crate"), verbatim.
 awk '/<!-- snippet:Cargo.toml -->/{f=1;next} /<!-- end -->/{f=0} f' README.md | sed '/^```/d' > "$app/Cargo.toml.deps"
 awk '/<!-- snippet:main.rs -->/{f=1;next} /<!-- end -->/{f=0} f' README.md | sed '/^```/d' > "$app/src/main.rs"
-{ printf '[package]\nname = "app"\nversion = "0.1.0"\nedition = "2024"\n\n'; cat "$app/Cargo.toml.deps"; } > "$app/Cargo.toml"
+# An empty [workspace]: the scratch crate is its own workspace wherever it lies.
+{ printf '[package]\nname = "app"\nversion = "0.1.0"\nedition = "2024"\n\n[workspace]\n\n'; cat "$app/Cargo.toml.deps"; } > "$app/Cargo.toml"
 cd "$app"
 cargo run --offline -q
 echo "the README snippet builds and runs against the packaged crates ($app)"

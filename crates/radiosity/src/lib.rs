@@ -37,6 +37,10 @@ pub use hierarchical::{Hierarchical, Hierarchy};
 pub use mesh::{Mesh, MeshOptions, Patch};
 pub use solve::{Solver, Stop};
 
+/// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),
+/// re-exported so that depending on this crate alone is enough.
+pub use raster_core;
+
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};

@@ -305,7 +305,12 @@ pub struct Bvh {
     build_time: Duration,
     // Projected bounds of the triangles for primary rays, built on first use.
     primary: [OnceLock<PrimaryBounds>; 2],
+    // Unique per build, so that bounds are only ever used with the tree they index.
+    id: u64,
 }
+
+/// The next [`Bvh`] id.
+static NEXT_BVH_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 impl std::fmt::Debug for Bvh {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -347,6 +352,7 @@ impl Bvh {
             inv_scale: 1.0 / scale,
             build_time: start.elapsed(),
             primary: [OnceLock::new(), OnceLock::new()],
+            id: NEXT_BVH_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         }
     }
 
@@ -765,7 +771,10 @@ impl Bvh {
     /// primary rays for `primary` (every ray of a column shares its key's x, of a row its
     /// y: pixel rays do), each leaf's triangles are tested only against the rays their
     /// projected rectangles can reach ([`PrimaryBounds`]); otherwise ray by ray. Writes
-    /// `out[i]` for `rays[i]`; the same hits as [`Bvh::closest_hit_in`].
+    /// `out[i]` for `rays[i]`; the same hits as [`Bvh::closest_hit_in`], under the same
+    /// condition (the leaves' depths bound the ray parameter: `|dir.z| <= 1`, as pixel rays,
+    /// whose parameter is the view depth, have). `primary` is used only when it is this
+    /// tree's ([`Bvh::primary_bounds`]). The counters stay zero when the rays are no grid.
     ///
     /// # Panics
     /// When `out` is shorter than `rays`.
@@ -781,6 +790,7 @@ impl Bvh {
         out: &mut [Option<Hit>],
     ) -> TraversalStats {
         assert!(out.len() >= rays.len(), "one output per ray");
+        let primary = primary.filter(|p| p.bvh == self.id);
         let mut stats = TraversalStats::default();
         let grid = primary.and_then(|p| {
             let keys: Vec<(WatertightRay, Option<[f64; 2]>)> = rays
@@ -822,9 +832,12 @@ impl Bvh {
 
     /// The projected bounds of the triangles for primary rays ([`PrimaryBounds`]), for a
     /// BVH over view-space triangles: of perspective rays from the eye when `perspective`,
-    /// of orthographic rays along -z otherwise. Built on first use (in parallel) and kept.
+    /// of orthographic rays along -z otherwise. Built on first use (in parallel) and kept:
+    /// make the first call outside rayon jobs that may need it too (as for
+    /// [`crate::View::bvh`]).
     pub fn primary_bounds(&self, perspective: bool) -> &PrimaryBounds {
         self.primary[usize::from(perspective)].get_or_init(|| PrimaryBounds {
+            bvh: self.id,
             perspective,
             rects: self
                 .tris
@@ -905,6 +918,7 @@ impl Bvh {
         primary: Option<&PrimaryBounds>,
     ) -> TraversalStats {
         let nodes = &self.bvh.nodes;
+        let primary = primary.filter(|p| p.bvh == self.id);
         let mut limit: Vec<f64> = vec![tmax; rays.len()];
         let prepared: Vec<(WatertightRay, DVec3, Option<[f64; 2]>)> = rays
             .iter()
@@ -940,7 +954,7 @@ impl Bvh {
             && let Some(pairs) = &p.pairs
             && key_rects.iter().all(Option::is_some)
             && groups.len() <= 32
-            && rays.iter().all(|(o, _)| *o == DVec3::ZERO)
+            && rays.iter().all(|(o, d)| *o == DVec3::ZERO && d.z == -1.0)
             && !self.bvh.nodes.is_empty()
         {
             return self.primary_hits_ordered(
@@ -1108,6 +1122,7 @@ impl Bvh {
     ) -> Option<Hit> {
         let wr = WatertightRay::new(origin, dir);
         let inv = DVec3::ONE / dir;
+        let primary = primary.filter(|p| p.bvh == self.id);
         let key = primary.and_then(|p| p.key(origin, dir).map(|k| (p, k)));
         let mut best: Option<Hit> = None;
         let mut limit = tmax;
@@ -1310,7 +1325,8 @@ pub struct TraversalStats {
     pub leaves: u64,
     /// Triangles checked against a grid's rays by their projected rectangles.
     pub rect_tests: u64,
-    /// Full ray-triangle tests.
+    /// Full ray-triangle tests (for rays that are no grid: the triangles of the leaves each
+    /// ray reached, before any rectangle test).
     pub triangle_tests: u64,
 }
 
@@ -1434,6 +1450,8 @@ impl<A> PreparedRay for (WatertightRay, A) {
 /// test would hit and no result changes.
 #[derive(Debug, Clone)]
 pub struct PrimaryBounds {
+    /// The [`Bvh`] whose slots and nodes these index (bounds of another tree are ignored).
+    bvh: u64,
     perspective: bool,
     rects: Vec<[f32; 4]>,
     /// The same for each node's box (indexed like the BVH's nodes).
@@ -1728,6 +1746,7 @@ mod tests {
             let perspective = round % 2 == 0;
             let rect = PrimaryBounds::rect(&v, perspective);
             let bounds = PrimaryBounds {
+                bvh: 0,
                 perspective,
                 rects: vec![rect],
                 nodes: Vec::new(),

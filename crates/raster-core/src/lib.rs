@@ -79,6 +79,10 @@ pub use traits::{Intersections, SceneTraits};
 pub use view::{Fragment, MAX_DIMENSION, MAX_PIXELS, PrepareReport, View, ViewError};
 pub use visible::{Comparison, TieKind, VisibleSet};
 
+/// The vector types of this crate's API (glam, one version for the whole workspace),
+/// re-exported so that a user need not pin the same glam.
+pub use glam;
+
 /// A scene with a camera and an image size: everything one render needs.
 #[derive(Debug, Clone)]
 pub struct Shot {

@@ -57,7 +57,8 @@ pub struct PrepareReport {
     /// Triangles with zero snapped area on screen, or edge-on to the eye: skipped.
     pub degenerate: u64,
     /// Triangles (or clipped pieces) whose bounding box holds no pixel centre, or (small
-    /// triangles of [`View::binned_triangles`]) that cover none of the centres it holds.
+    /// triangles of [`View::binned_triangles`]) that cover none of the centres it holds;
+    /// clipped pieces of zero snapped area count here too.
     pub empty: u64,
     /// Raster triangles produced.
     pub raster_triangles: u64,
@@ -368,6 +369,10 @@ impl<'s> View<'s> {
     /// The BVH over the view-space triangles, built on first use and kept. Preset `Fast`:
     /// `cargo xtask bench` measured it building 1.4-1.7x faster than `Medium` while tracing
     /// as fast or faster on the bunny, the dragon and Spot.
+    ///
+    /// The build runs rayon jobs (obvhs's parallel build). Make the first call outside any
+    /// rayon job that other jobs needing the BVH may run beside (before a `par_iter`, not in
+    /// it): a worker waiting for its own unfinished build would block.
     pub fn bvh(&self) -> &Bvh {
         self.bvh
             .get_or_init(|| self.build_bvh(crate::bvh::BuildPreset::Fast))

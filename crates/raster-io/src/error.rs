@@ -21,7 +21,8 @@ pub enum IoErrorKind {
     /// Over a cap: the input size ([`crate::MAX_INPUT_BYTES`]), a value beyond f32.
     Limit,
     /// Well formed but inconsistent: a scene the scene builder refuses, a missing section,
-    /// sizes that do not match.
+    /// sizes or counts that do not match (a solution's header against its lines), a path
+    /// that names a folder or no file.
     Invalid,
     /// Any other failure of the operating system (a full disk, a closed pipe).
     Os,
@@ -37,6 +38,7 @@ impl IoErrorKind {
             std::io::ErrorKind::FileTooLarge => Self::Limit,
             std::io::ErrorKind::Unsupported => Self::Unsupported,
             std::io::ErrorKind::InvalidData => Self::Syntax,
+            std::io::ErrorKind::InvalidInput | std::io::ErrorKind::IsADirectory => Self::Invalid,
             _ => Self::Os,
         }
     }

@@ -14,7 +14,7 @@ use crate::{IoError, IoErrorKind};
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
 ///
 /// # Errors
-/// [`IoErrorKind::Unsupported`] when `path` has no file name, the operating system's kind
+/// [`IoErrorKind::Invalid`] when `path` has no file name, the operating system's kind
 /// (not found for a missing folder, permission denied, ...) when the file cannot be written;
 /// the temporary file is removed and an existing file at `path` is left untouched.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
@@ -24,7 +24,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     };
     let name = path
         .file_name()
-        .ok_or_else(|| IoError::file(path, "not a file path").with_kind(IoErrorKind::Unsupported))?
+        .ok_or_else(|| IoError::file(path, "not a file path"))?
         .to_string_lossy()
         .into_owned();
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));

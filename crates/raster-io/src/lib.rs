@@ -55,6 +55,10 @@ pub use solution::{SolutionFile, SolutionPatch, read_solution, write_solution};
 pub use source::{FileSystem, MAX_INPUT_BYTES, Memory, Source};
 pub use svg::{SvgRegion, write_svg_lines, write_svg_polygons};
 
+/// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),
+/// re-exported so that depending on this crate alone is enough.
+pub use raster_core;
+
 /// The README's example, compiled and run as a doc test.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

@@ -26,6 +26,10 @@ pub use tracer::{
     MAX_DEPTH, MAX_SPP, Needs, RayCounts, TraceError, TraceOptions, Traced, Tracer, primary_hit,
 };
 
+/// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),
+/// re-exported so that depending on this crate alone is enough.
+pub use raster_core;
+
 use raster_core::{Buffer, HiddenSurface, Rendered, Report, View, VisibleSet};
 use rayon::prelude::*;
 

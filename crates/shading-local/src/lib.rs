@@ -31,6 +31,10 @@ pub use model::{LocalModel, ModelOptions, Needs, SpecularModel, TermCounts, spec
 pub use shade::{Interpolation, ShadeOptions, Shaded, Shader, Shading, scanline_interpolate};
 pub use spectrum::{SampleCountError, SpectralBasis, Spectrum};
 
+/// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),
+/// re-exported so that depending on this crate alone is enough.
+pub use raster_core;
+
 /// Flat shading with the default model (RGB, Phong specular): the image of
 /// [`Shader::shade`] with [`Shading::Flat`].
 ///

@@ -18,6 +18,10 @@ pub mod stress;
 
 pub use scenes::Case;
 
+/// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),
+/// re-exported so that depending on this crate alone is enough.
+pub use raster_core;
+
 /// The README's example, compiled and run as a doc test.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

@@ -30,6 +30,10 @@ pub use order::{Eye, Fragment, Sources};
 pub use paint::{Paint, PaintCounts, paint};
 pub use schumacker::{ClusterError, Clusters, Schumacker};
 
+/// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),
+/// re-exported so that depending on this crate alone is enough.
+pub use raster_core;
+
 #[cfg(test)]
 mod tests {
     use raster_core::HiddenSurface;

@@ -802,6 +802,10 @@ impl HiddenLine for Appel {
     }
 
     fn render(&self, view: &View<'_>) -> RenderedLines {
+        // The view's BVH is built here, outside the parallel loops below that cast the
+        // starting rays: its build runs rayon jobs, and a first use from inside one could
+        // wait on itself ([`View::bvh`]).
+        let _ = view.bvh();
         let prep = Prep::new(view);
         let mut lines = edge_lines(view, &self.edges);
         // Silhouettes along the diagonals of faces that are not planar: contours of the

@@ -23,6 +23,10 @@ pub use appel::Appel;
 pub use facing::{ConvexBackface, angle_test, plane_test};
 pub use roberts::Roberts;
 
+/// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),
+/// re-exported so that depending on this crate alone is enough.
+pub use raster_core;
+
 /// The README's example, compiled and run as a doc test.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
