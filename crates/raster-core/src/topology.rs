@@ -17,6 +17,8 @@
 use glam::DVec3;
 
 use crate::normals::face_points;
+use rayon::prelude::*;
+
 use crate::predicates::{Side, orient3d};
 use crate::scene::Scene;
 use crate::triangulate::newell_normal;
@@ -151,21 +153,34 @@ impl EdgeList {
             face_edges,
             face_edge_start,
         };
+        // Each face's anchor once (flat faces have none), then its exact planarity; the
+        // per-edge tests in parallel (each edge's flags depend on its two faces only).
+        let anchors: Vec<Option<[DVec3; 3]>> = (0..scene.face_count() as u32)
+            .into_par_iter()
+            .map(|f| anchor(scene, f))
+            .collect();
         let planar: Vec<bool> = (0..scene.face_count() as u32)
-            .map(|f| exactly_planar(scene, f))
+            .into_par_iter()
+            .map(|f| anchors[f as usize].is_some_and(|a| on_plane(scene, &a, f)))
             .collect();
-        let flat: Vec<bool> = (0..scene.face_count() as u32)
-            .map(|f| anchor(scene, f).is_none())
+        let flags: Vec<(bool, bool)> = (0..list.edges.len() as u32)
+            .into_par_iter()
+            .map(|e| {
+                let faces = list.faces(e);
+                let degenerate = faces.iter().all(|u| anchors[u.face as usize].is_none());
+                let coplanar = faces.len() == 2 && {
+                    let (f, g) = (faces[0].face, faces[1].face);
+                    planar[f as usize]
+                        && planar[g as usize]
+                        && anchors[f as usize]
+                            .is_some_and(|a| coplanar_with_anchor(scene, &a, f, g))
+                };
+                (coplanar, degenerate)
+            })
             .collect();
-        for e in 0..list.edges.len() {
-            let faces = list.faces(e as u32);
-            let degenerate = faces.iter().all(|u| flat[u.face as usize]);
-            if faces.len() == 2 {
-                let (f, g) = (faces[0].face, faces[1].face);
-                list.edges[e].coplanar =
-                    planar[f as usize] && planar[g as usize] && coplanar_pair(scene, f, g);
-            }
-            list.edges[e].degenerate = degenerate;
+        for (edge, (coplanar, degenerate)) in list.edges.iter_mut().zip(flags) {
+            edge.coplanar = coplanar;
+            edge.degenerate = degenerate;
         }
         list
     }
@@ -294,26 +309,24 @@ fn anchor(scene: &Scene, f: u32) -> Option<[DVec3; 3]> {
     crate::polygon::Plane::from_points(&face_points(scene, f)).map(|pl| pl.anchor)
 }
 
-/// Every vertex of face `f` on the plane of its anchor, exactly.
-fn exactly_planar(scene: &Scene, f: u32) -> bool {
-    let Some(a) = anchor(scene, f) else {
-        return false;
-    };
-    scene
-        .face_vertices(f)
-        .iter()
-        .all(|&i| orient3d(a[0], a[1], a[2], position(scene, i)) == 0.0)
+/// Every vertex of face `g` on the plane of anchor `a`, exactly. A vertex at one of the
+/// anchor's own points is on it without a test (`orient3d` would return exactly 0 there,
+/// after its slow adaptive stage: the fast estimate of a zero determinant never decides).
+fn on_plane(scene: &Scene, a: &[DVec3; 3], g: u32) -> bool {
+    scene.face_vertices(g).iter().all(|&i| {
+        let p = position(scene, i);
+        a.contains(&p) || orient3d(a[0], a[1], a[2], p) == 0.0
+    })
 }
 
 /// Faces `f` and `g` (each exactly planar) lie on one plane and face the same way.
 pub(crate) fn coplanar_pair(scene: &Scene, f: u32, g: u32) -> bool {
-    let Some(a) = anchor(scene, f) else {
-        return false;
-    };
-    let on = scene
-        .face_vertices(g)
-        .iter()
-        .all(|&i| orient3d(a[0], a[1], a[2], position(scene, i)) == 0.0);
+    anchor(scene, f).is_some_and(|a| coplanar_with_anchor(scene, &a, f, g))
+}
+
+/// [`coplanar_pair`] with the anchor `a` of `f` already found.
+fn coplanar_with_anchor(scene: &Scene, a: &[DVec3; 3], f: u32, g: u32) -> bool {
+    let on = on_plane(scene, a, g);
     let pf: Vec<DVec3> = scene
         .face_vertices(f)
         .iter()
