@@ -170,16 +170,20 @@ impl SnappedTriangle {
     #[inline]
     pub fn covers(&self, x: u32, y: u32) -> bool {
         let (cx, cy) = (i64::from(x) * ONE + HALF, i64::from(y) * ONE + HALF);
-        let mut all = 0i64;
-        for i in 0..3 {
-            let a = self.p[i];
-            let b = self.p[(i + 1) % 3];
-            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-            let e = ex * (cy - a[1]) - ey * (cx - a[0]);
-            let top_left = ey < 0 || (ey == 0 && ex > 0);
-            all |= if top_left { e } else { e - 1 };
-        }
-        all >= 0
+        (self.edge(0, cx, cy).0 | self.edge(1, cx, cy).0 | self.edge(2, cx, cy).0) >= 0
+    }
+
+    /// Edge `i` at the fixed-point point `(cx, cy)`: its value `E(q) = ex (qy - ay) - ey (qx -
+    /// ax)` (positive inside, clockwise on screen) less 1 unless it is a top or left edge, so
+    /// that `>= 0` means inside by the top-left rule; and its direction `(ex, ey)`.
+    #[inline]
+    fn edge(&self, i: usize, cx: i64, cy: i64) -> (i64, i64, i64) {
+        let a = self.p[i];
+        let b = self.p[(i + 1) % 3];
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let e = ex * (cy - a[1]) - ey * (cx - a[0]);
+        let top_left = ey < 0 || (ey == 0 && ex > 0);
+        (if top_left { e } else { e - 1 }, ex, ey)
     }
 
     /// The full setup for scan conversion.
@@ -193,13 +197,8 @@ impl SnappedTriangle {
         let mut dx = [0; 3];
         let mut dy = [0; 3];
         for i in 0..3 {
-            let a = self.p[i];
-            let b = self.p[(i + 1) % 3];
-            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-            // E(q) = ex (qy - ay) - ey (qx - ax): positive inside (clockwise on screen).
-            let e = ex * (cy - a[1]) - ey * (cx - a[0]);
-            let top_left = ey < 0 || (ey == 0 && ex > 0);
-            e0[i] = if top_left { e } else { e - 1 };
+            let (e, ex, ey) = self.edge(i, cx, cy);
+            e0[i] = e;
             dx[i] = -ey * ONE;
             dy[i] = ex * ONE;
         }
