@@ -609,24 +609,9 @@ impl Bvh {
                 continue;
             }
             let near = f64::from(node.near);
-            let r = node.rect;
-            let mut mask = 0u32;
-            let mut occluded = false;
-            let mut bits = parent_mask;
-            while bits != 0 {
-                let g = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                if near > bound[g] {
-                    occluded = true;
-                } else if let Some(k) = key_rects[g]
-                    && k[2] >= f64::from(r[0])
-                    && k[0] <= f64::from(r[2])
-                    && k[3] >= f64::from(r[1])
-                    && k[1] <= f64::from(r[3])
-                {
-                    mask |= 1 << g;
-                }
-            }
+            let (mask, occluded) = group_mask(parent_mask, near, bound, |g| {
+                key_rects[g].is_some_and(|k| rects_overlap(k, node.rect))
+            });
             if mask == 0 {
                 stats.skipped(occluded);
                 continue;
@@ -988,27 +973,12 @@ impl Bvh {
                 continue;
             }
             let near = -hi.z - pad;
-            let mut mask = 0u32;
-            let mut occluded = false;
-            let mut bits = parent_mask;
-            while bits != 0 {
-                let g = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                if near > bound[g] {
-                    occluded = true;
-                } else if match (key_rects[g], node_rects) {
-                    (Some(k), Some(nr)) => {
-                        let r = nr[n as usize];
-                        k[2] >= f64::from(r[0])
-                            && k[0] <= f64::from(r[2])
-                            && k[3] >= f64::from(r[1])
-                            && k[1] <= f64::from(r[3])
-                    }
+            let (mask, occluded) = group_mask(parent_mask, near, &bound, |g| {
+                match (key_rects[g], node_rects) {
+                    (Some(k), Some(nr)) => rects_overlap(k, nr[n as usize]),
                     _ => groups[g].frustum.may_contain(lo, hi),
-                } {
-                    mask |= 1 << g;
                 }
-            }
+            });
             if mask == 0 {
                 stats.skipped(occluded);
                 continue;
@@ -1272,6 +1242,40 @@ fn slab_entry_padded(
         }
     }
     (t0 <= t1 * (1.0 + 2.0 * gamma(3))).then_some(t0)
+}
+
+/// The groups of `parent_mask` that a node starting at depth `near` serves in a bundle
+/// traversal: those whose farthest hit so far (`bound`) it does not start beyond and that
+/// `meets` it; and whether some group dropped it for depth alone (occlusion).
+#[inline]
+fn group_mask(
+    parent_mask: u32,
+    near: f64,
+    bound: &[f64],
+    meets: impl Fn(usize) -> bool,
+) -> (u32, bool) {
+    let (mut mask, mut occluded) = (0u32, false);
+    let mut bits = parent_mask;
+    while bits != 0 {
+        let g = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        if near > bound[g] {
+            occluded = true;
+        } else if meets(g) {
+            mask |= 1 << g;
+        }
+    }
+    (mask, occluded)
+}
+
+/// Does key rectangle `k` (f64) overlap projected rectangle `r` (f32), both `[x0, y0, x1,
+/// y1]` with closed sides?
+#[inline]
+fn rects_overlap(k: [f64; 4], r: [f32; 4]) -> bool {
+    k[2] >= f64::from(r[0])
+        && k[0] <= f64::from(r[2])
+        && k[3] >= f64::from(r[1])
+        && k[1] <= f64::from(r[3])
 }
 
 /// Pushes two children of a bundle traversal so that the nearer (by the depth given with
