@@ -6,6 +6,22 @@
 //! two methods can be compared pixel for pixel with [`VisibleSet::compare`]. This crate does
 //! no IO and never prints: it takes validated values and returns results with reports.
 //!
+//! The crate is built in layers, each a module that imports only the layers below it (a
+//! tidy test enforces it):
+//!
+//! | layer | holds | may import |
+//! |---|---|---|
+//! | [`numeric`] | rounding bounds (`gamma`) | nothing |
+//! | [`geom`] | predicates, planes, polygons, triangulation, bounds, homogeneous clipping | `numeric` |
+//! | [`raster`] | snapping, scan conversion, screen planes and polygons, 2D regions, framebuffers | `numeric`, `geom` |
+//! | [`ray`] | watertight rays, triangle sets, the BVH and every ray query | `numeric`, `geom` |
+//! | [`scene`] | the mesh, the scene, its builder and analyses (topology, properties, normals) | the four above |
+//! | [`view`] | camera, `View`, vertex and triangle stages, screen polygons, `Shot` | the five above |
+//! | [`method`] | `HiddenSurface`, `VisibleSet` and its comparison, line contracts, bands | every layer |
+//!
+//! The types most callers need are re-exported here; the flat module paths of 0.1
+//! (`raster_core::bvh`, `raster_core::polygon`, `raster_core::traits`, ...) stay as facades.
+//!
 //! ```
 //! use glam::{DVec3, Vec3};
 //! use raster_core::{Camera, Projection, SceneBuilder, View, BACKGROUND};
@@ -31,81 +47,51 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod bands;
-pub mod bounds;
-pub mod bvh;
-pub mod camera;
-pub mod clip;
-pub mod clip2d;
-pub mod framebuffer;
-pub mod lines;
+pub mod geom;
 pub mod method;
-pub mod normals;
-pub mod polygon;
-pub mod predicates;
-pub mod prepare;
+pub mod numeric;
 pub mod raster;
 pub mod ray;
 pub mod scene;
-pub mod topology;
-pub mod traits;
-pub mod triangulate;
 pub mod view;
-pub mod visible;
 
-pub use bounds::{Aabb, Dop8, Dop14, Interval, Rect, Sphere};
-pub use bvh::{
-    BuildPreset, Bvh, Frustum, Hit, LeafList, PrimaryBounds, RayGroup, TraversalStats, TriangleSet,
+mod compat;
+
+pub use compat::{
+    bands, bounds, bvh, camera, clip, clip2d, framebuffer, lines, normals, polygon, predicates,
+    prepare, topology, traits, triangulate, visible,
 };
-pub use camera::{Camera, CameraError, Projection};
-pub use clip2d::Region;
-pub use framebuffer::{Buffer, Framebuffer, MaskBuffer};
-pub use lines::{
-    EdgeSelection, HiddenLine, LineCheck, LineKind, LineSegment, RenderedLines, VisibleLines,
+
+pub use geom::ClipScratch;
+pub use geom::{Aabb, Dop8, Dop14, Interval, Plane, Polygon, Rect, Side, Sphere, Split};
+pub use method::{
+    Comparison, Domain, DomainError, EdgeSelection, HiddenLine, HiddenSurface, LineCheck, LineKind,
+    LineSegment, Rendered, RenderedLines, Report, Requirement, TieKind, VisibleLines, VisibleSet,
     check_lines,
 };
-pub use method::{Domain, DomainError, HiddenSurface, Rendered, Report, Requirement};
-pub use normals::{CornerNormals, NormalSource, NormalWeighting, face_normals};
-pub use polygon::{ClipScratch, Plane, Polygon, ScreenPolygon, Split};
-pub use predicates::Side;
-pub use prepare::{BinnedTriangles, PixelFragment, ScreenVertex};
-pub use raster::{FillRule, RasterPolygon, RasterTriangle, RectCover, SUBPIXEL_BITS, ScreenPlane};
-pub use ray::{SurfacePoint, TriangleHit, WatertightRay};
-pub use scene::{
-    BACKGROUND, Csg, CsgOp, Face, Light, Material, Object, Scene, SceneBuilder, SceneError,
+pub use raster::{
+    Buffer, FillRule, Framebuffer, MaskBuffer, RasterPolygon, RasterTriangle, RectCover, Region,
+    SUBPIXEL_BITS, ScreenPlane, ScreenPolygon,
 };
-pub use topology::{Edge, EdgeClass, EdgeFace, EdgeList};
-pub use traits::{Intersections, SceneTraits};
-pub use view::{Fragment, MAX_DIMENSION, MAX_PIXELS, PrepareReport, View, ViewError};
-pub use visible::{Comparison, TieKind, VisibleSet};
+pub use ray::{
+    BuildPreset, Bvh, Frustum, Hit, LeafList, PrimaryBounds, RayGroup, SurfacePoint,
+    TraversalStats, TriangleHit, TriangleSet, WatertightRay,
+};
+pub use scene::{
+    BACKGROUND, CornerNormals, Csg, CsgOp, Edge, EdgeClass, EdgeFace, EdgeList, Face,
+    Intersections, Light, Material, Mesh, NormalSource, NormalWeighting, Object, Scene,
+    SceneBuilder, SceneError, SceneTraits, face_normals,
+};
+#[allow(deprecated)]
+pub use view::Fragment;
+pub use view::{
+    BinnedTriangles, Camera, CameraError, MAX_DIMENSION, MAX_PIXELS, PixelFragment, PrepareReport,
+    Projection, ScreenVertex, Shot, TriangleSample, View, ViewError,
+};
 
 /// The vector types of this crate's API (glam, one version for the whole workspace),
 /// re-exported so that a user need not pin the same glam.
 pub use glam;
-
-/// A scene with a camera and an image size: everything one render needs.
-#[derive(Debug, Clone)]
-pub struct Shot {
-    /// The scene.
-    pub scene: Scene,
-    /// The camera.
-    pub camera: Camera,
-    /// Image width.
-    pub width: u32,
-    /// Image height.
-    pub height: u32,
-}
-
-impl Shot {
-    /// Prepares the view of this shot.
-    ///
-    /// # Errors
-    /// [`ViewError`] when the image size is zero or over the caps ([`MAX_DIMENSION`],
-    /// [`MAX_PIXELS`]).
-    pub fn view(&self) -> Result<View<'_>, ViewError> {
-        View::new(&self.scene, &self.camera, self.width, self.height)
-    }
-}
 
 /// The README's example, compiled and run as a doc test.
 #[cfg(doctest)]

@@ -12,7 +12,7 @@
 
 use glam::{DVec2, DVec3};
 
-use crate::polygon::gamma;
+use crate::numeric::gamma;
 
 /// A closed interval `[lo, hi]` (empty when `lo > hi`).
 #[derive(Debug, Clone, Copy, PartialEq)]

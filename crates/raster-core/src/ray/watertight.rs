@@ -10,6 +10,9 @@
 
 use glam::DVec3;
 
+use crate::geom::predicates::orient2d;
+use crate::numeric::gamma;
+
 /// A ray with its shear precomputed, for many triangle tests.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WatertightRay {
@@ -17,8 +20,8 @@ pub struct WatertightRay {
     pub origin: DVec3,
     /// Direction (not necessarily unit).
     pub dir: DVec3,
-    k: [usize; 3],
-    shear: DVec3,
+    pub(super) k: [usize; 3],
+    pub(super) shear: DVec3,
 }
 
 /// A hit on a triangle: parameter and barycentrics, `p = (1 - u - v) v0 + u v1 + v v2`.
@@ -127,7 +130,7 @@ impl TriangleHit {
         let b0_error = v[0].abs() * (3.0 * f64::EPSILON);
         SurfacePoint {
             point,
-            error: abs_sum * crate::polygon::gamma(7) + b0_error,
+            error: abs_sum * gamma(7) + b0_error,
             normal: (v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero(),
         }
     }
@@ -170,8 +173,8 @@ impl SurfacePoint {
 }
 
 /// `px * qy - py * qx` with its exact sign: the exact `orient2d` of (0, 0), p, q.
-fn orient0(px: f64, py: f64, qx: f64, qy: f64) -> f64 {
-    crate::predicates::orient2d(
+pub(super) fn orient0(px: f64, py: f64, qx: f64, qy: f64) -> f64 {
+    orient2d(
         glam::DVec2::ZERO,
         glam::DVec2::new(px, py),
         glam::DVec2::new(qx, qy),

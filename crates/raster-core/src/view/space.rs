@@ -12,10 +12,10 @@ use std::sync::OnceLock;
 use glam::{DVec2, DVec3, DVec4};
 use rayon::prelude::*;
 
-use crate::bvh::{Bvh, Frustum, Hit, TriangleSet};
-use crate::camera::Camera;
-use crate::raster::ScreenPlane;
-use crate::scene::Scene;
+use crate::raster::fixed::ScreenPlane;
+use crate::ray::{BuildPreset, Bvh, Frustum, Hit, TriangleSet, brute};
+use crate::scene::world::Scene;
+use crate::view::camera::Camera;
 
 /// Largest image width or height accepted.
 pub const MAX_DIMENSION: u32 = 16384;
@@ -84,12 +84,16 @@ impl std::ops::AddAssign for PrepareReport {
 
 /// A point of a triangle seen through a pixel: its view depth and barycentrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Fragment {
+pub struct TriangleSample {
     /// View depth (positive in front of the eye).
     pub depth: f64,
     /// Weights of the triangle's three vertices (sum 1).
     pub bary: [f64; 3],
 }
+
+/// The former name of [`TriangleSample`] (the workspace had three unrelated `Fragment`s).
+#[deprecated(since = "0.2.0", note = "renamed `TriangleSample`")]
+pub type Fragment = TriangleSample;
 
 /// A scene, a camera and an image size, prepared once for any number of methods.
 #[derive(Debug)]
@@ -308,7 +312,7 @@ impl<'s> View<'s> {
     /// with (`a = b0 a0 + b1 a1 + b2 a2`). Weights may be negative for points outside the
     /// triangle; None when the plane is edge-on to the ray.
     #[must_use]
-    pub fn fragment(&self, t: u32, px: f64, py: f64) -> Option<Fragment> {
+    pub fn fragment(&self, t: u32, px: f64, py: f64) -> Option<TriangleSample> {
         let v = self.triangle(t);
         let (o, d) = self.ray_through(px, py);
         let n = (v[1] - v[0]).cross(v[2] - v[0]);
@@ -322,7 +326,7 @@ impl<'s> View<'s> {
         let area = n.length_squared();
         let b1 = (p - v[0]).cross(v[2] - v[0]).dot(n) / area;
         let b2 = (v[1] - v[0]).cross(p - v[0]).dot(n) / area;
-        Some(Fragment {
+        Some(TriangleSample {
             depth,
             bary: [1.0 - b1 - b2, b1, b2],
         })
@@ -374,14 +378,13 @@ impl<'s> View<'s> {
     /// rayon job that other jobs needing the BVH may run beside (before a `par_iter`, not in
     /// it): a worker waiting for its own unfinished build would block.
     pub fn bvh(&self) -> &Bvh {
-        self.bvh
-            .get_or_init(|| self.build_bvh(crate::bvh::BuildPreset::Fast))
+        self.bvh.get_or_init(|| self.build_bvh(BuildPreset::Fast))
     }
 
     /// A new BVH over the view-space triangles with a preset (for comparing presets; the
     /// result of every query is the same).
     #[must_use]
-    pub fn build_bvh(&self, preset: crate::bvh::BuildPreset) -> Bvh {
+    pub fn build_bvh(&self, preset: BuildPreset) -> Bvh {
         Bvh::build(&self.triangle_set(), preset)
     }
 
@@ -406,7 +409,7 @@ impl<'s> View<'s> {
         tmax: f64,
     ) -> Option<Hit> {
         let faces = self.scene.triangle_faces();
-        crate::bvh::brute(
+        brute(
             (0..faces.len() as u32).map(|t| (self.triangle(t), faces[t as usize], t)),
             origin,
             dir,
@@ -419,8 +422,8 @@ impl<'s> View<'s> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::Projection;
-    use crate::scene::SceneBuilder;
+    use crate::scene::builder::SceneBuilder;
+    use crate::view::camera::Projection;
     use glam::Vec3;
 
     fn one_triangle(ortho: bool) -> (Scene, Camera) {

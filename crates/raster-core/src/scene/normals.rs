@@ -15,19 +15,19 @@
 
 use glam::{DVec3, Vec3};
 
-use crate::scene::Scene;
-use crate::triangulate::newell_normal;
+use crate::geom::triangulate::newell_normal;
+use crate::scene::mesh::Mesh;
 
 /// Unit world-space normal of every face (Newell's normal; zero for degenerate faces).
 #[must_use]
-pub fn face_normals(scene: &Scene) -> Vec<DVec3> {
+pub fn face_normals(scene: &Mesh) -> Vec<DVec3> {
     (0..scene.face_count() as u32)
         .map(|f| newell_normal(&face_points(scene, f)).normalize_or_zero())
         .collect()
 }
 
 /// The f64 world-space vertices of face `f`.
-pub(crate) fn face_points(scene: &Scene, f: u32) -> Vec<DVec3> {
+pub(crate) fn face_points(scene: &Mesh, f: u32) -> Vec<DVec3> {
     scene
         .face_vertices(f)
         .iter()
@@ -70,7 +70,7 @@ impl CornerNormals {
     /// Computes the corner normals of `scene` from `source`; with `crease_deg`, vertex
     /// normals average only faces within that angle of the corner's own face.
     #[must_use]
-    pub fn compute(scene: &Scene, source: NormalSource, crease_deg: Option<f64>) -> Self {
+    pub fn compute(scene: &Mesh, source: NormalSource, crease_deg: Option<f64>) -> Self {
         let faces = face_normals(scene);
         let corners: usize = scene.faces().iter().map(|f| f.len as usize).sum();
         let mut normals = vec![Vec3::ZERO; corners];
@@ -108,7 +108,7 @@ impl CornerNormals {
 
     /// The normals of face `f`'s corners.
     #[must_use]
-    pub fn face(&self, scene: &Scene, f: u32) -> &[Vec3] {
+    pub fn face(&self, scene: &Mesh, f: u32) -> &[Vec3] {
         let face = &scene.faces()[f as usize];
         &self.normals[face.start as usize..(face.start + face.len) as usize]
     }
@@ -116,13 +116,13 @@ impl CornerNormals {
     /// The normals at the three corners of scene triangle `t` (the corners of its face that
     /// it uses, [`Scene::triangle_corners`]).
     #[must_use]
-    pub fn triangle(&self, scene: &Scene, t: u32) -> [Vec3; 3] {
+    pub fn triangle(&self, scene: &Mesh, t: u32) -> [Vec3; 3] {
         scene.triangle_corners()[t as usize].map(|c| self.normals[c as usize])
     }
 }
 
 fn vertex_normals(
-    scene: &Scene,
+    scene: &Mesh,
     faces: &[DVec3],
     weighting: NormalWeighting,
     crease_deg: Option<f64>,
@@ -197,7 +197,8 @@ fn vertex_normals(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::SceneBuilder;
+    use crate::scene::builder::SceneBuilder;
+    use crate::scene::world::Scene;
 
     /// An octahedron refined `k` times by midpoint subdivision, projected on the unit
     /// sphere (a "geodesic" sphere built here, so the test has no dependency).
@@ -241,7 +242,7 @@ mod tests {
         b.build().unwrap()
     }
 
-    fn max_error(scene: &Scene, n: &CornerNormals) -> f64 {
+    fn max_error(scene: &Mesh, n: &CornerNormals) -> f64 {
         let mut worst = 0.0f64;
         for f in 0..scene.face_count() as u32 {
             for (i, &v) in scene.face_vertices(f).iter().enumerate() {

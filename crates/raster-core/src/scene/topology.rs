@@ -16,12 +16,12 @@
 
 use glam::DVec3;
 
-use crate::normals::face_points;
 use rayon::prelude::*;
 
-use crate::predicates::{Side, orient3d};
-use crate::scene::Scene;
-use crate::triangulate::newell_normal;
+use crate::geom::plane::Plane;
+use crate::geom::predicates::orient3d;
+use crate::geom::triangulate::newell_normal;
+use crate::scene::mesh::Mesh;
 
 /// One use of an edge by a face.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -105,7 +105,7 @@ pub struct EdgeList {
 impl EdgeList {
     /// Computes the edge list (prefer [`Scene::edges`], which keeps it).
     #[must_use]
-    pub fn compute(scene: &Scene) -> Self {
+    pub fn compute(scene: &Mesh) -> Self {
         // Every polygon edge as (smaller vertex, larger vertex, face, forward, corner slot).
         let mut all: Vec<(u32, u32, u32, bool, u32)> = Vec::new();
         let mut face_edge_start = Vec::with_capacity(scene.face_count() + 1);
@@ -258,61 +258,22 @@ impl EdgeList {
         let b = if f[0].forward == f[1].forward { -b } else { b };
         Some(a.angle_between(b))
     }
-
-    /// How every edge looks in `view`: boundary, non-manifold, silhouette (one face facing
-    /// the eye, the other away, decided exactly by [`crate::View::facing`]), crease (dihedral
-    /// angle above `crease_deg`), coplanar.
-    #[must_use]
-    pub fn classify(&self, view: &crate::View<'_>, crease_deg: f64) -> Vec<EdgeClass> {
-        let facing = view.facing();
-        let normals = crate::normals::face_normals(view.scene());
-        let threshold = crease_deg.to_radians();
-        (0..self.edges.len() as u32)
-            .map(|e| {
-                let edge = &self.edges[e as usize];
-                let faces = self.faces(e);
-                let silhouette = faces.len() == 2 && {
-                    let (a, b) = (
-                        facing[faces[0].face as usize],
-                        facing[faces[1].face as usize],
-                    );
-                    // Faces wound the same way along the edge: one is flipped.
-                    let b = if faces[0].forward == faces[1].forward {
-                        b.flip()
-                    } else {
-                        b
-                    };
-                    (a == Side::Front && b == Side::Back) || (a == Side::Back && b == Side::Front)
-                };
-                EdgeClass {
-                    boundary: edge.is_boundary(),
-                    non_manifold: edge.is_non_manifold(),
-                    silhouette,
-                    crease: self
-                        .dihedral_angle(e, &normals)
-                        .is_some_and(|a| a > threshold),
-                    coplanar: edge.coplanar,
-                    degenerate: edge.degenerate,
-                }
-            })
-            .collect()
-    }
 }
 
-fn position(scene: &Scene, i: u32) -> DVec3 {
+fn position(scene: &Mesh, i: u32) -> DVec3 {
     scene.positions()[i as usize].as_dvec3()
 }
 
 /// Three vertices of face `f` spanning its plane (the largest fan triangle along the
 /// Newell normal), or None for a degenerate face.
-fn anchor(scene: &Scene, f: u32) -> Option<[DVec3; 3]> {
-    crate::polygon::Plane::from_points(&face_points(scene, f)).map(|pl| pl.anchor)
+fn anchor(scene: &Mesh, f: u32) -> Option<[DVec3; 3]> {
+    Plane::from_points(&scene.face_points(f)).map(|pl| pl.anchor)
 }
 
 /// Every vertex of face `g` on the plane of anchor `a`, exactly. A vertex at one of the
 /// anchor's own points is on it without a test (`orient3d` would return exactly 0 there,
 /// after its slow adaptive stage: the fast estimate of a zero determinant never decides).
-fn on_plane(scene: &Scene, a: &[DVec3; 3], g: u32) -> bool {
+fn on_plane(scene: &Mesh, a: &[DVec3; 3], g: u32) -> bool {
     scene.face_vertices(g).iter().all(|&i| {
         let p = position(scene, i);
         a.contains(&p) || orient3d(a[0], a[1], a[2], p) == 0.0
@@ -320,12 +281,12 @@ fn on_plane(scene: &Scene, a: &[DVec3; 3], g: u32) -> bool {
 }
 
 /// Faces `f` and `g` (each exactly planar) lie on one plane and face the same way.
-pub(crate) fn coplanar_pair(scene: &Scene, f: u32, g: u32) -> bool {
+pub(crate) fn coplanar_pair(scene: &Mesh, f: u32, g: u32) -> bool {
     anchor(scene, f).is_some_and(|a| coplanar_with_anchor(scene, &a, f, g))
 }
 
 /// [`coplanar_pair`] with the anchor `a` of `f` already found.
-fn coplanar_with_anchor(scene: &Scene, a: &[DVec3; 3], f: u32, g: u32) -> bool {
+fn coplanar_with_anchor(scene: &Mesh, a: &[DVec3; 3], f: u32, g: u32) -> bool {
     let on = on_plane(scene, a, g);
     let pf: Vec<DVec3> = scene
         .face_vertices(f)
@@ -343,7 +304,8 @@ fn coplanar_with_anchor(scene: &Scene, a: &[DVec3; 3], f: u32, g: u32) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::SceneBuilder;
+    use crate::scene::builder::SceneBuilder;
+    use crate::scene::world::Scene;
     use glam::Vec3;
 
     #[test]
@@ -411,7 +373,7 @@ mod tests {
             assert_eq!((e.boundary_count(), e.non_manifold_count()), (0, 0));
             let coplanar: Vec<_> = e.edges().iter().filter(|x| x.coplanar).collect();
             assert_eq!(coplanar.len(), usize::from(split), "the top's diagonal");
-            let normals = crate::normals::face_normals(&s);
+            let normals = crate::scene::normals::face_normals(&s);
             for i in 0..e.len() as u32 {
                 let a = e.dihedral_angle(i, &normals).unwrap();
                 let want = if e.get(i).coplanar {

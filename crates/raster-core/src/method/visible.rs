@@ -16,11 +16,11 @@
 
 use glam::DVec2;
 
-use crate::framebuffer::{Buffer, Framebuffer};
-use crate::polygon::ClipScratch;
+use crate::geom::clip::ClipScratch;
+use crate::raster::framebuffer::{Buffer, Framebuffer};
 use crate::ray::WatertightRay;
-use crate::scene::BACKGROUND;
-use crate::view::View;
+use crate::scene::mesh::BACKGROUND;
+use crate::view::space::View;
 
 /// Pixels within this distance of a projected edge are ties.
 pub const EDGE_TOLERANCE_PX: f64 = 1e-3;
@@ -417,13 +417,14 @@ pub fn classify_difference(view: &View<'_>, x: u32, y: u32, a: u32, b: u32) -> O
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::camera::{Camera, Projection};
-    use crate::scene::SceneBuilder;
+    use crate::scene::builder::SceneBuilder;
+    use crate::scene::world::Scene;
+    use crate::view::camera::{Camera, Projection};
     use glam::{DVec3, Vec3};
 
     /// An orthographic camera with one world unit per pixel over a 16 x 16 image: face 0 a
     /// square from x 2..10, y 2..10 (pixels) at depth 2; face 1 the same at depth 2 + gap.
-    fn setup(gap: f32) -> (crate::Scene, Camera) {
+    fn setup(gap: f32) -> (Scene, Camera) {
         let mut b = SceneBuilder::new();
         // World (x, y) = (px - 8, 8 - py).
         for z in [-2.0, -2.0 - gap] {

@@ -83,6 +83,13 @@ impl ClipVolume {
     }
 }
 
+/// Reusable buffers for [`View::clip_polygon`].
+#[derive(Debug, Default, Clone)]
+pub struct ClipScratch {
+    pub(crate) poly: Vec<DVec4>,
+    pub(crate) tmp: Vec<DVec4>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,10 +12,11 @@ use std::fmt;
 
 use glam::DVec2;
 
-use crate::framebuffer::Buffer;
-use crate::method::{Domain, DomainError, Report};
-use crate::view::View;
-use crate::visible::VisibleSet;
+use crate::method::contract::{Domain, DomainError, Report};
+use crate::method::visible::{VisibleSet, depth_tie, face_depth};
+use crate::raster::framebuffer::Buffer;
+use crate::scene::topology::coplanar_pair;
+use crate::view::space::View;
 
 /// Which edges of the welded mesh a line drawing draws (intersection lines are always drawn).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,7 +79,7 @@ pub struct LineSegment {
     /// Edge index in [`crate::Scene::edges`] (for [`LineKind::Edge`]), or `u32::MAX`.
     pub edge: u32,
     /// The faces on each side (an edge's first two faces; the two faces of an intersection
-    /// line); [`crate::BACKGROUND`] where there is none.
+    /// line); [`crate::scene::mesh::BACKGROUND`] where there is none.
     pub faces: [u32; 2],
     /// Edge or intersection line.
     pub kind: LineKind,
@@ -409,9 +410,7 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
                     // thin for a pixel centre), or in front of it at the point itself
                     // (exact depth of its triangles there): the line's faces are too thin
                     // to cover a pixel centre (slivers, sharp corners, tiny pieces).
-                    f >= nf
-                        || s.faces.contains(&f)
-                        || crate::visible::face_depth(view, f, p) > d * (1.0 + 1e-6)
+                    f >= nf || s.faces.contains(&f) || face_depth(view, f, p) > d * (1.0 + 1e-6)
                 }) {
                     c.sub_pixel += 1;
                 }
@@ -437,7 +436,7 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
         let key = (f.min(g), f.max(g));
         *coplanar
             .entry(key)
-            .or_insert_with(|| crate::topology::coplanar_pair(scene, key.0, key.1))
+            .or_insert_with(|| coplanar_pair(scene, key.0, key.1))
     };
     // A grid of visible pieces, cells of 4 px.
     let cell = 4.0;
@@ -496,8 +495,7 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
                 let tie = |px: u32, py: u32, f: u32| {
                     let d = f64::from(depth.as_slice()[(py * w + px) as usize]);
                     let centre = DVec2::new(f64::from(px) + 0.5, f64::from(py) + 0.5);
-                    f < nf
-                        && crate::visible::depth_tie(d, crate::visible::face_depth(view, f, centre))
+                    f < nf && depth_tie(d, face_depth(view, f, centre))
                 };
                 if tie(x, y, other) || tie(nx, ny, id) {
                     c.tie_boundaries += 1;
@@ -532,7 +530,7 @@ mod tests {
             b: DVec2::new(b.0, b.1),
             depth: [1.0, 1.0],
             edge: 0,
-            faces: [0, crate::BACKGROUND],
+            faces: [0, crate::scene::mesh::BACKGROUND],
             kind: LineKind::Edge,
             visible,
         }

@@ -5,11 +5,11 @@
 
 use rayon::prelude::*;
 
-use crate::framebuffer::Buffer;
-use crate::raster::RasterTriangle;
-use crate::scene::BACKGROUND;
-use crate::view::View;
-use crate::visible::{NO_TRIANGLE, VisibleSet};
+use crate::method::visible::{NO_TRIANGLE, VisibleSet};
+use crate::raster::framebuffer::Buffer;
+use crate::raster::triangle::RasterTriangle;
+use crate::scene::mesh::BACKGROUND;
+use crate::view::space::View;
 
 /// A view depth stored as f32: beyond f32's range (possible only with a far plane beyond
 /// it) it saturates at `f32::MAX` rather than reading as the background's infinity; NaN

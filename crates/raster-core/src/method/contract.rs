@@ -3,9 +3,9 @@
 
 use std::fmt;
 
-use crate::scene::Scene;
-use crate::view::View;
-use crate::visible::VisibleSet;
+use crate::method::visible::VisibleSet;
+use crate::scene::world::Scene;
+use crate::view::space::View;
 
 /// Something a scene must satisfy for a method to be exact.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -20,12 +20,10 @@
 use glam::DVec2;
 use rayon::prelude::*;
 
-use crate::clip::ClipVolume;
-use crate::polygon::ClipScratch;
-use crate::raster::{
-    NoCentres, RasterTriangle, ScreenPlane, SnappedTriangle, setup_triangle, snap,
-};
-use crate::view::{PrepareReport, View};
+use crate::geom::clip::{ClipScratch, ClipVolume};
+use crate::raster::fixed::{ScreenPlane, snap};
+use crate::raster::triangle::{NoCentres, RasterTriangle, SnappedTriangle, setup_triangle};
+use crate::view::space::{PrepareReport, View};
 
 /// A scene position after the vertex stage.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

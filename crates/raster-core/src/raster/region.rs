@@ -21,7 +21,7 @@ use i_overlay::core::overlay::Overlay;
 use i_overlay::core::overlay_rule::OverlayRule;
 use i_overlay::i_float::int::point::IntPoint;
 
-use crate::raster::MAX_FIXED;
+use crate::raster::fixed::{MAX_FIXED, SUBPIXEL_BITS, snap_point, unsnap};
 
 /// A region of the image plane: closed contours of fixed-point vertices, inside by the
 /// even-odd rule.
@@ -77,7 +77,7 @@ impl Region {
     /// The area in square pixels of a normalised region.
     #[must_use]
     pub fn area_px(&self) -> f64 {
-        let one = (1i64 << crate::raster::SUBPIXEL_BITS) as f64;
+        let one = (1i64 << SUBPIXEL_BITS) as f64;
         self.area2() as f64 / 2.0 / (one * one)
     }
 
@@ -104,14 +104,14 @@ impl Region {
         let mut out = Vec::with_capacity(6);
         for i in 0..4 {
             let (p, q) = (corners[i], corners[(i + 1) % 4]);
-            let (pp, qq) = (crate::raster::unsnap(p), crate::raster::unsnap(q));
+            let (pp, qq) = (unsnap(p), unsnap(q));
             let (fp, fq) = (f(pp), f(qq));
             if fp >= 0.0 {
                 out.push(p);
             }
             if (fp >= 0.0) != (fq >= 0.0) {
                 let t = fp / (fp - fq);
-                out.push(crate::raster::snap_point(pp + (qq - pp) * t));
+                out.push(snap_point(pp + (qq - pp) * t));
             }
         }
         out.dedup();
@@ -205,9 +205,10 @@ fn overlay(a: &Region, b: &Region, rule: OverlayRule) -> Result<Region, RangeErr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::raster::{FillRule as Fill, RasterPolygon, ScreenPlane};
+    use crate::raster::fixed::ScreenPlane;
+    use crate::raster::polygon::{FillRule as Fill, RasterPolygon};
 
-    const ONE: i64 = 1 << crate::raster::SUBPIXEL_BITS;
+    const ONE: i64 = 1 << SUBPIXEL_BITS;
 
     fn rect(x0: i64, y0: i64, x1: i64, y1: i64) -> Region {
         let q = |x: i64, y: i64| I64Vec2::new(x * ONE, y * ONE);
