@@ -265,7 +265,7 @@ impl Hierarchical {
     /// reflectance `rho` per root patch. Returns the radiosity of every leaf, the iterations
     /// and the final residual.
     #[must_use]
-    pub fn solve(&self, e: &[f64], rho: &[f64], stop: crate::Stop) -> (Vec<f64>, u64, f64) {
+    pub fn solve(&self, e: &[f64], rho: &[f64], stop: crate::solve::Stop) -> (Vec<f64>, u64, f64) {
         let n = self.elements.len();
         let root = self.roots_of_elements();
         let leaves = self.leaves();

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use image::{DynamicImage, ImageBuffer, ImageFormat, Rgb, Rgba};
 use raster_core::{Buffer, Framebuffer};
 
-use crate::{IoError, IoErrorKind};
+use crate::error::{IoError, IoErrorKind};
 
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
 ///

@@ -21,8 +21,8 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use raster_core::{Material, SceneBuilder};
 
+use crate::error::{IoError, IoErrorKind};
 use crate::source::{Source, read_text};
-use crate::{IoError, IoErrorKind};
 
 /// What the pre-scan found.
 struct Scan {

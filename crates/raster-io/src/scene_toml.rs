@@ -12,9 +12,9 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use crate::error::line_of;
+use crate::error::{IoError, IoErrorKind};
 use crate::obj::load_obj;
 use crate::source::{FileSystem, Source, read_text};
-use crate::{IoError, IoErrorKind};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]

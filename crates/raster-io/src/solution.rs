@@ -18,8 +18,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::error::{IoError, IoErrorKind};
 use crate::source::{Source, read_text};
-use crate::{IoError, IoErrorKind};
 
 /// One saved patch.
 #[derive(Debug, Clone, Copy, PartialEq)]

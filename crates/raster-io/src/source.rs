@@ -66,18 +66,18 @@ impl Source for Memory {
 /// Reads `path` as UTF-8 text, naming the first line that is not.
 ///
 /// # Errors
-/// An [`crate::IoError`] of the operating system's kind when the file cannot be read (not
+/// An [`crate::error::IoError`] of the operating system's kind when the file cannot be read (not
 /// found, permission, over [`MAX_INPUT_BYTES`]: limit), of kind syntax with the line when
 /// it is not UTF-8.
-pub fn read_text(source: &dyn Source, path: &Path) -> Result<String, crate::IoError> {
+pub fn read_text(source: &dyn Source, path: &Path) -> Result<String, crate::error::IoError> {
     let bytes = source
         .read(path)
-        .map_err(|e| crate::IoError::os(path, "cannot read", &e))?;
+        .map_err(|e| crate::error::IoError::os(path, "cannot read", &e))?;
     String::from_utf8(bytes).map_err(|e| {
         let line = crate::error::line_of(
             &String::from_utf8_lossy(&e.as_bytes()[..e.utf8_error().valid_up_to()]),
             usize::MAX,
         );
-        crate::IoError::at(path, line, "not UTF-8 text")
+        crate::error::IoError::at(path, line, "not UTF-8 text")
     })
 }

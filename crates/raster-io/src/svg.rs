@@ -13,7 +13,7 @@ use std::path::Path;
 
 use glam::DVec2;
 
-use crate::IoError;
+use crate::error::IoError;
 use crate::images::write_atomic;
 
 /// A region to draw: its face id and its contours in pixel coordinates.

@@ -424,7 +424,7 @@ impl HiddenSurface for RayCastCsg {
 
     fn render(&self, view: &View<'_>) -> Rendered {
         let Some(csg) = view.scene().csg() else {
-            return crate::RayCast.render(view);
+            return crate::raycast::RayCast.render(view);
         };
         let objects = object_of_faces(view.scene());
         let bvh = view.bvh();
@@ -484,7 +484,7 @@ impl HiddenSurface for RayCastCsg {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ZBuffer;
+    use crate::zbuffer::ZBuffer;
 
     #[test]
     fn nearest_entries_are_the_zbuffer_and_closed_meshes_give_even_counts() {

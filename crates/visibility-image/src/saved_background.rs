@@ -181,7 +181,7 @@ impl SavedBackground {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ZBuffer;
+    use crate::zbuffer::ZBuffer;
     use raster_core::HiddenSurface;
 
     #[test]

@@ -232,7 +232,7 @@ fn resolve_span(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ZBuffer;
+    use crate::zbuffer::ZBuffer;
 
     #[test]
     fn equals_the_zbuffer_bit_for_bit() {

@@ -336,7 +336,7 @@ impl HiddenSurface for Warnock {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ZBuffer;
+    use crate::zbuffer::ZBuffer;
 
     #[test]
     fn equals_the_zbuffer_bit_for_bit() {

@@ -441,7 +441,7 @@ impl HiddenSurface for WeilerAtherton {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ZBuffer;
+    use crate::zbuffer::ZBuffer;
 
     #[test]
     fn agrees_with_the_zbuffer_outside_ties() {

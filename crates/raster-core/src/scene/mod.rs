@@ -15,6 +15,8 @@ pub(crate) mod intersections;
 pub(crate) mod mesh;
 pub(crate) mod normals;
 pub(crate) mod properties;
+#[cfg(test)]
+mod tests;
 pub(crate) mod topology;
 pub(crate) mod world;
 
