@@ -11,7 +11,7 @@
 //!
 //! | layer | holds | may import |
 //! |---|---|---|
-//! | [`numeric`] | rounding bounds (`gamma`) | nothing |
+//! | [`numeric`] | rounding bounds (`gamma`), counters that add up (`Tally`, `counters!`) | nothing |
 //! | [`geom`] | predicates, planes, polygons, triangulation, bounds, homogeneous clipping | `numeric` |
 //! | [`raster`] | snapping, scan conversion, screen planes and polygons, 2D regions, framebuffers | `numeric`, `geom` |
 //! | [`ray`] | watertight rays, triangle sets, the BVH and every ray query | `numeric`, `geom` |
@@ -47,9 +47,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+// First, so that `counters!` is in scope in every layer.
+#[macro_use]
+pub mod numeric;
+
 pub mod geom;
 pub mod method;
-pub mod numeric;
 pub mod raster;
 pub mod ray;
 pub mod scene;

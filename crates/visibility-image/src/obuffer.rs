@@ -144,6 +144,7 @@ struct Counts {
     odd: u64,
 }
 
+// Not declared with `raster_core::counters!`: `deepest` is a maximum, not a sum.
 impl std::ops::AddAssign for Counts {
     fn add_assign(&mut self, o: Counts) {
         self.entries += o.entries;

@@ -27,21 +27,14 @@ use raster_core::bands::{BAND, BandOut, Bins, render_bands};
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Scanline;
 
-/// Counters of one band, summed.
-#[derive(Debug, Clone, Copy, Default)]
-struct Counts {
-    spans: u64,
-    comparisons: u64,
-    splits: u64,
-    runs: u64,
-}
-
-impl std::ops::AddAssign for Counts {
-    fn add_assign(&mut self, o: Counts) {
-        self.spans += o.spans;
-        self.comparisons += o.comparisons;
-        self.splits += o.splits;
-        self.runs += o.runs;
+raster_core::counters! {
+    /// Counters of one band, summed.
+    #[derive(Debug, Clone, Copy, Default)]
+    struct Counts {
+        spans: u64,
+        comparisons: u64,
+        splits: u64,
+        runs: u64,
     }
 }
 

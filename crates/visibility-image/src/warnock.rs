@@ -44,20 +44,12 @@ pub struct Warnock {
     pub subpixel: u32,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
-struct Counts {
-    areas: [u64; LEVELS],
-    filled: u64,
-    pixel_leaves: u64,
-}
-
-impl std::ops::AddAssign for Counts {
-    fn add_assign(&mut self, o: Counts) {
-        for i in 0..LEVELS {
-            self.areas[i] += o.areas[i];
-        }
-        self.filled += o.filled;
-        self.pixel_leaves += o.pixel_leaves;
+raster_core::counters! {
+    #[derive(Debug, Clone, Copy, Default)]
+    struct Counts {
+        areas: [u64; LEVELS],
+        filled: u64,
+        pixel_leaves: u64,
     }
 }
 

@@ -27,7 +27,7 @@ use rayon::prelude::*;
 use raster_core::{HiddenSurface, Plane, Rendered, Side, View};
 
 use crate::order::{
-    Class, Eye, Fragment, Sources, bounds, classify, close_t_junctions, paint_world,
+    Class, Eye, PolygonPiece, Sources, bounds, classify, close_t_junctions, paint_world,
 };
 use crate::paint::Paint;
 
@@ -160,7 +160,7 @@ struct Node {
 #[derive(Debug, Clone)]
 pub struct BspTree {
     nodes: Vec<Node>,
-    pub(crate) fragments: Vec<Fragment>,
+    pub(crate) fragments: Vec<PolygonPiece>,
     stats: BspStats,
 }
 
@@ -172,7 +172,7 @@ pub struct BspTree {
 pub struct BspInvalid {
     /// Node index.
     pub node: usize,
-    /// Fragment index.
+    /// PolygonPiece index.
     pub fragment: usize,
     /// Its face.
     pub face: u32,
@@ -183,7 +183,7 @@ pub struct BspInvalid {
 }
 
 struct Task {
-    frags: Vec<Fragment>,
+    frags: Vec<PolygonPiece>,
     parent: u32,
     is_front: bool,
     depth: u64,
@@ -193,7 +193,7 @@ struct Task {
 /// A subtree built on its own (node and fragment indices local to it).
 struct Subtree {
     nodes: Vec<Node>,
-    fragments: Vec<Fragment>,
+    fragments: Vec<PolygonPiece>,
     splits: u64,
     depth: u64,
 }
@@ -211,7 +211,7 @@ impl BuildCtx<'_> {
     /// Builds the subtree of `frags` (at depth `depth`, `path` seeding random choices): an
     /// explicit work list, and the two sides of a node built in parallel (and grafted) where
     /// both are large. Deterministic: the shape depends only on the input.
-    fn subtree(&self, frags: Vec<Fragment>, depth: u64, path: u64) -> Subtree {
+    fn subtree(&self, frags: Vec<PolygonPiece>, depth: u64, path: u64) -> Subtree {
         let mut t = Subtree {
             nodes: Vec::new(),
             fragments: Vec::new(),
@@ -300,9 +300,15 @@ impl BuildCtx<'_> {
     #[allow(clippy::type_complexity)]
     fn partition(
         &self,
-        frags: Vec<Fragment>,
+        frags: Vec<PolygonPiece>,
         path: u64,
-    ) -> (Plane, Vec<Fragment>, Vec<Fragment>, Vec<Fragment>, u64) {
+    ) -> (
+        Plane,
+        Vec<PolygonPiece>,
+        Vec<PolygonPiece>,
+        Vec<PolygonPiece>,
+        u64,
+    ) {
         let (lo, hi) = self.bounds;
         let s = choose(&frags, self.planes, self.params, path, self.bounds);
         let plane = self.planes[frags[s].source as usize];
@@ -332,7 +338,7 @@ impl BuildCtx<'_> {
             }
         }
         let splits = spanning.len() as u64;
-        let pieces: Vec<(Option<Fragment>, Option<Fragment>)> = if spanning.len() > 1024 {
+        let pieces: Vec<(Option<PolygonPiece>, Option<PolygonPiece>)> = if spanning.len() > 1024 {
             spanning.par_iter().map(|f| f.split(&plane)).collect()
         } else {
             spanning.iter().map(|f| f.split(&plane)).collect()
@@ -348,7 +354,7 @@ impl BuildCtx<'_> {
 impl BspTree {
     /// Builds the tree of `fragments`, whose planes are `planes[fragment.source]`.
     #[must_use]
-    pub fn build(fragments: Vec<Fragment>, planes: &[Plane], params: &BspParams) -> BspTree {
+    pub fn build(fragments: Vec<PolygonPiece>, planes: &[Plane], params: &BspParams) -> BspTree {
         let mut tree = BspTree::build_open(fragments, planes, params);
         let start = Instant::now();
         close_t_junctions(&mut tree.fragments);
@@ -359,7 +365,7 @@ impl BspTree {
     /// [`BspTree::build`] without closing the T-junctions between pieces (for trees whose
     /// fragments are closed together with others', as the octree's leaves).
     pub(crate) fn build_open(
-        fragments: Vec<Fragment>,
+        fragments: Vec<PolygonPiece>,
         planes: &[Plane],
         params: &BspParams,
     ) -> BspTree {
@@ -401,7 +407,7 @@ impl BspTree {
 
     /// The stored fragments (index them with [`BspTree::order`]).
     #[must_use]
-    pub fn fragments(&self) -> &[Fragment] {
+    pub fn fragments(&self) -> &[PolygonPiece] {
         &self.fragments
     }
 
@@ -512,7 +518,7 @@ impl BspTree {
 
 /// Index of the splitter of `frags`.
 fn choose(
-    frags: &[Fragment],
+    frags: &[PolygonPiece],
     planes: &[Plane],
     params: &BspParams,
     path: u64,
@@ -592,7 +598,7 @@ impl Bsp {
     /// Renders `view` with a tree built before (from `sources` of the same scene).
     #[must_use]
     pub fn render_with(&self, view: &View<'_>, sources: &Sources, tree: &BspTree) -> Rendered {
-        let order: Vec<&Fragment> = tree
+        let order: Vec<&PolygonPiece> = tree
             .order(&Eye::world(view))
             .into_iter()
             .map(|i| &tree.fragments()[i as usize])

@@ -26,7 +26,9 @@ pub use bsp::{Bsp, BspParams, BspStats, BspTree, Splitter};
 pub use depth_sort::{DepthKey, DepthSort};
 pub use newell::Newell;
 pub use octree::{Octree, OctreeParams, OctreeStats, OctreeTree};
-pub use order::{Eye, Fragment, Sources};
+#[allow(deprecated)]
+pub use order::Fragment;
+pub use order::{Eye, PolygonPiece, Sources};
 pub use paint::{Paint, PaintCounts, paint};
 pub use schumacker::{ClusterError, Clusters, Schumacker};
 

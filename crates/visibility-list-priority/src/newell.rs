@@ -39,7 +39,7 @@ use raster_core::raster::snap_point;
 use raster_core::{ClipScratch, HiddenSurface, Plane, Rendered, Report, ScreenPolygon, Side, View};
 
 use crate::bsp::{BspParams, BspTree};
-use crate::order::{Class, Eye, Fragment, close_t_junctions, ord_key};
+use crate::order::{Class, Eye, PolygonPiece, close_t_junctions, ord_key};
 use crate::paint::{Paint, paint};
 
 /// Newell, Newell and Sancha's exact depth sort.
@@ -77,7 +77,7 @@ pub struct NewellCounts {
 
 #[derive(Debug, Clone)]
 struct Item {
-    frag: Fragment,
+    frag: PolygonPiece,
     snapped: Vec<I64Vec2>,
     bbox: [i64; 4],
     dmin: f64,
@@ -202,7 +202,7 @@ impl<'a> Sort<'a> {
             let src = planes.len() as u32;
             planes.push(plane);
             eye_side.push(side);
-            let frag = Fragment {
+            let frag = PolygonPiece {
                 scale: p.scale(),
                 thickness: plane.thickness,
                 poly: p,
@@ -239,7 +239,7 @@ impl<'a> Sort<'a> {
     }
 
     /// The item of a view-space fragment, or None when nothing of it is in the view.
-    fn item(&self, frag: Fragment, scratch: &mut ClipScratch) -> Option<Item> {
+    fn item(&self, frag: PolygonPiece, scratch: &mut ClipScratch) -> Option<Item> {
         let sp = self.view.screen_polygon(&frag.poly, scratch)?;
         let snapped: Vec<I64Vec2> = sp.screen.iter().map(|&p| snap_point(p)).collect();
         let mut bbox = [i64::MAX, i64::MAX, i64::MIN, i64::MIN];
@@ -443,12 +443,12 @@ impl<'a> Sort<'a> {
     }
 
     /// Runs the sort: the fragments back to front.
-    fn run(mut self) -> (Vec<Fragment>, NewellCounts) {
+    fn run(mut self) -> (Vec<PolygonPiece>, NewellCounts) {
         let n0 = self.items.len() as u64;
         let split_cap = 4 * n0 + 256;
         let step_cap = 8 * (n0 + split_cap) + 1024;
         let mut steps = 0u64;
-        let mut out: Vec<Fragment> = Vec::with_capacity(self.items.len());
+        let mut out: Vec<PolygonPiece> = Vec::with_capacity(self.items.len());
         loop {
             let p = match self.stack.last() {
                 Some(&p) => p,
@@ -497,9 +497,9 @@ impl<'a> Sort<'a> {
     }
 
     /// Orders every live item by a BSP tree of them (view space) and appends them.
-    fn fallback(&mut self, out: &mut Vec<Fragment>) {
+    fn fallback(&mut self, out: &mut Vec<PolygonPiece>) {
         self.c.fallback = 1;
-        let live: Vec<Fragment> = self
+        let live: Vec<PolygonPiece> = self
             .items
             .iter()
             .filter(|it| it.alive)
@@ -518,7 +518,7 @@ impl<'a> Sort<'a> {
 impl Newell {
     /// The fragments in back-to-front order (view space) and the counters.
     #[must_use]
-    pub fn order(view: &View<'_>) -> (Vec<Fragment>, NewellCounts) {
+    pub fn order(view: &View<'_>) -> (Vec<PolygonPiece>, NewellCounts) {
         Sort::new(view).run()
     }
 }

@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use raster_core::{HiddenSurface, Plane, Rendered, View};
 
 use crate::bsp::{BspParams, BspTree};
-use crate::order::{Class, Eye, Fragment, Sources, bounds, close_t_junctions, paint_world};
+use crate::order::{Class, Eye, PolygonPiece, Sources, bounds, close_t_junctions, paint_world};
 use crate::paint::Paint;
 
 /// Parameters of an octree.
@@ -83,14 +83,18 @@ enum Cell {
 pub struct OctreeTree {
     cells: Vec<Cell>,
     leaves: Vec<(BspTree, u32)>,
-    fragments: Vec<Fragment>,
+    fragments: Vec<PolygonPiece>,
     stats: OctreeStats,
 }
 
 impl OctreeTree {
     /// Builds the octree of `fragments` (planes `planes[fragment.source]`).
     #[must_use]
-    pub fn build(fragments: Vec<Fragment>, planes: &[Plane], params: &OctreeParams) -> OctreeTree {
+    pub fn build(
+        fragments: Vec<PolygonPiece>,
+        planes: &[Plane],
+        params: &OctreeParams,
+    ) -> OctreeTree {
         let start = Instant::now();
         let mut stats = OctreeStats {
             polygons: fragments.len() as u64,
@@ -98,7 +102,7 @@ impl OctreeTree {
         };
         let (lo, hi) = bounds(&fragments);
         let mut cells = Vec::new();
-        let mut leaf_lists: Vec<Vec<Fragment>> = Vec::new();
+        let mut leaf_lists: Vec<Vec<PolygonPiece>> = Vec::new();
         // (fragments, lo, hi, depth, parent, octant)
         let mut tasks = vec![(fragments, lo, hi, 0u32, NONE, 0usize)];
         while let Some((frags, lo, hi, depth, parent, octant)) = tasks.pop() {
@@ -121,7 +125,7 @@ impl OctreeTree {
                 centre,
                 children: [NONE; 8],
             });
-            let mut parts: Vec<(usize, Vec<Fragment>)> = vec![(0, frags)];
+            let mut parts: Vec<(usize, Vec<PolygonPiece>)> = vec![(0, frags)];
             for axis in 0..3 {
                 let plane = Plane::axis(axis, centre[axis]);
                 let bit = 4 >> axis;
@@ -200,7 +204,7 @@ impl OctreeTree {
 
     /// The stored fragments (index them with [`OctreeTree::order`]).
     #[must_use]
-    pub fn fragments(&self) -> &[Fragment] {
+    pub fn fragments(&self) -> &[PolygonPiece] {
         &self.fragments
     }
 
@@ -259,7 +263,7 @@ impl Octree {
     /// Renders `view` with an octree built before (from `sources` of the same scene).
     #[must_use]
     pub fn render_with(&self, view: &View<'_>, sources: &Sources, tree: &OctreeTree) -> Rendered {
-        let order: Vec<&Fragment> = tree
+        let order: Vec<&PolygonPiece> = tree
             .order(&Eye::world(view))
             .into_iter()
             .map(|i| &tree.fragments()[i as usize])

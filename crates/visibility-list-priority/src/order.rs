@@ -67,7 +67,7 @@ impl Eye {
 
 /// A polygon to be ordered: a source polygon or a piece of one.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Fragment {
+pub struct PolygonPiece {
     /// The polygon (its face id is the source's).
     pub poly: Polygon,
     /// Index of the source polygon (its plane, its facing).
@@ -79,7 +79,11 @@ pub struct Fragment {
     pub thickness: f64,
 }
 
-impl Fragment {
+/// The former name of [`PolygonPiece`] (the workspace had three unrelated `Fragment`s).
+#[deprecated(since = "0.2.0", note = "renamed `PolygonPiece`")]
+pub type Fragment = PolygonPiece;
+
+impl PolygonPiece {
     /// The slack of [`Plane::side_within`] for this fragment's vertices.
     #[must_use]
     #[inline]
@@ -93,7 +97,7 @@ impl Fragment {
         classify(&self.poly.points, plane, self.slack())
     }
 
-    /// [`Fragment::classify`] with a filter: `bound` is at least the distance error of every
+    /// [`PolygonPiece::classify`] with a filter: `bound` is at least the distance error of every
     /// vertex ([`Plane::distance_error_bound`] over a box holding them), so a distance beyond
     /// it and the slack decides at once; the same result, faster.
     #[must_use]
@@ -113,12 +117,12 @@ impl Fragment {
         }))
     }
 
-    /// Splits a fragment that [`Fragment::classify`] found spanning `plane` into its front
+    /// Splits a fragment that [`PolygonPiece::classify`] found spanning `plane` into its front
     /// and back pieces (exact classification of the vertices, canonical crossing points).
     #[must_use]
-    pub fn split(&self, plane: &Plane) -> (Option<Fragment>, Option<Fragment>) {
+    pub fn split(&self, plane: &Plane) -> (Option<PolygonPiece>, Option<PolygonPiece>) {
         let piece = |p: Option<Polygon>| {
-            p.map(|poly| Fragment {
+            p.map(|poly| PolygonPiece {
                 poly,
                 source: self.source,
                 scale: self.scale,
@@ -224,11 +228,11 @@ impl Sources {
 
     /// The sources as whole fragments.
     #[must_use]
-    pub fn fragments(&self) -> Vec<Fragment> {
+    pub fn fragments(&self) -> Vec<PolygonPiece> {
         self.polygons
             .iter()
             .enumerate()
-            .map(|(i, p)| Fragment {
+            .map(|(i, p)| PolygonPiece {
                 poly: p.clone(),
                 source: i as u32,
                 scale: p.scale(),
@@ -247,7 +251,7 @@ impl Sources {
 #[must_use]
 pub fn raster_order(
     view: &View<'_>,
-    order: &[&Fragment],
+    order: &[&PolygonPiece],
     sources: &Sources,
 ) -> (Vec<RasterPolygon>, u64) {
     let cull = view.backface_cullable();
@@ -296,7 +300,7 @@ pub fn raster_order(
 #[must_use]
 pub fn paint_world(
     view: &View<'_>,
-    order: &[&Fragment],
+    order: &[&PolygonPiece],
     sources: &Sources,
     paint: crate::paint::Paint,
     counters: &[(&'static str, u64)],
@@ -321,7 +325,7 @@ pub fn paint_world(
 /// top-left rule fills each centre once. Edges on the source's own outline need nothing: a
 /// centre that close to a face's edge is an edge tie. O(k^2 m^2) for k pieces of m vertices
 /// per source.
-pub fn close_t_junctions(fragments: &mut [Fragment]) {
+pub fn close_t_junctions(fragments: &mut [PolygonPiece]) {
     let mut by_source: Vec<(u32, u32)> = fragments
         .iter()
         .enumerate()
@@ -334,7 +338,8 @@ pub fn close_t_junctions(fragments: &mut [Fragment]) {
         .par_iter()
         .filter(|g| g.len() > 1)
         .flat_map_iter(|g| {
-            let members: Vec<&Fragment> = g.iter().map(|&(_, i)| &fragments[i as usize]).collect();
+            let members: Vec<&PolygonPiece> =
+                g.iter().map(|&(_, i)| &fragments[i as usize]).collect();
             let tol = 64.0 * f64::EPSILON * members[0].scale;
             g.iter()
                 .enumerate()
@@ -379,7 +384,7 @@ pub fn close_t_junctions(fragments: &mut [Fragment]) {
 
 /// The bounding box of the fragments' vertices.
 #[must_use]
-pub fn bounds(fragments: &[Fragment]) -> (DVec3, DVec3) {
+pub fn bounds(fragments: &[PolygonPiece]) -> (DVec3, DVec3) {
     fragments
         .iter()
         .flat_map(|f| f.poly.points.iter())

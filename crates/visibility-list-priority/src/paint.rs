@@ -43,28 +43,20 @@ impl Paint {
     }
 }
 
-/// Counters of one painting.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct PaintCounts {
-    /// Polygons painted (set up for scan conversion).
-    pub polygons: u64,
-    /// Pixel writes.
-    pub pixels_written: u64,
-    /// Writes over a pixel already written (back to front; 0 front to back).
-    pub overdraw: u64,
-    /// Mask bits tested (front to back; 0 back to front).
-    pub mask_tests: u64,
-    /// Bands whose mask filled before their last polygon (front to back).
-    pub bands_full: u64,
-}
-
-impl std::ops::AddAssign for PaintCounts {
-    fn add_assign(&mut self, o: Self) {
-        self.polygons += o.polygons;
-        self.pixels_written += o.pixels_written;
-        self.overdraw += o.overdraw;
-        self.mask_tests += o.mask_tests;
-        self.bands_full += o.bands_full;
+raster_core::counters! {
+    /// Counters of one painting.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+    pub struct PaintCounts {
+        /// Polygons painted (set up for scan conversion).
+        pub polygons: u64,
+        /// Pixel writes.
+        pub pixels_written: u64,
+        /// Writes over a pixel already written (back to front; 0 front to back).
+        pub overdraw: u64,
+        /// Mask bits tested (front to back; 0 back to front).
+        pub mask_tests: u64,
+        /// Bands whose mask filled before their last polygon (front to back).
+        pub bands_full: u64,
     }
 }
 

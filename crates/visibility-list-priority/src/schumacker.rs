@@ -40,7 +40,7 @@ use rayon::prelude::*;
 use raster_core::{Domain, HiddenSurface, Plane, Rendered, Requirement, Scene, Side, View};
 
 use crate::bsp::{BspParams, BspTree};
-use crate::order::{Class, Eye, Fragment, Sources, paint_world};
+use crate::order::{Class, Eye, PolygonPiece, Sources, paint_world};
 use crate::paint::Paint;
 
 /// Clusters larger than this are not broken into faces in the search for separating planes.
@@ -102,7 +102,7 @@ pub struct ClusterStats {
 #[derive(Debug)]
 pub struct Clusters {
     sources: Sources,
-    whole: Vec<Fragment>,
+    whole: Vec<PolygonPiece>,
     clusters: Vec<Cluster>,
     nodes: Vec<SepNode>,
     stats: ClusterStats,
@@ -110,7 +110,7 @@ pub struct Clusters {
 
 /// Where a whole cluster lies against a plane.
 fn cluster_class(
-    whole: &[Fragment],
+    whole: &[PolygonPiece],
     members: &[u32],
     bbox: (DVec3, DVec3),
     plane: &Plane,
@@ -148,7 +148,7 @@ fn cluster_class(
     )
 }
 
-fn bbox_of(whole: &[Fragment], members: &[u32]) -> (DVec3, DVec3) {
+fn bbox_of(whole: &[PolygonPiece], members: &[u32]) -> (DVec3, DVec3) {
     members
         .iter()
         .flat_map(|&s| whole[s as usize].poly.points.iter())
@@ -193,7 +193,7 @@ fn components(scene: &Scene, sources: &Sources) -> Vec<Vec<u32>> {
 }
 
 /// The fixed back-to-front priority of a closed, outward cluster, if its graph has no cycle.
-fn fixed_priority(whole: &[Fragment], planes: &[Plane], members: &[u32]) -> Option<Vec<u32>> {
+fn fixed_priority(whole: &[PolygonPiece], planes: &[Plane], members: &[u32]) -> Option<Vec<u32>> {
     let n = members.len();
     // reaches[i][j] sides: does polygon i reach strictly behind / in front of j's plane?
     let side_reach = |i: usize, j: usize| -> (bool, bool) {
@@ -388,7 +388,7 @@ impl Clusters {
     /// The fragments in back-to-front order for `view`, and how many clusters were ordered by
     /// their fixed priority and by a BSP tree.
     #[must_use]
-    pub fn order(&self, view: &View<'_>) -> (Vec<&Fragment>, u64, u64) {
+    pub fn order(&self, view: &View<'_>) -> (Vec<&PolygonPiece>, u64, u64) {
         let eye = Eye::world(view);
         let cull = view.backface_cullable();
         let mut out = Vec::with_capacity(self.whole.len());
@@ -444,7 +444,7 @@ impl Clusters {
 }
 
 /// The BSP tree of one cluster's polygons.
-fn cluster_bsp(whole: &[Fragment], planes: &[Plane], members: &[u32]) -> BspTree {
+fn cluster_bsp(whole: &[PolygonPiece], planes: &[Plane], members: &[u32]) -> BspTree {
     BspTree::build(
         members.iter().map(|&s| whole[s as usize].clone()).collect(),
         planes,
@@ -455,7 +455,7 @@ fn cluster_bsp(whole: &[Fragment], planes: &[Plane], members: &[u32]) -> BspTree
 /// The most balanced plane that leaves every cluster of `set` whole on one side, with the
 /// clusters in front (or in it) and behind.
 fn separate(
-    whole: &[Fragment],
+    whole: &[PolygonPiece],
     planes: &[Plane],
     lists: &[Vec<u32>],
     boxes: &[(DVec3, DVec3)],

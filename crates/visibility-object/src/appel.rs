@@ -326,37 +326,22 @@ impl Grid {
     }
 }
 
-/// Counters.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-struct Counts {
-    lines: u64,
-    intersection_lines: u64,
-    starts: u64,
-    pairs: u64,
-    rejected_depth: u64,
-    rejected_rect: u64,
-    crossing_tests: u64,
-    crossings: u64,
-    crossings_in_front: u64,
-    piercings: u64,
-    inconsistent: u64,
-    negative: u64,
-}
-
-impl std::ops::AddAssign for Counts {
-    fn add_assign(&mut self, o: Counts) {
-        self.lines += o.lines;
-        self.intersection_lines += o.intersection_lines;
-        self.starts += o.starts;
-        self.pairs += o.pairs;
-        self.rejected_depth += o.rejected_depth;
-        self.rejected_rect += o.rejected_rect;
-        self.crossing_tests += o.crossing_tests;
-        self.crossings += o.crossings;
-        self.crossings_in_front += o.crossings_in_front;
-        self.piercings += o.piercings;
-        self.inconsistent += o.inconsistent;
-        self.negative += o.negative;
+raster_core::counters! {
+    /// Counters.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+    struct Counts {
+        lines: u64,
+        intersection_lines: u64,
+        starts: u64,
+        pairs: u64,
+        rejected_depth: u64,
+        rejected_rect: u64,
+        crossing_tests: u64,
+        crossings: u64,
+        crossings_in_front: u64,
+        piercings: u64,
+        inconsistent: u64,
+        negative: u64,
     }
 }
 

@@ -48,27 +48,16 @@ struct Volume {
     zmax: f64,
 }
 
-/// Counters of one render.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-struct Counts {
-    edges: u64,
-    back_edges: u64,
-    pairs: u64,
-    rejected: [u64; 4],
-    exact: u64,
-    hiding: u64,
-}
-
-impl std::ops::AddAssign for Counts {
-    fn add_assign(&mut self, o: Counts) {
-        self.edges += o.edges;
-        self.back_edges += o.back_edges;
-        self.pairs += o.pairs;
-        for k in 0..4 {
-            self.rejected[k] += o.rejected[k];
-        }
-        self.exact += o.exact;
-        self.hiding += o.hiding;
+raster_core::counters! {
+    /// Counters of one render.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+    struct Counts {
+        edges: u64,
+        back_edges: u64,
+        pairs: u64,
+        rejected: [u64; 4],
+        exact: u64,
+        hiding: u64,
     }
 }
 

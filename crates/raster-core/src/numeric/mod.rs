@@ -2,7 +2,15 @@
 //! error of `n` successive roundings (Higham 2002; pbrt-v4's `gamma`), which the exact
 //! filters of planes, boxes and the ray engine use.
 //!
+//! It also holds the arithmetic of counters ([`Tally`], and the `counters!` macro that
+//! every counter struct of the workspace is declared with).
+//!
 //! May import: nothing of the crate (the bottom layer).
+
+#[macro_use]
+mod counters;
+
+pub use counters::Tally;
 
 /// `gamma(n) = n u / (1 - n u)` with `u` the f64 unit roundoff: the bound on the relative
 /// error of `n` successive roundings (Higham 2002; pbrt's `gamma`).

@@ -16,25 +16,27 @@ use crate::ray::slab::{depth_pad, slab};
 use crate::ray::triangles::Hit;
 use crate::ray::watertight::WatertightRay;
 
-/// What a bundle traversal did ([`Bvh::closest_hits_ordered`], [`Bvh::closest_hits_in`]):
-/// the counters that show what was skipped.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct TraversalStats {
-    /// Nodes taken from the stack.
-    pub nodes: u64,
-    /// Nodes skipped because no group's frustum meets them (or they end before `tmin`):
-    /// view-frustum culling of whole subtrees.
-    pub outside: u64,
-    /// Nodes skipped because they start beyond the farthest current hit of every group
-    /// whose frustum may meet them: occlusion culling.
-    pub occluded: u64,
-    /// Leaves whose triangles were tested.
-    pub leaves: u64,
-    /// Triangles checked against a grid's rays by their projected rectangles.
-    pub rect_tests: u64,
-    /// Full ray-triangle tests (for rays that are no grid: the triangles of the leaves each
-    /// ray reached, before any rectangle test).
-    pub triangle_tests: u64,
+counters! {
+    /// What a bundle traversal did ([`Bvh::closest_hits_ordered`], [`Bvh::closest_hits_in`]):
+    /// the counters that show what was skipped.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+    pub struct TraversalStats {
+        /// Nodes taken from the stack.
+        pub nodes: u64,
+        /// Nodes skipped because no group's frustum meets them (or they end before `tmin`):
+        /// view-frustum culling of whole subtrees.
+        pub outside: u64,
+        /// Nodes skipped because they start beyond the farthest current hit of every group
+        /// whose frustum may meet them: occlusion culling.
+        pub occluded: u64,
+        /// Leaves whose triangles were tested.
+        pub leaves: u64,
+        /// Triangles checked against a grid's rays by their projected rectangles.
+        pub rect_tests: u64,
+        /// Full ray-triangle tests (for rays that are no grid: the triangles of the leaves each
+        /// ray reached, before any rectangle test).
+        pub triangle_tests: u64,
+    }
 }
 
 impl TraversalStats {
@@ -47,17 +49,6 @@ impl TraversalStats {
         } else {
             self.outside += 1;
         }
-    }
-}
-
-impl std::ops::AddAssign for TraversalStats {
-    fn add_assign(&mut self, o: Self) {
-        self.nodes += o.nodes;
-        self.outside += o.outside;
-        self.occluded += o.occluded;
-        self.leaves += o.leaves;
-        self.rect_tests += o.rect_tests;
-        self.triangle_tests += o.triangle_tests;
     }
 }
 

@@ -45,40 +45,29 @@ pub enum ViewError {
     },
 }
 
-/// Counters of view preparation.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct PrepareReport {
-    /// Scene triangles.
-    pub triangles: u64,
-    /// Triangles entirely outside the view volume.
-    pub culled: u64,
-    /// Triangles that needed clipping.
-    pub clipped: u64,
-    /// Triangles with zero snapped area on screen, or edge-on to the eye: skipped.
-    pub degenerate: u64,
-    /// Triangles (or clipped pieces) whose bounding box holds no pixel centre, or (small
-    /// triangles of [`View::binned_triangles`]) that cover none of the centres it holds;
-    /// clipped pieces of zero snapped area count here too.
-    pub empty: u64,
-    /// Raster triangles produced.
-    pub raster_triangles: u64,
-    /// Small triangles resolved to the pixel fragments they cover
-    /// ([`View::binned_triangles`]).
-    pub small: u64,
-    /// Back faces left out where culling is exact ([`View::backface_cullable`]).
-    pub backfaces_culled: u64,
-}
-
-impl std::ops::AddAssign for PrepareReport {
-    fn add_assign(&mut self, r: Self) {
-        self.triangles += r.triangles;
-        self.culled += r.culled;
-        self.clipped += r.clipped;
-        self.degenerate += r.degenerate;
-        self.empty += r.empty;
-        self.raster_triangles += r.raster_triangles;
-        self.small += r.small;
-        self.backfaces_culled += r.backfaces_culled;
+counters! {
+    /// Counters of view preparation.
+    #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+    pub struct PrepareReport {
+        /// Scene triangles.
+        pub triangles: u64,
+        /// Triangles entirely outside the view volume.
+        pub culled: u64,
+        /// Triangles that needed clipping.
+        pub clipped: u64,
+        /// Triangles with zero snapped area on screen, or edge-on to the eye: skipped.
+        pub degenerate: u64,
+        /// Triangles (or clipped pieces) whose bounding box holds no pixel centre, or (small
+        /// triangles of [`View::binned_triangles`]) that cover none of the centres it holds;
+        /// clipped pieces of zero snapped area count here too.
+        pub empty: u64,
+        /// Raster triangles produced.
+        pub raster_triangles: u64,
+        /// Small triangles resolved to the pixel fragments they cover
+        /// ([`View::binned_triangles`]).
+        pub small: u64,
+        /// Back faces left out where culling is exact ([`View::backface_cullable`]).
+        pub backfaces_culled: u64,
     }
 }
 
