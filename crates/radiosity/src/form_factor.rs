@@ -18,7 +18,7 @@
 //! facing away from each other, and zero-area patches, get 0.
 
 use glam::DVec3;
-use raster_core::{Bvh, Camera, Framebuffer as _, HiddenSurface, Projection, Scene, TriangleSet};
+use raster_core::{Bvh, Camera, Framebuffer as _, HiddenSurface, Projection, Scene};
 use rayon::prelude::*;
 
 use crate::mesh::Mesh;
@@ -219,11 +219,7 @@ pub fn matrix(mesh: &Mesh, patch_scene: &Scene, method: FormFactors) -> Matrix {
             .map(|i| analytic_row(mesh, i, samples))
             .collect(),
         FormFactors::RayCast { samples } => {
-            let set = TriangleSet {
-                vertices: (0..n).map(|p| mesh.corners(p)).collect(),
-                faces: (0..n as u32).collect(),
-            };
-            let bvh = Bvh::build(&set, raster_core::BuildPreset::Medium);
+            let bvh = mesh.patch_bvh();
             (0..n)
                 .into_par_iter()
                 .map(|i| raycast_row(mesh, &bvh, i, samples))

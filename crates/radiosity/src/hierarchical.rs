@@ -20,7 +20,7 @@
 //! visibility rays are cast in parallel afterwards), so the result is deterministic. Degenerate input: pairs facing away are never linked.
 
 use glam::DVec3;
-use raster_core::{Bvh, Scene, TriangleSet};
+use raster_core::{Bvh, Scene};
 use rayon::prelude::*;
 
 use crate::form_factor::{point_to_polygon, triangle_points};
@@ -99,11 +99,7 @@ impl Hierarchical {
                 element(base.corners(p), pa.normal, pa.face)
             })
             .collect();
-        let set = TriangleSet {
-            vertices: elements.iter().map(|e| e.tri).collect(),
-            faces: (0..elements.len() as u32).collect(),
-        };
-        let bvh = Bvh::build(&set, raster_core::BuildPreset::Medium);
+        let bvh = base.patch_bvh();
         let roots = elements.len();
         let mut hr = Self {
             elements,

@@ -44,7 +44,7 @@ pub use raster_core;
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
-use raster_core::{Buffer, Bvh, Camera, Report, Scene, TriangleSet};
+use raster_core::{Buffer, Camera, Report, Scene};
 use shading_local::{LocalModel, ModelOptions, SpectralBasis};
 
 /// Everything that decides a solution.
@@ -113,11 +113,7 @@ fn sources(
 ) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, u64) {
     let n = mesh.patches.len();
     let model = LocalModel::new(scene, basis.clone(), ModelOptions::default());
-    let set = TriangleSet {
-        vertices: (0..n).map(|p| mesh.corners(p)).collect(),
-        faces: (0..n as u32).collect(),
-    };
-    let bvh = Bvh::build(&set, raster_core::BuildPreset::Medium);
+    let bvh = mesh.patch_bvh();
     let k = basis.samples();
     let mut e = vec![vec![0.0f64; n]; k];
     let mut rho = vec![vec![0.0f64; n]; k];

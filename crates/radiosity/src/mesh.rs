@@ -14,7 +14,7 @@
 use std::collections::HashMap;
 
 use glam::DVec3;
-use raster_core::Scene;
+use raster_core::{BuildPreset, Bvh, Scene, TriangleSet};
 use spade::{
     AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
 };
@@ -150,6 +150,18 @@ impl Mesh {
     #[must_use]
     pub fn corners(&self, p: usize) -> [DVec3; 3] {
         self.patches[p].vertices.map(|i| self.positions[i as usize])
+    }
+
+    /// The BVH of the patches (triangle `p` of face id `p`), for shadow rays and ray-cast
+    /// form factors: the one build every ray query of the solver shares the preset of.
+    #[must_use]
+    pub fn patch_bvh(&self) -> Bvh {
+        let n = self.patches.len();
+        let set = TriangleSet {
+            vertices: (0..n).map(|p| self.corners(p)).collect(),
+            faces: (0..n as u32).collect(),
+        };
+        Bvh::build(&set, BuildPreset::Medium)
     }
 
     /// Total area.
