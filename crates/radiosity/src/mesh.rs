@@ -75,7 +75,6 @@ impl Mesh {
     pub fn new(scene: &Scene, options: &MeshOptions) -> Self {
         let mut mesh = Mesh::default();
         let mut index: HashMap<[u64; 3], u32> = HashMap::new();
-        let pos = scene.positions();
         // Side of an equilateral triangle of the largest area: the boundary spacing.
         let h = if options.max_area.is_finite() && options.max_area > 0.0 {
             (4.0 * options.max_area / 3f64.sqrt()).sqrt()
@@ -84,7 +83,7 @@ impl Mesh {
         };
         for f in 0..scene.face_count() as u32 {
             let vs = scene.face_vertices(f);
-            let pts: Vec<DVec3> = vs.iter().map(|&i| pos[i as usize].as_dvec3()).collect();
+            let pts: Vec<DVec3> = vs.iter().map(|&i| scene.position(i)).collect();
             let n = newell(&pts);
             if n == DVec3::ZERO {
                 mesh.degenerate_faces += 1;
@@ -94,7 +93,7 @@ impl Mesh {
             let mut ring: Vec<DVec3> = Vec::new();
             for k in 0..vs.len() {
                 let (a, b) = (vs[k], vs[(k + 1) % vs.len()]);
-                let (pa, pb) = (pos[a as usize].as_dvec3(), pos[b as usize].as_dvec3());
+                let (pa, pb) = (scene.position(a), scene.position(b));
                 let len = (pb - pa).length();
                 let m = if h.is_finite() {
                     ((len / h).ceil() as usize).clamp(1, 1 << 16)
@@ -186,13 +185,12 @@ fn newell(p: &[DVec3]) -> DVec3 {
 
 /// The face's own triangles (the scene's triangulation), in world space.
 fn face_triangles(scene: &Scene, f: u32) -> Vec<[DVec3; 3]> {
-    let pos = scene.positions();
     scene
         .triangles()
         .iter()
         .zip(scene.triangle_faces())
         .filter(|(_, tf)| **tf == f)
-        .map(|(t, _)| t.map(|i| pos[i as usize].as_dvec3()))
+        .map(|(t, _)| t.map(|i| scene.position(i)))
         .collect()
 }
 

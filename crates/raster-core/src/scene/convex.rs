@@ -22,7 +22,6 @@ pub const CONVEX_TOLERANCE: f64 = 1e-6;
 #[must_use]
 pub fn convex_objects(scene: &Mesh) -> Vec<bool> {
     use rayon::prelude::*;
-    let pos = scene.positions();
     scene
         .objects()
         .par_iter()
@@ -38,7 +37,7 @@ pub fn convex_objects(scene: &Mesh) -> Vec<bool> {
                 verts
                     .iter()
                     .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(l, h), &v| {
-                        let p = pos[v as usize].as_dvec3();
+                        let p = scene.position(v);
                         (l.min(p), h.max(p))
                     });
             let tol = CONVEX_TOLERANCE * (hi - lo).length();
@@ -46,13 +45,13 @@ pub fn convex_objects(scene: &Mesh) -> Vec<bool> {
                 let pts: Vec<DVec3> = scene
                     .face_vertices(f)
                     .iter()
-                    .map(|&i| pos[i as usize].as_dvec3())
+                    .map(|&i| scene.position(i))
                     .collect();
                 let Some(plane) = Plane::from_points(&pts) else {
                     return true;
                 };
                 verts.iter().all(|&v| {
-                    let p = pos[v as usize].as_dvec3();
+                    let p = scene.position(v);
                     plane.distance(p) <= tol + plane.distance_error(p)
                 })
             })

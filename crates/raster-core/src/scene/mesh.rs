@@ -279,14 +279,13 @@ impl Mesh {
     /// The world-space polygon of face `face`, as in the scene.
     #[must_use]
     pub fn face_polygon(&self, face: u32) -> Polygon {
-        let p = self.positions();
         Polygon {
             face,
             split: false,
             points: self
                 .face_vertices(face)
                 .iter()
-                .map(|&i| p[i as usize].as_dvec3())
+                .map(|&i| self.position(i))
                 .collect(),
         }
     }
@@ -299,7 +298,6 @@ impl Mesh {
     #[must_use]
     pub fn polygons(&self) -> Vec<Polygon> {
         let tf = self.triangle_faces();
-        let pos = self.positions();
         let mut out = Vec::with_capacity(self.face_count());
         let mut t = 0usize;
         for face in 0..self.face_count() as u32 {
@@ -321,7 +319,7 @@ impl Mesh {
                     split: false,
                     points: self.triangles()[tri]
                         .iter()
-                        .map(|&i| pos[i as usize].as_dvec3())
+                        .map(|&i| self.position(i))
                         .collect(),
                 };
                 if p.plane().is_some() {

@@ -22,16 +22,7 @@ use crate::scene::mesh::Mesh;
 #[must_use]
 pub fn face_normals(scene: &Mesh) -> Vec<DVec3> {
     (0..scene.face_count() as u32)
-        .map(|f| newell_normal(&face_points(scene, f)).normalize_or_zero())
-        .collect()
-}
-
-/// The f64 world-space vertices of face `f`.
-pub(crate) fn face_points(scene: &Mesh, f: u32) -> Vec<DVec3> {
-    scene
-        .face_vertices(f)
-        .iter()
-        .map(|&i| scene.positions()[i as usize].as_dvec3())
+        .map(|f| newell_normal(&scene.face_points(f)).normalize_or_zero())
         .collect()
 }
 
@@ -131,7 +122,7 @@ fn vertex_normals(
     // Per corner: its face's weighted normal.
     let mut weighted = vec![DVec3::ZERO; out.len()];
     for (f, face) in scene.faces().iter().enumerate() {
-        let p = face_points(scene, f as u32);
+        let p = scene.face_points(f as u32);
         let area = newell_normal(&p).length() / 2.0;
         for i in 0..p.len() {
             let w = match weighting {

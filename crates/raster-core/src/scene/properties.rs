@@ -90,7 +90,7 @@ impl SceneTraits {
             let v = scene.face_vertices(f);
             let p: Vec<DVec3> = v
                 .iter()
-                .map(|&i| scene.positions()[i as usize].as_dvec3())
+                .map(|&i| scene.position(i))
                 .collect();
             let n = newell_normal(&p);
             let repeated = (0..v.len()).any(|i| v[i] == v[(i + 1) % v.len()]);
@@ -180,13 +180,12 @@ fn shells_outward(scene: &Mesh, first: u32, count: u32) -> bool {
     let mut volume: HashMap<u32, f64> = HashMap::new();
     let tf = scene.triangle_faces();
     let start = tf.partition_point(|&f| f < first);
-    let pos = scene.positions();
     for t in start..tf.len() {
         if tf[t] >= first + count {
             break;
         }
         let tri = scene.triangles()[t];
-        let [a, b, c] = tri.map(|i| pos[i as usize].as_dvec3());
+        let [a, b, c] = tri.map(|i| scene.position(i));
         let root = find(&mut parent, tri[0]);
         *volume.entry(root).or_insert(0.0) += a.dot(b.cross(c)) / 6.0;
     }

@@ -260,10 +260,6 @@ impl EdgeList {
     }
 }
 
-fn position(scene: &Mesh, i: u32) -> DVec3 {
-    scene.positions()[i as usize].as_dvec3()
-}
-
 /// Three vertices of face `f` spanning its plane (the largest fan triangle along the
 /// Newell normal), or None for a degenerate face.
 fn anchor(scene: &Mesh, f: u32) -> Option<[DVec3; 3]> {
@@ -275,7 +271,7 @@ fn anchor(scene: &Mesh, f: u32) -> Option<[DVec3; 3]> {
 /// after its slow adaptive stage: the fast estimate of a zero determinant never decides).
 fn on_plane(scene: &Mesh, a: &[DVec3; 3], g: u32) -> bool {
     scene.face_vertices(g).iter().all(|&i| {
-        let p = position(scene, i);
+        let p = scene.position(i);
         a.contains(&p) || orient3d(a[0], a[1], a[2], p) == 0.0
     })
 }
@@ -291,12 +287,12 @@ fn coplanar_with_anchor(scene: &Mesh, a: &[DVec3; 3], f: u32, g: u32) -> bool {
     let pf: Vec<DVec3> = scene
         .face_vertices(f)
         .iter()
-        .map(|&i| position(scene, i))
+        .map(|&i| scene.position(i))
         .collect();
     let pg: Vec<DVec3> = scene
         .face_vertices(g)
         .iter()
-        .map(|&i| position(scene, i))
+        .map(|&i| scene.position(i))
         .collect();
     on && newell_normal(&pf).dot(newell_normal(&pg)) > 0.0
 }
