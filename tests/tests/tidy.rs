@@ -255,6 +255,14 @@ fn every_library_crate_is_a_package_of_its_own() {
             !manifest.contains("publish = false"),
             "{name} is a library crate"
         );
+        // Names another project holds on crates.io cannot be published (testkit's is
+        // `realism-testkit`; the workspace still depends on it as `testkit`).
+        for taken in ["testkit"] {
+            assert!(
+                !manifest.contains(&format!("name = \"{taken}\"")),
+                "{name}: the package name `{taken}` is taken on crates.io"
+            );
+        }
         let dep = ws
             .lines()
             .find(|l| l.starts_with(&format!("{name} = ")))

@@ -1,13 +1,13 @@
 //! List the scenes of the verification suite (the embedded models and the generated cases)
 //! with their sizes and traits, as `cargo xtask verify` runs them.
 //!
-//! `cargo run -p testkit --example suite -- [WIDTH] [HEIGHT]`
+//! `cargo run -p realism-testkit --example suite -- [WIDTH] [HEIGHT]`
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let w: u32 = args.first().map_or(Ok(128), |s| s.parse())?;
     let h: u32 = args.get(1).map_or(Ok(96), |s| s.parse())?;
-    for case in testkit::scenes::suite(w, h) {
+    for case in realism_testkit::scenes::suite(w, h) {
         let s = &case.shot.scene;
         let t = s.traits();
         println!(

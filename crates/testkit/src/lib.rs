@@ -5,9 +5,9 @@
 //! returns a [`raster_core::Shot`]: a scene with its camera and image size.
 //!
 //! ```
-//! let shot = testkit::scenes::cornell_box(64, 48);
+//! let shot = realism_testkit::scenes::cornell_box(64, 48);
 //! assert_eq!(shot.scene.face_count(), 16);
-//! let suite = testkit::scenes::suite(32, 32);
+//! let suite = realism_testkit::scenes::suite(32, 32);
 //! assert!(suite.iter().any(|c| c.name == "concave-face"));
 //! ```
 
