@@ -5,7 +5,7 @@
 //! Topology comes from the scene's edge list on welded vertices ([`crate::EdgeList`]):
 //! closed means every edge has exactly two faces, oriented means each such edge is walked
 //! once each way. O(E log E). The intersection test is an exact one (Shewchuk's `orient3d`, through
-//! [`crate::predicates`]): two triangles of different faces intersect when an edge of one strictly
+//! [`crate::geom`]): two triangles of different faces intersect when an edge of one strictly
 //! crosses the plane of the other within (or on the boundary of) it, or when coplanar
 //! triangles' interiors overlap; candidate pairs come from a uniform grid, O(n) expected.
 //! Ties and degenerate input: pairs that share a welded vertex are adjacent, not tested

@@ -10,7 +10,7 @@
 //! outside one clip plane, zero snapped area, bounds holding no pixel centre, and (binned
 //! path) small triangles whose few centres are tested directly; only what survives pays for
 //! its nearness plane and edge set-up. Triangles crossing a clip plane are clipped in
-//! homogeneous space ([`crate::clip`]). Every test is exact integer or the same f64
+//! homogeneous space ([`crate::geom`]). Every test is exact integer or the same f64
 //! arithmetic as the full set-up, so which path a triangle takes never changes which
 //! centres it covers or the nearness there. Cost: O(vertices + triangles) plus O(pieces) per
 //! clipped triangle; in parallel over fixed chunks, the output in scene order whatever the

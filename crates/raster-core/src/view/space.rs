@@ -3,7 +3,7 @@
 //!
 //! Preparation transforms every position once, `R (p - eye)` in f64 (so a scene translated by
 //! 1e6 renders like the same scene at the origin). Screen triangles are clipped in
-//! homogeneous space ([`crate::clip`]) against all six planes, keeping their face ids, and
+//! homogeneous space ([`crate::geom`]) against all six planes, keeping their face ids, and
 //! set up for scan conversion ([`crate::raster`]); their nearness plane is that of the
 //! *unclipped* triangle, so every fragment of a face gets the same depth as a ray would.
 
