@@ -257,7 +257,8 @@ fn every_library_crate_is_a_package_of_its_own() {
         );
         // Names another project holds on crates.io cannot be published (testkit's is
         // `realism-testkit`; the workspace still depends on it as `testkit`).
-        for taken in ["testkit"] {
+        const TAKEN: &[&str] = &["testkit"];
+        for taken in TAKEN {
             assert!(
                 !manifest.contains(&format!("name = \"{taken}\"")),
                 "{name}: the package name `{taken}` is taken on crates.io"
