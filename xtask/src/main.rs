@@ -1,5 +1,11 @@
 //! `cargo xtask`: the realism runner (render, verify). Only this crate knows the command
 //! line and prints.
+//!
+//! This file is the command line only: the arguments, the thread pool, and the dispatch to
+//! the commands in [`cmd`]. The method registry is in [`registry`], the benchmark curves in
+//! [`curves`], scene loading in [`scenes`]; each folder's `mod.rs` says what its files may
+//! import, and no file imports a file that imports it (directly or not). The `out!` and
+//! `out_raw!` macros below are the only items the other files take from here.
 
 /// `println!` that ignores a closed stdout (`| head`) instead of panicking.
 macro_rules! out {
@@ -17,26 +23,16 @@ macro_rules! out_raw {
     }};
 }
 
-mod bench;
+mod cmd;
 mod curves;
-mod curves_list;
-mod curves_object;
-mod curves_radiosity;
-mod curves_raytrace;
-mod lines;
-mod methods;
-mod render;
+mod registry;
 mod scenes;
-mod speed;
-mod stress;
-mod verify;
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::methods::Method;
+use crate::cmd::{bench, methods, render, stress, verify};
 
 /// The realism runner.
 #[derive(Debug, Parser)]
@@ -78,12 +74,7 @@ fn main() -> ExitCode {
         Command::Verify(a) => verify::run(&a),
         Command::Bench(a) => bench::run(&a),
         Command::Stress(a) => stress::run(&a),
-        Command::Methods => {
-            for m in Method::ALL {
-                out!("{}", m.name());
-            }
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Methods => methods::run(),
     };
     match result {
         Ok(code) => code,
@@ -91,19 +82,5 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
-    }
-}
-
-/// Default output folder: `out/` in the workspace root.
-fn out_dir() -> PathBuf {
-    scenes::root().join("out")
-}
-
-/// Methods to run: those given, or all.
-fn chosen(methods: &[Method]) -> Vec<Method> {
-    if methods.is_empty() {
-        Method::ALL.to_vec()
-    } else {
-        methods.to_vec()
     }
 }

@@ -1,4 +1,6 @@
-//! Finding scenes: a path to a scene file, a name of an embedded model, or the default suite.
+//! Finding scenes and the workspace's folders: a path to a scene file, a name of an
+//! embedded model, or the default suite; the workspace root, `../shared/models` and the
+//! default output folder. A leaf: it imports nothing of this crate.
 
 use std::path::{Path, PathBuf};
 
@@ -11,6 +13,11 @@ pub fn root() -> PathBuf {
         .parent()
         .expect("xtask has a parent")
         .to_path_buf()
+}
+
+/// Default output folder: `out/` in the workspace root.
+pub fn out_dir() -> PathBuf {
+    root().join("out")
 }
 
 /// `../shared/models` beside the workspace, when present.

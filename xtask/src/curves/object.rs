@@ -4,11 +4,10 @@
 //! against the z-buffer on one convex object.
 
 use anyhow::Result;
-use raster_core::{EdgeSelection, HiddenSurface, Shot, check_lines};
+use raster_core::{EdgeSelection, HiddenLine, HiddenSurface, Shot, check_lines};
 use visibility_image::{RayCast, ZBuffer};
 
-use crate::curves::{Ctx, Curve, Point, time_median};
-use crate::methods::LineMethod;
+use crate::curves::vocab::{Ctx, Curve, Point, timed};
 
 /// OpenCASCADE's polygonal hidden-line algorithm (HLRBRep_PolyAlgo) on this machine kind,
 /// 512 x 512 views, ms (issue 10): the scene, its edges and the time.
@@ -43,19 +42,17 @@ fn scene(name: &str, size: u32) -> Result<Option<Shot>> {
     Ok(Some(s))
 }
 
-/// Median time of `f`: more repeats where one run is short.
-fn timed<T>(ctx: &Ctx, mut f: impl FnMut() -> T) -> (f64, T) {
-    let t = std::time::Instant::now();
-    let _ = f();
-    let once = t.elapsed().as_secs_f64();
-    let repeats = if once < 1e-3 {
-        201
-    } else if once < 2e-2 {
-        31
-    } else {
-        ctx.repeats
-    };
-    time_median(repeats, f)
+/// A hidden-line method of visibility-object, drawing the given edges.
+type LineConstructor = fn(EdgeSelection) -> Box<dyn HiddenLine>;
+
+/// Roberts' edge-volume tests, drawing `edges`.
+fn roberts(edges: EdgeSelection) -> Box<dyn HiddenLine> {
+    Box::new(visibility_object::Roberts { edges })
+}
+
+/// Appel's quantitative invisibility, drawing `edges`.
+fn appel(edges: EdgeSelection) -> Box<dyn HiddenLine> {
+    Box::new(visibility_object::Appel { edges })
 }
 
 /// Time per view of Roberts and Appel (every edge; fandisk also its feature edges) at
@@ -82,18 +79,13 @@ pub fn line_curve(ctx: &Ctx) -> Result<Curve> {
         let view = shot.view()?;
         let faces = shot.scene.face_count() as f64;
         let z = ZBuffer::default().render(&view).visible;
-        let mut runs = vec![
-            (LineMethod::Roberts, EdgeSelection::All),
-            (LineMethod::Appel, EdgeSelection::All),
-        ];
+        let mut runs: Vec<(LineConstructor, EdgeSelection)> =
+            vec![(roberts, EdgeSelection::All), (appel, EdgeSelection::All)];
         if name == "fandisk" {
-            runs.push((
-                LineMethod::Appel,
-                EdgeSelection::Feature { crease_deg: 30.0 },
-            ));
+            runs.push((appel, EdgeSelection::Feature { crease_deg: 30.0 }));
         }
         for (m, edges) in runs {
-            let method = m.instance(edges);
+            let method = m(edges);
             if method.domain().violation_in(&view).is_some() {
                 continue;
             }
@@ -127,7 +119,7 @@ pub fn line_curve(ctx: &Ctx) -> Result<Curve> {
             points.push(Point {
                 variant: format!(
                     "{} ({})",
-                    m.name(),
+                    method.name(),
                     if all { "all edges" } else { "feature" }
                 ),
                 setting: format!("{name}: {}{target}", counters.join(", ")),

@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 
-use crate::methods::Method;
+use crate::registry::line_method::LineMethod;
+use crate::registry::method::Method;
 use crate::scenes::resolve;
 
 /// Arguments of `render`.
@@ -66,7 +67,7 @@ pub struct RenderArgs {
     /// Draw lines instead of surfaces, with this hidden-line method: the output (`-o`) is an
     /// SVG of the visible pieces (default out/SCENE.svg), or a PNG image of the drawing.
     #[arg(long, value_enum, value_name = "METHOD")]
-    lines: Option<crate::methods::LineMethod>,
+    lines: Option<LineMethod>,
     /// Which edges a line drawing draws: every edge but those between coplanar faces, or
     /// silhouettes, boundaries and creases sharper than `--crease` (default 30 degrees).
     #[arg(long, value_enum, default_value = "feature")]
@@ -297,7 +298,7 @@ fn timing_line(scene: &str, method: &str, view: &raster_core::View<'_>, t: Vec<f
 }
 
 /// Runs `render --lines`: a line drawing as SVG.
-fn run_lines(a: &RenderArgs, lm: crate::methods::LineMethod) -> Result<ExitCode> {
+fn run_lines(a: &RenderArgs, lm: LineMethod) -> Result<ExitCode> {
     check_output(
         a,
         &["svg", "png"],
@@ -451,7 +452,7 @@ fn output_path(a: &RenderArgs, name: &str, ext: &str) -> Result<PathBuf> {
     let out = a
         .output
         .clone()
-        .unwrap_or_else(|| crate::out_dir().join(format!("{name}.{ext}")));
+        .unwrap_or_else(|| crate::scenes::out_dir().join(format!("{name}.{ext}")));
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }

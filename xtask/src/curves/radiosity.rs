@@ -9,7 +9,7 @@ use anyhow::Result;
 use radiosity::{FormFactors, MeshOptions, Options, Solution, Solver, Stop};
 use raster_core::{Buffer, HiddenSurface, Shot};
 
-use crate::curves::{Ctx, Curve, Point};
+use crate::curves::vocab::{Ctx, Curve, Point};
 
 struct Reference {
     faces: Vec<(f64, [f64; 3])>,

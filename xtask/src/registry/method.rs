@@ -1,13 +1,16 @@
-//! The registry of hidden-surface methods: one enum, one match. A new method is added here
-//! (constructor, knob variants, curves, cost) and is then run by `render`, `verify`, `bench`
-//! and `stress`. A method's name lives in one place, its [`HiddenSurface::name`]: the
-//! command line, the tables and the file names all read it from there.
+//! The registry of hidden-surface methods ([`Method`]): one enum, one match. A new method is
+//! added here (constructor, knob variants, curves, cost) and is then run by `render`,
+//! `verify`, `bench` and `stress`. A method's name lives in one place, its
+//! [`HiddenSurface::name`]: the command line, the tables and the file names all read it
+//! from there.
 
 use raster_core::{HiddenSurface, Shot};
 use visibility_image::{
     DepthStorage, OBuffer, OBufferCsg, RayCast, RayCastBrute, RayCastCsg, Scanline, Warnock,
     WeilerAtherton, ZBuffer,
 };
+
+use crate::curves::vocab::{Ctx, Curve};
 
 /// Every registered hidden-surface method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -138,37 +141,46 @@ impl Method {
 
     /// The run-time-against-error curves of this method's quality knobs (`cargo xtask
     /// bench`): register a new method's curves here.
-    pub fn curves(self, ctx: &crate::curves::Ctx) -> anyhow::Result<Vec<crate::curves::Curve>> {
+    pub fn curves(self, ctx: &Ctx) -> anyhow::Result<Vec<Curve>> {
+        use crate::curves::{image, list, object, raytrace};
         Ok(match self {
             Method::ZBuffer => vec![
-                crate::curves::depth_storage_curve(ctx)?,
-                crate::curves::saved_background_curve(ctx)?,
+                image::depth_storage_curve(ctx)?,
+                image::saved_background_curve(ctx)?,
             ],
-            Method::RayCast => vec![crate::curves::bvh_preset_curve(ctx)?],
-            Method::RayCastBrute => vec![crate::curves::brute_curve(ctx)?],
-            Method::Scanline => crate::curves::growth_curves(ctx, self)?,
+            Method::RayCast => vec![image::bvh_preset_curve(ctx)?],
+            Method::RayCastBrute => vec![image::brute_curve(ctx)?],
+            Method::Scanline => image::growth_curves(ctx, self.instance().as_ref())?,
             Method::Warnock => {
-                let mut v = crate::curves::growth_curves(ctx, self)?;
-                v.push(crate::curves::warnock_coverage_curve(ctx)?);
+                let mut v = image::growth_curves(ctx, self.instance().as_ref())?;
+                v.push(image::warnock_coverage_curve(ctx)?);
                 v
             }
-            Method::WeilerAtherton | Method::OBuffer => crate::curves::growth_curves(ctx, self)?,
+            Method::WeilerAtherton | Method::OBuffer => {
+                image::growth_curves(ctx, self.instance().as_ref())?
+            }
             Method::OBufferCsg | Method::RayCastCsg => Vec::new(),
-            Method::Bsp => vec![
-                crate::curves_list::bsp_split_curve(ctx)?,
-                crate::curves_list::fly_through_curve(ctx)?,
-            ],
-            Method::Newell => vec![crate::curves_list::list_growth_curve(ctx)?],
-            Method::Octree => vec![crate::curves_list::octree_leaf_curve(ctx)?],
-            Method::Schumacker => vec![crate::curves_list::schumacker_curve(ctx)?],
-            Method::DepthSort => vec![crate::curves_list::painter_curve(ctx)?],
-            Method::ConvexBackface => vec![crate::curves_object::backface_curve(ctx)?],
+            Method::Bsp => vec![list::bsp_split_curve(ctx)?, list::fly_through_curve(ctx)?],
+            Method::Newell => vec![list::list_growth_curve(ctx)?],
+            Method::Octree => vec![list::octree_leaf_curve(ctx)?],
+            Method::Schumacker => vec![list::schumacker_curve(ctx)?],
+            Method::DepthSort => vec![list::painter_curve(ctx)?],
+            Method::ConvexBackface => vec![object::backface_curve(ctx)?],
             Method::Raytrace => vec![
-                crate::curves_raytrace::depth_weight_curve(ctx)?,
-                crate::curves_raytrace::samples_curve(ctx)?,
-                crate::curves_raytrace::throughput_curve(ctx)?,
+                raytrace::depth_weight_curve(ctx)?,
+                raytrace::samples_curve(ctx)?,
+                raytrace::throughput_curve(ctx)?,
             ],
         })
+    }
+
+    /// The methods a run asks for: those given, or all.
+    pub fn chosen(methods: &[Method]) -> Vec<Method> {
+        if methods.is_empty() {
+            Method::ALL.to_vec()
+        } else {
+            methods.to_vec()
+        }
     }
 
     /// Why verify should not run this method on `shot` although it is in its domain (too
@@ -203,42 +215,6 @@ impl Method {
             Method::RayCast => Method::ZBuffer,
             _ => Method::RayCast,
         }
-    }
-}
-
-/// Every registered hidden-line method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum LineMethod {
-    /// Roberts' edge-volume tests (visibility-object).
-    Roberts,
-    /// Appel's quantitative invisibility (visibility-object).
-    Appel,
-}
-
-impl clap::ValueEnum for LineMethod {
-    fn value_variants<'a>() -> &'a [Self] {
-        &LineMethod::ALL
-    }
-    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-        Some(clap::builder::PossibleValue::new(self.name()))
-    }
-}
-
-impl LineMethod {
-    /// All line methods.
-    pub const ALL: [LineMethod; 2] = [LineMethod::Roberts, LineMethod::Appel];
-
-    /// The method object, drawing `edges`.
-    pub fn instance(self, edges: raster_core::EdgeSelection) -> Box<dyn raster_core::HiddenLine> {
-        match self {
-            LineMethod::Roberts => Box::new(visibility_object::Roberts { edges }),
-            LineMethod::Appel => Box::new(visibility_object::Appel { edges }),
-        }
-    }
-
-    /// Stable name.
-    pub fn name(self) -> &'static str {
-        self.instance(raster_core::EdgeSelection::All).name()
     }
 }
 

@@ -1,7 +1,7 @@
 //! `cargo xtask stress`: the numerical stability suite. Every registered method on every
 //! case, compared with f64 ray casting; a table of case x method, and a non-zero exit where
 //! a method fails a case inside its domain. Register a new method's cases in
-//! [`crate::methods::Method`] (its domain decides where it must pass).
+//! [`Method`] (its domain decides where it must pass).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -13,7 +13,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use raster_core::{BACKGROUND, Camera, HiddenSurface, Shot, View, VisibleSet};
 use visibility_image::RayCast;
 
-use crate::methods::Method;
+use crate::registry::line_method::LineMethod;
+use crate::registry::method::Method;
 
 /// Arguments of `stress`.
 #[derive(Debug, clap::Args)]
@@ -22,7 +23,7 @@ pub struct StressArgs {
     methods: Vec<Method>,
     /// Only these hidden-line methods (default: all, unless methods are given).
     #[arg(long, value_enum, value_delimiter = ',')]
-    lines: Vec<crate::methods::LineMethod>,
+    lines: Vec<LineMethod>,
     /// Skip the largest resolutions (8192 x 8192).
     #[arg(long)]
     quick: bool,
@@ -282,9 +283,9 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
     let methods = if a.methods.is_empty() && !a.lines.is_empty() {
         Vec::new()
     } else {
-        crate::chosen(&a.methods)
+        Method::chosen(&a.methods)
     };
-    let line_methods = crate::lines::chosen(&a.methods, &a.lines);
+    let line_methods = crate::cmd::lines::chosen(&a.methods, &a.lines);
     let mut line_rows = Vec::new();
     let out = a
         .out
@@ -360,7 +361,7 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
                 let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     method.render_checked(&view)
                 }));
-                line_rows.push(crate::lines::LineRow {
+                line_rows.push(crate::cmd::lines::LineRow {
                     scene: c.name.clone(),
                     method: m.name().into(),
                     check: None,
@@ -384,7 +385,12 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
             } else {
                 &reference
             };
-            line_rows.extend(crate::lines::check(&c.name, &view, &line_methods, visible));
+            line_rows.extend(crate::cmd::lines::check(
+                &c.name,
+                &view,
+                &line_methods,
+                visible,
+            ));
         }
     }
     // Resolution caps: requests beyond them are refused with a clear error.
@@ -489,16 +495,16 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
             r.case, r.method, r.equal, r.ties, r.mismatches, r.error, r.status
         );
     }
-    let lines_table = crate::lines::table(&line_rows);
+    let lines_table = crate::cmd::lines::table(&line_rows);
     let report = format!(
         "# cargo xtask stress\n\nMachine: {}. Reference: f64 ray casting (raycast). error = mismatches / covered pixels.\n\n{}\n\n{table}\n## Nearly coplanar faces\n\n{gaps}\n## Hidden lines (every edge, against f64 ray casting of the same view; at least {} each)\n\n{lines_table}",
-        crate::bench::machine(),
+        crate::cmd::bench::machine(),
         notes
             .iter()
             .map(|n| format!("- {n}"))
             .collect::<Vec<_>>()
             .join("\n"),
-        crate::lines::THRESHOLD
+        crate::cmd::lines::THRESHOLD
     );
     out_raw!("{table}\n{gaps}\n{lines_table}");
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;

@@ -1,4 +1,4 @@
-//! The line verify shared by `verify`, `stress` and `bench`: each registered hidden-line
+//! The line check shared by `verify` and `stress`: each registered hidden-line
 //! method, inside its domain, drawing every edge, checked against a visible set of the same
 //! view ([`raster_core::check_lines`]: soundness, hidden soundness, completeness, each at
 //! least [`THRESHOLD`]), and Roberts against Appel where both apply (visible lengths within
@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use raster_core::{EdgeSelection, LineCheck, View, VisibleSet};
 
-use crate::methods::LineMethod;
+use crate::registry::line_method::LineMethod;
 
 /// The least soundness, hidden soundness and completeness a line method must reach.
 pub const THRESHOLD: f64 = 0.999;
@@ -163,7 +163,7 @@ mod tests {
     fn both_methods_pass_and_agree_on_the_platonic_solids() {
         let shot = testkit::scenes::embedded("platonic_solids", 128, 128).expect("embedded");
         let view = shot.view().unwrap();
-        let z = crate::methods::Method::ZBuffer
+        let z = crate::registry::method::Method::ZBuffer
             .instance()
             .render(&view)
             .visible;
@@ -187,7 +187,7 @@ mod tests {
             a.camera.far(),
         )
         .unwrap();
-        let z = crate::methods::Method::ZBuffer
+        let z = crate::registry::method::Method::ZBuffer
             .instance()
             .render(&b.view().unwrap())
             .visible;

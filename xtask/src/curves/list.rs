@@ -8,7 +8,7 @@ use raster_core::{HiddenSurface, Shot};
 use visibility_image::RayCast;
 use visibility_list_priority::{Bsp, BspParams, BspTree, Sources};
 
-use crate::curves::{Ctx, Curve, Point, time_median};
+use crate::curves::vocab::{Ctx, Curve, Point, time_median};
 
 /// A model of ../shared/models at `size` x `size`, or None without them.
 fn shared(name: &str, size: u32) -> Result<Option<Shot>> {

@@ -11,7 +11,8 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::methods::Method;
+use crate::registry::line_method::LineMethod;
+use crate::registry::method::Method;
 use crate::scenes::{NamedShot, resolve, shared_models, shared_scene_files};
 
 /// Arguments of `verify`.
@@ -25,7 +26,7 @@ pub struct VerifyArgs {
     /// Only these hidden-line methods (default: all, unless `--methods` is given), checked
     /// against the z-buffer's visible set and against one another.
     #[arg(long, value_enum, value_delimiter = ',')]
-    lines: Vec<crate::methods::LineMethod>,
+    lines: Vec<LineMethod>,
     /// Size of the generated scenes.
     #[arg(long, default_value_t = 256)]
     size: u32,
@@ -68,14 +69,14 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
     let methods = if a.methods.is_empty() && !a.lines.is_empty() {
         Vec::new()
     } else {
-        crate::chosen(&a.methods)
+        Method::chosen(&a.methods)
     };
-    let line_methods = crate::lines::chosen(&a.methods, &a.lines);
+    let line_methods = crate::cmd::lines::chosen(&a.methods, &a.lines);
     let mut line_rows = Vec::new();
     let out = a
         .out
         .clone()
-        .unwrap_or_else(|| crate::out_dir().join("verify"));
+        .unwrap_or_else(|| crate::scenes::out_dir().join("verify"));
     let mut pending: Vec<Pending> = Vec::new();
     let mut notes = Vec::new();
     if a.scenes.is_empty() {
@@ -202,7 +203,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         if !line_methods.is_empty() {
             bar.set_message(format!("{} lines", s.name));
             let z = render(Method::ZBuffer, &mut rendered);
-            line_rows.extend(crate::lines::check(
+            line_rows.extend(crate::cmd::lines::check(
                 &s.name,
                 &view,
                 &line_methods,
@@ -221,11 +222,11 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             r.scene, r.method, r.reference, r.equal, r.ties, r.mismatches, r.ms, r.status
         );
     }
-    let lines_table = crate::lines::table(&line_rows);
+    let lines_table = crate::cmd::lines::table(&line_rows);
     if !line_rows.is_empty() {
         table = format!(
             "{table}\n## Hidden lines (every edge, against the z-buffer's visible set; at least {} each)\n\n{lines_table}",
-            crate::lines::THRESHOLD
+            crate::cmd::lines::THRESHOLD
         );
     }
     out_raw!("{table}");

@@ -9,7 +9,7 @@ use anyhow::Result;
 use raster_core::{Buffer, Shot};
 use raytrace::{TraceOptions, Tracer};
 
-use crate::curves::{Ctx, Curve, Point, time_median};
+use crate::curves::vocab::{Ctx, Curve, Point, time_median};
 
 /// Root-mean-square difference of two linear RGB images, over every channel.
 fn rmse(a: &Buffer<[f32; 3]>, b: &Buffer<[f32; 3]>) -> f64 {

@@ -15,7 +15,7 @@ use anyhow::Result;
 use raster_core::{HiddenSurface, Shot};
 use visibility_image::{RayCast, ZBuffer};
 
-use crate::curves::{Ctx, Curve, Point, time_median};
+use crate::curves::vocab::{Ctx, Curve, Point, time_median};
 
 /// What one run of the peers' `ref_ids.py --json` printed: its numeric fields.
 type PeerRun = BTreeMap<String, f64>;
