@@ -35,6 +35,47 @@ pub struct NamedShot {
     pub shot: Shot,
 }
 
+impl NamedShot {
+    /// Loads the scene file `path`, named by its file stem (`scene` where it has none).
+    pub fn load(path: &Path) -> Result<NamedShot> {
+        let l = raster_io::load_scene(path)?;
+        let name = path
+            .file_stem()
+            .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+        Ok(NamedShot { name, shot: l.shot })
+    }
+
+    /// This scene with its image size set: the width and the height each where given (else
+    /// the scene's own).
+    pub fn sized(self, width: Option<u32>, height: Option<u32>) -> NamedShot {
+        NamedShot {
+            shot: sized(self.shot, width, height),
+            ..self
+        }
+    }
+}
+
+/// `shot` with its image size set: the width and the height each where given (else its own).
+pub fn sized(mut shot: Shot, width: Option<u32>, height: Option<u32>) -> Shot {
+    if let Some(w) = width {
+        shot.width = w;
+    }
+    if let Some(h) = height {
+        shot.height = h;
+    }
+    shot
+}
+
+/// Loads the scene file `path` at `width` x `height`: the one call for a scene file at a
+/// size of the caller's.
+pub fn load_shot(path: &Path, width: u32, height: u32) -> Result<Shot> {
+    Ok(sized(
+        raster_io::load_scene(path)?.shot,
+        Some(width),
+        Some(height),
+    ))
+}
+
 /// Loads `arg`: a TOML path, the name of an embedded model (`cornell_box`, `cornell-box`), or
 /// of a generated case of the verify suite (`csg-difference`, 512x512).
 pub fn resolve(arg: &str) -> Result<NamedShot> {
@@ -68,11 +109,7 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
             generated.join(", ")
         );
     }
-    let l = raster_io::load_scene(path)?;
-    let name = path
-        .file_stem()
-        .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
-    Ok(NamedShot { name, shot: l.shot })
+    NamedShot::load(path)
 }
 
 /// The scene files of `../shared/models`, sorted by name.

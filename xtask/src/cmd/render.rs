@@ -308,13 +308,7 @@ fn run_lines(a: &RenderArgs, lm: LineMethod) -> Result<ExitCode> {
         a.svg.is_none() && !a.transparency,
         "--svg and --transparency draw surfaces; --lines draws lines"
     );
-    let mut s = resolve(&a.scene)?;
-    if let Some(w) = a.width {
-        s.shot.width = w;
-    }
-    if let Some(h) = a.height {
-        s.shot.height = h;
-    }
+    let s = resolve(&a.scene)?.sized(a.width, a.height);
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
     let edges = match a.edges {
         EdgesArg::All => raster_core::EdgeSelection::All,
@@ -388,13 +382,7 @@ fn run_raytrace(a: &RenderArgs) -> Result<ExitCode> {
         a.svg.is_none() && !a.transparency && a.ids.is_none() && a.depth.is_none(),
         "--svg, --transparency, --ids and --depth belong to surface methods, not to --global raytrace"
     );
-    let mut s = resolve(&a.scene)?;
-    if let Some(w) = a.width {
-        s.shot.width = w;
-    }
-    if let Some(h) = a.height {
-        s.shot.height = h;
-    }
+    let s = resolve(&a.scene)?.sized(a.width, a.height);
     let out = image_output(a, &s.name)?;
     let tracer = raytrace::Tracer::new(&s.shot.scene, trace_options(a))?;
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
@@ -572,13 +560,7 @@ fn run_radiosity(a: &RenderArgs) -> Result<ExitCode> {
         a.svg.is_none() && !a.transparency && a.ids.is_none() && a.depth.is_none(),
         "--svg, --transparency, --ids and --depth belong to surface methods, not to --global radiosity"
     );
-    let mut s = resolve(&a.scene)?;
-    if let Some(w) = a.width {
-        s.shot.width = w;
-    }
-    if let Some(h) = a.height {
-        s.shot.height = h;
-    }
+    let mut s = resolve(&a.scene)?.sized(a.width, a.height);
     let out = image_output(a, &s.name)?;
     let (w, h) = (s.shot.width, s.shot.height);
     if a.eye.is_some() || a.target.is_some() {
@@ -739,15 +721,9 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
             "--svg writes Weiler-Atherton's visible fragments: use --method weiler-atherton"
         );
     }
-    let mut s = resolve(&a.scene)?;
+    let s = resolve(&a.scene)?.sized(a.width, a.height);
     let shader = shading_local::Shader::new(&s.shot.scene, a.shade_options())
         .map_err(|e| anyhow::anyhow!("--spectral: {e}"))?;
-    if let Some(w) = a.width {
-        s.shot.width = w;
-    }
-    if let Some(h) = a.height {
-        s.shot.height = h;
-    }
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
     let method = a.method.instance();
     if let Some(why) = a.method.too_costly(&s.shot) {

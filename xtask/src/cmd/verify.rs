@@ -121,24 +121,16 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("template"));
     let mut rows = Vec::new();
     let mut written = Vec::new();
+    let (width, height) = a.resolution.unzip();
     for p in pending {
-        let mut s = match p {
+        let s = match p {
             Pending::Ready(s) => *s,
             Pending::File(f) => {
                 bar.set_message(format!("loading {}", f.display()));
-                let l = raster_io::load_scene(&f)?;
-                NamedShot {
-                    name: f
-                        .file_stem()
-                        .map_or("scene".into(), |x| x.to_string_lossy().into_owned()),
-                    shot: l.shot,
-                }
+                NamedShot::load(&f)?
             }
-        };
-        if let Some((w, h)) = a.resolution {
-            s.shot.width = w;
-            s.shot.height = h;
         }
+        .sized(width, height);
         let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
         // Scene traits are computed once per scene; keep that out of the methods' times.
         let _ = s.shot.scene.traits();

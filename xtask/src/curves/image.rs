@@ -63,9 +63,7 @@ fn bench_scenes(quick: bool) -> Result<Vec<(String, Shot)>> {
     ];
     if let (false, Some(dir)) = (quick, crate::scenes::shared_models()) {
         for n in ["bunny", "dragon"] {
-            let mut s = raster_io::load_scene(&dir.join(format!("{n}.toml")))?.shot;
-            s.width = 512;
-            s.height = 512;
+            let s = crate::scenes::load_shot(&dir.join(format!("{n}.toml")), 512, 512)?;
             v.push((n.to_owned(), s));
         }
     }
@@ -155,9 +153,7 @@ pub fn growth_curves(ctx: &Ctx, m: &dyn HiddenSurface) -> Result<Vec<Curve>> {
                 &["bunny_res4", "bunny_res3", "bunny_res2", "bunny", "dragon"]
             };
             for n in names {
-                let mut s = raster_io::load_scene(&dir.join(format!("{n}.toml")))?.shot;
-                s.width = 512;
-                s.height = 512;
+                let s = crate::scenes::load_shot(&dir.join(format!("{n}.toml")), 512, 512)?;
                 scenes.push(((*n).to_owned(), s));
             }
         }

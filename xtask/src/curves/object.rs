@@ -36,9 +36,7 @@ fn scene(name: &str, size: u32) -> Result<Option<Shot>> {
     let Some(dir) = crate::scenes::shared_models() else {
         return Ok(None);
     };
-    let mut s = raster_io::load_scene(&dir.join(format!("{name}.toml")))?.shot;
-    s.width = size;
-    s.height = size;
+    let s = crate::scenes::load_shot(&dir.join(format!("{name}.toml")), size, size)?;
     Ok(Some(s))
 }
 

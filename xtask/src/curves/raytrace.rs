@@ -204,9 +204,7 @@ pub fn throughput_curve(ctx: &Ctx) -> Result<Curve> {
         Some(dir) => {
             for n in names {
                 let p = dir.join(format!("{n}.toml"));
-                let mut s = raster_io::load_scene(&p)?.shot;
-                s.width = w;
-                s.height = h;
+                let s = crate::scenes::load_shot(&p, w, h)?;
                 scenes.push(((*n).to_owned(), s, Some(p)));
             }
         }

@@ -95,9 +95,7 @@ fn peer_ms(
 
 fn load(dir: &Path, name: &str, w: u32, h: u32) -> Result<(Shot, PathBuf)> {
     let p = dir.join(format!("{name}.toml"));
-    let mut shot = raster_io::load_scene(&p)?.shot;
-    shot.width = w;
-    shot.height = h;
+    let shot = crate::scenes::load_shot(&p, w, h)?;
     Ok((shot, p))
 }
 
@@ -198,9 +196,7 @@ fn first_image(dir: &Path, ctx: &Ctx, md: &mut String) -> Result<()> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
     let rows: Vec<(&str, f64)> = pool.install(|| -> Result<Vec<(&str, f64)>> {
         let t = Instant::now();
-        let mut shot = raster_io::load_scene(&path)?.shot;
-        shot.width = w;
-        shot.height = h;
+        let shot = crate::scenes::load_shot(&path, w, h)?;
         let load_ms = t.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
         let view = shot.view()?;
