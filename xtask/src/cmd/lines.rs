@@ -10,6 +10,7 @@ use std::time::Instant;
 use raster_core::{EdgeSelection, LineCheck, View, VisibleSet};
 
 use crate::registry::line_method::LineMethod;
+use crate::registry::method::Method;
 
 /// The least soundness, hidden soundness and completeness a line method must reach.
 pub const THRESHOLD: f64 = 0.999;
@@ -28,6 +29,18 @@ pub fn chosen<M>(methods: &[M], lines: &[LineMethod]) -> Vec<LineMethod> {
     } else {
         Vec::new()
     }
+}
+
+/// The surface and line methods a run of `verify` or `stress` checks: `--lines` alone runs
+/// the line methods only; otherwise the surface methods named (or all) and the line
+/// methods of [`chosen`].
+pub fn chosen_methods(methods: &[Method], lines: &[LineMethod]) -> (Vec<Method>, Vec<LineMethod>) {
+    let surface = if methods.is_empty() && !lines.is_empty() {
+        Vec::new()
+    } else {
+        Method::chosen(methods)
+    };
+    (surface, chosen(methods, lines))
 }
 
 /// One line method on one view.
@@ -163,10 +176,7 @@ mod tests {
     fn both_methods_pass_and_agree_on_the_platonic_solids() {
         let shot = testkit::scenes::embedded("platonic_solids", 128, 128).expect("embedded");
         let view = shot.view().unwrap();
-        let z = crate::registry::method::Method::ZBuffer
-            .instance()
-            .render(&view)
-            .visible;
+        let z = Method::ZBuffer.instance().render(&view).visible;
         let rows = check("platonic", &view, &LineMethod::ALL, &z);
         assert_eq!(rows.len(), 3, "{}", table(&rows));
         assert!(rows.iter().all(|r| r.pass), "{}", table(&rows));
@@ -187,7 +197,7 @@ mod tests {
             a.camera.far(),
         )
         .unwrap();
-        let z = crate::registry::method::Method::ZBuffer
+        let z = Method::ZBuffer
             .instance()
             .render(&b.view().unwrap())
             .visible;

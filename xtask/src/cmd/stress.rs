@@ -4,7 +4,7 @@
 //! [`Method`] (its domain decides where it must pass).
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
@@ -13,6 +13,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use raster_core::{BACKGROUND, Camera, HiddenSurface, Shot, View, VisibleSet};
 use visibility_image::RayCast;
 
+use crate::cmd::lines::LineRow;
 use crate::registry::line_method::LineMethod;
 use crate::registry::method::Method;
 
@@ -41,6 +42,22 @@ struct Row {
     error: f64,
     status: String,
     pass: bool,
+}
+
+impl Row {
+    /// The row of `method` on `case`: nothing compared yet, passing, no status.
+    fn new(case: String, method: String) -> Row {
+        Row {
+            case,
+            method,
+            equal: 0,
+            ties: 0,
+            mismatches: 0,
+            error: 0.0,
+            status: String::new(),
+            pass: true,
+        }
+    }
 }
 
 /// A case: a shot to render and the shot (same image) whose ray-cast visible set it must match.
@@ -99,15 +116,30 @@ fn transformed(base: &Shot, scale: f32, offset: f32) -> Shot {
     }
 }
 
-fn cases(quick: bool) -> Vec<Case> {
-    let mut v = Vec::new();
-    let case = |name: String, shot: Shot, reference: Option<Shot>, note: &str| Case {
+/// A case with the line check.
+fn case(name: String, shot: Shot, reference: Option<Shot>, note: &str) -> Case {
+    Case {
         name,
         shot,
         reference,
         note: note.into(),
         no_lines: None,
-    };
+    }
+}
+
+/// Every case, in table order.
+fn cases(quick: bool) -> Vec<Case> {
+    let mut v = transformed_cases();
+    v.extend(degenerate_cases());
+    v.extend(extreme_cases());
+    v.extend(resolution_cases(quick));
+    v
+}
+
+/// Translated and scaled scenes against ray casting of the untransformed scene: the boxes on
+/// a grid, and one closed convex object (the domain of back-face removal).
+fn transformed_cases() -> Vec<Case> {
+    let mut v = Vec::new();
     let base = grid_base(192, 192);
     for (label, scale, offset) in [
         ("translate 1e3", 1.0, 1e3),
@@ -143,6 +175,13 @@ fn cases(quick: bool) -> Vec<Case> {
             "against ray casting of the untransformed scene",
         ));
     }
+    v
+}
+
+/// Degenerate and borderline input: zero-area faces, slivers, vertices and edges on pixel
+/// centres, a near/far crossing, far/near ratios.
+fn degenerate_cases() -> Vec<Case> {
+    let mut v = Vec::new();
     let (deg, n) = testkit::stress::degenerate_faces(128, 128);
     v.push(case(
         "degenerate faces".into(),
@@ -181,9 +220,14 @@ fn cases(quick: bool) -> Vec<Case> {
             "",
         ));
     }
-    // The extremes: coordinates up to the f32 limit beside tiny triangles, far planes at
-    // 1e30 and at infinity, a near plane at 1e-6, a floor crossing the near plane at a
-    // grazing angle from behind the eye.
+    v
+}
+
+/// The extremes: coordinates up to the f32 limit beside tiny triangles, far planes at 1e30
+/// and at infinity, a near plane at 1e-6, a floor crossing the near plane at a grazing angle
+/// from behind the eye.
+fn extreme_cases() -> Vec<Case> {
+    let mut v = Vec::new();
     for huge in [1e20f32, 1e30, 3e38] {
         v.push(case(
             format!("coordinates {huge:.0e}, far 1e30"),
@@ -206,6 +250,11 @@ fn cases(quick: bool) -> Vec<Case> {
             "a floor from behind the eye, 1e-3 below it",
         ));
     }
+    v
+}
+
+/// The Cornell box from 1 x 1 to 4096 x 2160 (and 8192 x 8192 unless `quick`).
+fn resolution_cases(quick: bool) -> Vec<Case> {
     let mut sizes = vec![
         (1, 1),
         (2, 3),
@@ -217,8 +266,9 @@ fn cases(quick: bool) -> Vec<Case> {
     if !quick {
         sizes.push((8192, 8192));
     }
-    for (w, h) in sizes {
-        v.push(Case {
+    sizes
+        .into_iter()
+        .map(|(w, h)| Case {
             no_lines: (w * h == 1).then_some("an image of one pixel has no id boundaries"),
             ..case(
                 format!("resolution {w}x{h}"),
@@ -226,9 +276,8 @@ fn cases(quick: bool) -> Vec<Case> {
                 None,
                 "",
             )
-        });
-    }
-    v
+        })
+        .collect()
 }
 
 fn compare(result: &VisibleSet, reference: &VisibleSet, view: &View<'_>) -> (u64, u64, u64, f64) {
@@ -277,16 +326,19 @@ fn smallest_gap(m: &dyn HiddenSurface) -> (Option<f64>, bool) {
     (smallest, ok_above_band)
 }
 
-/// Runs `stress`.
+/// What a run collects: a row per case and surface method (and per refusal and coplanar
+/// failure), the line rows, and the cases' notes.
+#[derive(Default)]
+struct Results {
+    rows: Vec<Row>,
+    line_rows: Vec<LineRow>,
+    notes: Vec<String>,
+}
+
+/// Runs `stress`: choose the methods, run every case, then the refusals beyond the supported
+/// range and the coplanar gaps; print the tables, write the report and decide the exit code.
 pub fn run(a: &StressArgs) -> Result<ExitCode> {
-    // `--lines` alone runs the line methods only.
-    let methods = if a.methods.is_empty() && !a.lines.is_empty() {
-        Vec::new()
-    } else {
-        Method::chosen(&a.methods)
-    };
-    let line_methods = crate::cmd::lines::chosen(&a.methods, &a.lines);
-    let mut line_rows = Vec::new();
+    let (methods, line_methods) = crate::cmd::lines::chosen_methods(&a.methods, &a.lines);
     let out = a
         .out
         .clone()
@@ -294,126 +346,173 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
     let cases = cases(a.quick);
     let bar = ProgressBar::new((cases.len() * methods.len()) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("template"));
-    let mut rows = Vec::new();
-    let mut notes = Vec::new();
+    let mut results = Results::default();
     for c in &cases {
-        bar.set_message(c.name.clone());
-        let view = c.shot.view().with_context(|| c.name.clone())?;
-        let ref_shot = c.reference.as_ref().unwrap_or(&c.shot);
-        let ref_view = ref_shot.view()?;
-        let reference = RayCast.render(&ref_view).visible;
-        if !c.note.is_empty() {
-            notes.push(format!("{}: {}", c.name, c.note));
-        }
-        for &m in &methods {
-            let method = m.instance();
-            let mut row = Row {
-                case: c.name.clone(),
-                method: m.name().into(),
-                equal: 0,
-                ties: 0,
-                mismatches: 0,
-                error: 0.0,
-                status: String::new(),
-                pass: true,
-            };
-            if let Some(req) = method.violation(&view) {
-                row.status = format!("outside domain ({req})");
-            } else if let Some(why) = m.too_costly(&c.shot) {
-                row.status = format!("skipped: too slow ({why})");
-            } else {
-                let r =
-                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| method.render(&view)));
-                match r {
-                    Ok(r) => {
-                        let (e, t, mm, err) = compare(&r.visible, &reference, &ref_view);
-                        (row.equal, row.ties, row.mismatches, row.error) = (e, t, mm, err);
-                        // Approximate methods are measured, never failed (as in verify).
-                        row.pass = mm == 0 || !method.exact();
-                        let skipped = r.report.get("degenerate").unwrap_or(0)
-                            + r.report.get("empty").unwrap_or(0);
-                        row.status = if mm == 0 {
-                            "ok".into()
-                        } else if row.pass {
-                            "approximate (reported, not failed)".into()
-                        } else {
-                            "FAIL".into()
-                        };
-                        if skipped > 0 {
-                            row.status +=
-                                &format!(" ({skipped} degenerate/empty triangles skipped)");
-                        }
-                    }
-                    Err(_) => {
-                        row.pass = false;
-                        row.status = "FAIL: panicked".into();
-                    }
+        run_case(c, &methods, &line_methods, &bar, &mut results)?;
+    }
+    results.rows.extend(refusals());
+    let gaps = coplanar_gaps(&methods, &bar, &mut results.rows);
+    bar.finish_and_clear();
+    let table = table(&results.rows);
+    let lines_table = crate::cmd::lines::table(&results.line_rows);
+    let report = report(&results.notes, &table, &gaps, &lines_table);
+    out_raw!("{table}\n{gaps}\n{lines_table}");
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let p = out.join("report.md");
+    raster_io::write_atomic(&p, report.as_bytes())?;
+    Ok(summary(&results, &p))
+}
+
+/// Case `c`: every method against f64 ray casting of its reference, then the line methods.
+fn run_case(
+    c: &Case,
+    methods: &[Method],
+    line_methods: &[LineMethod],
+    bar: &ProgressBar,
+    results: &mut Results,
+) -> Result<()> {
+    bar.set_message(c.name.clone());
+    let view = c.shot.view().with_context(|| c.name.clone())?;
+    let ref_shot = c.reference.as_ref().unwrap_or(&c.shot);
+    let ref_view = ref_shot.view()?;
+    let reference = RayCast.render(&ref_view).visible;
+    if !c.note.is_empty() {
+        results.notes.push(format!("{}: {}", c.name, c.note));
+    }
+    for &m in methods {
+        results
+            .rows
+            .push(method_row(c, m, &view, &reference, &ref_view));
+        bar.inc(1);
+    }
+    // The line methods, drawing every edge, against f64 ray casting of the same view
+    // (the line check needs the depths of the scene as drawn).
+    if let Some(why) = c.no_lines {
+        results
+            .line_rows
+            .extend(unchecked_line_rows(c, why, &view, line_methods));
+    } else if !line_methods.is_empty() {
+        bar.set_message(format!("{} lines", c.name));
+        let own;
+        let visible = if c.reference.is_some() {
+            own = RayCast.render(&view).visible;
+            &own
+        } else {
+            &reference
+        };
+        results.line_rows.extend(crate::cmd::lines::check(
+            &c.name,
+            &view,
+            line_methods,
+            visible,
+        ));
+    }
+    Ok(())
+}
+
+/// Method `m` on case `c` (its `view`) against the reference's visible set: skipped outside
+/// its domain or where too costly; a panic fails.
+fn method_row(
+    c: &Case,
+    m: Method,
+    view: &View<'_>,
+    reference: &VisibleSet,
+    ref_view: &View<'_>,
+) -> Row {
+    let method = m.instance();
+    let mut row = Row::new(c.name.clone(), m.name().into());
+    if let Some(req) = method.violation(view) {
+        row.status = format!("outside domain ({req})");
+    } else if let Some(why) = m.too_costly(&c.shot) {
+        row.status = format!("skipped: too slow ({why})");
+    } else {
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| method.render(view)));
+        match r {
+            Ok(r) => {
+                let (e, t, mm, err) = compare(&r.visible, reference, ref_view);
+                (row.equal, row.ties, row.mismatches, row.error) = (e, t, mm, err);
+                // Approximate methods are measured, never failed (as in verify).
+                row.pass = mm == 0 || !method.exact();
+                let skipped =
+                    r.report.get("degenerate").unwrap_or(0) + r.report.get("empty").unwrap_or(0);
+                row.status = if mm == 0 {
+                    "ok".into()
+                } else if row.pass {
+                    "approximate (reported, not failed)".into()
+                } else {
+                    "FAIL".into()
+                };
+                if skipped > 0 {
+                    row.status += &format!(" ({skipped} degenerate/empty triangles skipped)");
                 }
             }
-            rows.push(row);
-            bar.inc(1);
-        }
-        // The line methods, drawing every edge, against f64 ray casting of the same view
-        // (the line check needs the depths of the scene as drawn).
-        if let Some(why) = c.no_lines {
-            for &m in &line_methods {
-                let method = m.instance(raster_core::EdgeSelection::All);
-                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    method.render_checked(&view)
-                }));
-                line_rows.push(crate::cmd::lines::LineRow {
-                    scene: c.name.clone(),
-                    method: m.name().into(),
-                    check: None,
-                    visible_px: 0.0,
-                    hidden_px: 0.0,
-                    ms: 0.0,
-                    pass: r.is_ok(),
-                    status: match r {
-                        Ok(Ok(_)) => format!("ran; not checked: {why}"),
-                        Ok(Err(e)) => format!("skipped: {e}"),
-                        Err(_) => "FAIL: panicked".into(),
-                    },
-                });
+            Err(_) => {
+                row.pass = false;
+                row.status = "FAIL: panicked".into();
             }
-        } else if !line_methods.is_empty() {
-            bar.set_message(format!("{} lines", c.name));
-            let own;
-            let visible = if c.reference.is_some() {
-                own = RayCast.render(&view).visible;
-                &own
-            } else {
-                &reference
-            };
-            line_rows.extend(crate::cmd::lines::check(
-                &c.name,
-                &view,
-                &line_methods,
-                visible,
-            ));
         }
     }
+    row
+}
+
+/// The line rows of a case outside the line check (`why`): each line method only run, and
+/// failed where it panics.
+fn unchecked_line_rows(
+    c: &Case,
+    why: &str,
+    view: &View<'_>,
+    line_methods: &[LineMethod],
+) -> Vec<LineRow> {
+    line_methods
+        .iter()
+        .map(|&m| {
+            let method = m.instance(raster_core::EdgeSelection::All);
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                method.render_checked(view)
+            }));
+            LineRow {
+                scene: c.name.clone(),
+                method: m.name().into(),
+                check: None,
+                visible_px: 0.0,
+                hidden_px: 0.0,
+                ms: 0.0,
+                pass: r.is_ok(),
+                status: match r {
+                    Ok(Ok(_)) => format!("ran; not checked: {why}"),
+                    Ok(Err(e)) => format!("skipped: {e}"),
+                    Err(_) => "FAIL: panicked".into(),
+                },
+            }
+        })
+        .collect()
+}
+
+/// Input beyond the supported range, refused with a clear error (a row each, failed where
+/// it is accepted): resolutions beyond the caps, a camera eye at 1e39, an OBJ coordinate at
+/// 1e39.
+fn refusals() -> Vec<Row> {
+    let refused = |case: String, result: std::result::Result<(), String>| {
+        let (status, pass) = match result {
+            Err(e) => (format!("refused: {e}"), true),
+            Ok(()) => ("FAIL: accepted".to_owned(), false),
+        };
+        Row {
+            status,
+            pass,
+            ..Row::new(case, "(all)".into())
+        }
+    };
+    let mut rows = Vec::new();
     // Resolution caps: requests beyond them are refused with a clear error.
     for (w, h) in [(16385, 16), (8193, 8193), (0, 5)] {
         let s = testkit::scenes::cornell_box(w, h);
-        let (status, pass) = match s.view() {
-            Err(e) => (format!("refused: {e}"), true),
-            Ok(_) => ("FAIL: accepted".to_owned(), false),
-        };
-        rows.push(Row {
-            case: format!("resolution {w}x{h}"),
-            method: "(all)".into(),
-            equal: 0,
-            ties: 0,
-            mismatches: 0,
-            error: 0.0,
-            status,
-            pass,
-        });
+        let r = s.view().map(|_| ()).map_err(|e| e.to_string());
+        rows.push(refused(format!("resolution {w}x{h}"), r));
     }
     // Beyond the supported range: refused with a clear error.
     let cam = testkit::scenes::cornell_box(8, 8).camera;
-    let refused = Camera::new(
+    let camera = Camera::new(
         DVec3::new(1e39, 0.0, 0.0),
         cam.target(),
         cam.up(),
@@ -421,44 +520,28 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
         cam.near(),
         cam.far(),
     );
-    rows.push(Row {
-        case: "camera eye at 1e39".into(),
-        method: "(all)".into(),
-        equal: 0,
-        ties: 0,
-        mismatches: 0,
-        error: 0.0,
-        pass: refused.is_err(),
-        status: match refused {
-            Err(e) => format!("refused: {e}"),
-            Ok(_) => "FAIL: accepted".into(),
-        },
-    });
+    let r = camera.map(|_| ()).map_err(|e| e.to_string());
+    rows.push(refused("camera eye at 1e39".into(), r));
     let obj = "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n";
     let mut b = raster_core::SceneBuilder::new();
     let src = raster_io::Memory::new().with("far.obj", obj);
     let loaded = raster_io::load_obj(&src, std::path::Path::new("far.obj"), &mut b);
-    rows.push(Row {
-        case: "OBJ coordinate 1e39".into(),
-        method: "(all)".into(),
-        equal: 0,
-        ties: 0,
-        mismatches: 0,
-        error: 0.0,
-        pass: loaded.is_err(),
-        status: match loaded {
-            Err(e) => format!("refused: {e}"),
-            Ok(_) => "FAIL: accepted".into(),
-        },
-    });
-    // Nearly coplanar stacks: the smallest gap each method resolves.
+    let r = loaded.map(|_| ()).map_err(|e| e.to_string());
+    rows.push(refused("OBJ coordinate 1e39".into(), r));
+    rows
+}
+
+/// Nearly coplanar stacks: the table of the smallest gap each method (and each of its knob
+/// variants) resolves; a failed row into `rows` for a default configuration of an exact
+/// method that leaves a gap above the tie band unresolved.
+fn coplanar_gaps(methods: &[Method], bar: &ProgressBar, rows: &mut Vec<Row>) -> String {
     let mut gaps =
         String::from("| method | smallest gap resolved (relative to depth) |\n|---|---:|\n");
     let mut gap_methods: Vec<(String, Box<dyn HiddenSurface>)> = methods
         .iter()
         .map(|m| (m.name().to_owned(), m.instance()))
         .collect();
-    for m in &methods {
+    for m in methods {
         gap_methods.extend(m.variants());
     }
     for (name, m) in &gap_methods {
@@ -473,30 +556,34 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
         // gap above the tie band; the storage variants and approximations are reported.
         if !ok && !name.contains('(') && m.exact() {
             rows.push(Row {
-                case: "coplanar stack".into(),
-                method: name.clone(),
-                equal: 0,
-                ties: 0,
                 mismatches: 1,
-                error: 0.0,
                 status: "FAIL: a gap above the tie band was not resolved".into(),
                 pass: false,
+                ..Row::new("coplanar stack".into(), name.clone())
             });
         }
     }
-    bar.finish_and_clear();
+    gaps
+}
+
+/// The Markdown table of case x method.
+fn table(rows: &[Row]) -> String {
     let mut table = String::from(
         "| case | method | equal | ties | mismatches | error | status |\n|---|---|---:|---:|---:|---:|---|\n",
     );
-    for r in &rows {
+    for r in rows {
         let _ = writeln!(
             table,
             "| {} | {} | {} | {} | {} | {:.2e} | {} |",
             r.case, r.method, r.equal, r.ties, r.mismatches, r.error, r.status
         );
     }
-    let lines_table = crate::cmd::lines::table(&line_rows);
-    let report = format!(
+    table
+}
+
+/// The report: the machine, the notes, the case table, the coplanar gaps and the line table.
+fn report(notes: &[String], table: &str, gaps: &str, lines_table: &str) -> String {
+    format!(
         "# cargo xtask stress\n\nMachine: {}. Reference: f64 ray casting (raycast). error = mismatches / covered pixels.\n\n{}\n\n{table}\n## Nearly coplanar faces\n\n{gaps}\n## Hidden lines (every edge, against f64 ray casting of the same view; at least {} each)\n\n{lines_table}",
         crate::cmd::bench::machine(),
         notes
@@ -505,22 +592,22 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
             .collect::<Vec<_>>()
             .join("\n"),
         crate::cmd::lines::THRESHOLD
-    );
-    out_raw!("{table}\n{gaps}\n{lines_table}");
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let p = out.join("report.md");
-    raster_io::write_atomic(&p, report.as_bytes())?;
-    let failed =
-        rows.iter().filter(|r| !r.pass).count() + line_rows.iter().filter(|r| !r.pass).count();
+    )
+}
+
+/// Prints the counts and the report's path `p`; failure on any failed row.
+fn summary(results: &Results, p: &Path) -> ExitCode {
+    let failed = results.rows.iter().filter(|r| !r.pass).count()
+        + results.line_rows.iter().filter(|r| !r.pass).count();
     out!(
         "{} rows, {} line rows, {failed} failed",
-        rows.len(),
-        line_rows.len()
+        results.rows.len(),
+        results.line_rows.len()
     );
     out!("wrote {}", p.display());
-    Ok(if failed == 0 {
+    if failed == 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
-    })
+    }
 }

@@ -4,13 +4,15 @@
 //! and a non-zero exit on any mismatch.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use raster_core::{View, VisibleSet};
 
+use crate::cmd::lines::LineRow;
 use crate::registry::line_method::LineMethod;
 use crate::registry::method::Method;
 use crate::scenes::{NamedShot, resolve, shared_models, shared_scene_files};
@@ -63,172 +65,253 @@ struct Row {
     ms: f64,
 }
 
-/// Runs `verify`.
+/// What a run collects: a row per scene and surface method, the line rows, and the files
+/// written.
+#[derive(Default)]
+struct Results {
+    rows: Vec<Row>,
+    line_rows: Vec<LineRow>,
+    written: Vec<PathBuf>,
+}
+
+/// Runs `verify`: choose the methods, gather the suite, verify each scene as it is loaded,
+/// then print the table, write the report and decide the exit code.
 pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
-    // `--lines` alone runs the line methods only.
-    let methods = if a.methods.is_empty() && !a.lines.is_empty() {
-        Vec::new()
-    } else {
-        Method::chosen(&a.methods)
-    };
-    let line_methods = crate::cmd::lines::chosen(&a.methods, &a.lines);
-    let mut line_rows = Vec::new();
+    let (methods, line_methods) = crate::cmd::lines::chosen_methods(&a.methods, &a.lines);
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| crate::scenes::out_dir().join("verify"));
-    let mut pending: Vec<Pending> = Vec::new();
-    let mut notes = Vec::new();
-    if a.scenes.is_empty() {
-        // The embedded models at their own scene size, the generated cases at --size.
-        for (name, ..) in testkit::embedded::MODELS {
-            let shot = testkit::embedded::load(name).expect("embedded").shot;
-            pending.push(Pending::Ready(Box::new(NamedShot {
-                name: name.replace('_', "-"),
-                shot,
-            })));
-        }
-        for c in testkit::scenes::generated(a.size, a.size) {
-            pending.push(Pending::Ready(Box::new(NamedShot {
-                name: c.name,
-                shot: c.shot,
-            })));
-        }
-        match shared_models() {
-            Some(dir) => {
-                let files = shared_scene_files()?;
-                notes.push(format!(
-                    "added {} scenes from {}",
-                    files.len(),
-                    dir.display()
-                ));
-                pending.extend(files.into_iter().map(Pending::File));
-            }
-            None => notes.push(
-                "../shared/models is not present: verifying the embedded and generated scenes only"
-                    .into(),
-            ),
-        }
-    } else {
-        for s in &a.scenes {
-            pending.push(Pending::Ready(Box::new(resolve(s)?)));
-        }
-    }
+    let (pending, notes) = suite(a)?;
     for n in &notes {
         out!("{n}");
     }
     let bar = ProgressBar::new((pending.len() * methods.len()) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("template"));
-    let mut rows = Vec::new();
-    let mut written = Vec::new();
+    let mut results = Results::default();
     let (width, height) = a.resolution.unzip();
     for p in pending {
-        let s = match p {
-            Pending::Ready(s) => *s,
-            Pending::File(f) => {
-                bar.set_message(format!("loading {}", f.display()));
-                NamedShot::load(&f)?
-            }
-        }
-        .sized(width, height);
-        let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
-        // Scene traits are computed once per scene; keep that out of the methods' times.
-        let _ = s.shot.scene.traits();
-        // Every render of this scene, kept: a method that is another's reference is
-        // rendered once, timed where it is first needed.
-        let mut rendered: Vec<(Method, raster_core::VisibleSet, f64)> = Vec::new();
-        let render = |m: Method, rendered: &mut Vec<(Method, raster_core::VisibleSet, f64)>| {
-            if let Some(i) = rendered.iter().position(|r| r.0 == m) {
-                return i;
-            }
-            bar.set_message(format!("{} {}", s.name, m.name()));
-            let t = Instant::now();
-            let v = m.instance().render(&view).visible;
-            rendered.push((m, v, t.elapsed().as_secs_f64() * 1e3));
-            rendered.len() - 1
-        };
-        for &m in &methods {
-            bar.set_message(format!("{} {}", s.name, m.name()));
-            let method = m.instance();
-            let reference_method = m.verify_reference(&s.shot);
-            let mut row = Row {
-                scene: s.name.clone(),
-                method: m.name(),
-                reference: reference_method.name(),
-                status: String::new(),
-                equal: 0,
-                ties: 0,
-                mismatches: 0,
-                ms: 0.0,
-            };
-            if let Some(req) = method.violation(&view) {
-                row.status = format!("skipped: outside domain ({req})");
-            } else if let Some(why) = m.too_costly(&s.shot) {
-                row.status = format!("skipped: too slow ({why})");
-            } else {
-                let i = render(m, &mut rendered);
-                let j = render(reference_method, &mut rendered);
-                row.ms = rendered[i].2;
-                let (r, reference) = (&rendered[i].1, &rendered[j].1);
-                let cmp = r.compare(reference, &view);
-                row.equal = cmp.equal;
-                row.ties = cmp.ties();
-                row.mismatches = cmp.mismatches;
-                row.status = if cmp.mismatches == 0 {
-                    "ok".into()
-                } else if !method.exact() {
-                    "approximate (reported, not failed)".into()
-                } else {
-                    "MISMATCH".into()
-                };
-                if cmp.mismatches > 0 {
-                    std::fs::create_dir_all(&out)
-                        .with_context(|| format!("creating {}", out.display()))?;
-                    let p = out.join(format!("{}-{}-diff.png", s.name, m.name()));
-                    raster_io::write_png_rgb8(&p, &cmp.diff_image(r))?;
-                    written.push(p);
-                }
-            }
-            rows.push(row);
-            bar.inc(1);
-        }
-        if !line_methods.is_empty() {
-            bar.set_message(format!("{} lines", s.name));
-            let z = render(Method::ZBuffer, &mut rendered);
-            line_rows.extend(crate::cmd::lines::check(
-                &s.name,
-                &view,
-                &line_methods,
-                &rendered[z].1,
-            ));
-        }
+        let s = load(p, &bar)?.sized(width, height);
+        verify_scene(&s, &methods, &line_methods, &out, &bar, &mut results)?;
     }
     bar.finish_and_clear();
+    let table = table(&results.rows, &results.line_rows);
+    out_raw!("{table}");
+    let report = write_report(&out, &notes, &table)?;
+    results.written.push(report);
+    Ok(summary(&results))
+}
+
+/// The scenes to verify, with notes on where they came from: those named, or the embedded
+/// models at their own scene size, the generated cases at `--size` and the scene files of
+/// ../shared/models where present.
+fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>)> {
+    let mut pending: Vec<Pending> = Vec::new();
+    let mut notes = Vec::new();
+    if !a.scenes.is_empty() {
+        for s in &a.scenes {
+            pending.push(Pending::Ready(Box::new(resolve(s)?)));
+        }
+        return Ok((pending, notes));
+    }
+    for (name, ..) in testkit::embedded::MODELS {
+        let shot = testkit::embedded::load(name).expect("embedded").shot;
+        pending.push(Pending::Ready(Box::new(NamedShot {
+            name: name.replace('_', "-"),
+            shot,
+        })));
+    }
+    for c in testkit::scenes::generated(a.size, a.size) {
+        pending.push(Pending::Ready(Box::new(NamedShot {
+            name: c.name,
+            shot: c.shot,
+        })));
+    }
+    match shared_models() {
+        Some(dir) => {
+            let files = shared_scene_files()?;
+            notes.push(format!(
+                "added {} scenes from {}",
+                files.len(),
+                dir.display()
+            ));
+            pending.extend(files.into_iter().map(Pending::File));
+        }
+        None => notes.push(
+            "../shared/models is not present: verifying the embedded and generated scenes only"
+                .into(),
+        ),
+    }
+    Ok((pending, notes))
+}
+
+/// The scene of `p`, loaded now where it is a file.
+fn load(p: Pending, bar: &ProgressBar) -> Result<NamedShot> {
+    Ok(match p {
+        Pending::Ready(s) => *s,
+        Pending::File(f) => {
+            bar.set_message(format!("loading {}", f.display()));
+            NamedShot::load(&f)?
+        }
+    })
+}
+
+/// Every render of one scene, kept: a method that is another's reference is rendered once,
+/// timed where it is first needed.
+struct Renders<'v, 's> {
+    name: &'v str,
+    view: &'v View<'s>,
+    bar: &'v ProgressBar,
+    /// The method, its visible set and its time (ms).
+    done: Vec<(Method, VisibleSet, f64)>,
+}
+
+impl Renders<'_, '_> {
+    /// The index in `done` of `m`'s render, rendered now where it has not run yet.
+    fn get(&mut self, m: Method) -> usize {
+        if let Some(i) = self.done.iter().position(|r| r.0 == m) {
+            return i;
+        }
+        self.bar.set_message(format!("{} {}", self.name, m.name()));
+        let t = Instant::now();
+        let v = m.instance().render(self.view).visible;
+        self.done.push((m, v, t.elapsed().as_secs_f64() * 1e3));
+        self.done.len() - 1
+    }
+}
+
+/// Every method on scene `s` against its reference, then the line methods against the
+/// z-buffer's visible set: their rows into `results`, diff images of mismatches into `out`.
+fn verify_scene(
+    s: &NamedShot,
+    methods: &[Method],
+    line_methods: &[LineMethod],
+    out: &Path,
+    bar: &ProgressBar,
+    results: &mut Results,
+) -> Result<()> {
+    let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
+    // Scene traits are computed once per scene; keep that out of the methods' times.
+    let _ = s.shot.scene.traits();
+    let mut renders = Renders {
+        name: &s.name,
+        view: &view,
+        bar,
+        done: Vec::new(),
+    };
+    for &m in methods {
+        bar.set_message(format!("{} {}", s.name, m.name()));
+        let row = verify_method(s, m, &mut renders, out, &mut results.written)?;
+        results.rows.push(row);
+        bar.inc(1);
+    }
+    if !line_methods.is_empty() {
+        bar.set_message(format!("{} lines", s.name));
+        let z = renders.get(Method::ZBuffer);
+        results.line_rows.extend(crate::cmd::lines::check(
+            &s.name,
+            &view,
+            line_methods,
+            &renders.done[z].1,
+        ));
+    }
+    Ok(())
+}
+
+/// Method `m` on scene `s` against its reference, where it is inside its domain and not too
+/// costly: its row, and the diff image of a mismatch written into `out` (its path into
+/// `written`).
+fn verify_method(
+    s: &NamedShot,
+    m: Method,
+    renders: &mut Renders<'_, '_>,
+    out: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<Row> {
+    let view = renders.view;
+    let method = m.instance();
+    let reference_method = m.verify_reference(&s.shot);
+    let mut row = Row {
+        scene: s.name.clone(),
+        method: m.name(),
+        reference: reference_method.name(),
+        status: String::new(),
+        equal: 0,
+        ties: 0,
+        mismatches: 0,
+        ms: 0.0,
+    };
+    if let Some(req) = method.violation(view) {
+        row.status = format!("skipped: outside domain ({req})");
+    } else if let Some(why) = m.too_costly(&s.shot) {
+        row.status = format!("skipped: too slow ({why})");
+    } else {
+        let i = renders.get(m);
+        let j = renders.get(reference_method);
+        row.ms = renders.done[i].2;
+        let (r, reference) = (&renders.done[i].1, &renders.done[j].1);
+        let cmp = r.compare(reference, view);
+        row.equal = cmp.equal;
+        row.ties = cmp.ties();
+        row.mismatches = cmp.mismatches;
+        row.status = if cmp.mismatches == 0 {
+            "ok".into()
+        } else if !method.exact() {
+            "approximate (reported, not failed)".into()
+        } else {
+            "MISMATCH".into()
+        };
+        if cmp.mismatches > 0 {
+            std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+            let p = out.join(format!("{}-{}-diff.png", s.name, m.name()));
+            raster_io::write_png_rgb8(&p, &cmp.diff_image(r))?;
+            written.push(p);
+        }
+    }
+    Ok(row)
+}
+
+/// The Markdown table of the surface rows, and of the line rows where there are any.
+fn table(rows: &[Row], line_rows: &[LineRow]) -> String {
     let mut table = String::from(
         "| scene | method | reference | equal | ties | mismatches | ms | status |\n|---|---|---|---:|---:|---:|---:|---|\n",
     );
-    for r in &rows {
+    for r in rows {
         let _ = writeln!(
             table,
             "| {} | {} | {} | {} | {} | {} | {:.1} | {} |",
             r.scene, r.method, r.reference, r.equal, r.ties, r.mismatches, r.ms, r.status
         );
     }
-    let lines_table = crate::cmd::lines::table(&line_rows);
+    let lines_table = crate::cmd::lines::table(line_rows);
     if !line_rows.is_empty() {
         table = format!(
             "{table}\n## Hidden lines (every edge, against the z-buffer's visible set; at least {} each)\n\n{lines_table}",
             crate::cmd::lines::THRESHOLD
         );
     }
-    out_raw!("{table}");
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    table
+}
+
+/// Writes `out/report.md` (the notes and the table); its path.
+fn write_report(out: &Path, notes: &[String], table: &str) -> Result<PathBuf> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let report = out.join("report.md");
     raster_io::write_atomic(
         &report,
         format!("# cargo xtask verify\n\n{}\n\n{table}", notes.join("\n")).as_bytes(),
     )?;
-    written.push(report);
+    Ok(report)
+}
+
+/// Prints the counts and the files written; failure on any mismatch of an exact method or
+/// any failed line check.
+fn summary(results: &Results) -> ExitCode {
+    let Results {
+        rows,
+        line_rows,
+        written,
+    } = results;
     let bad: u64 = rows
         .iter()
         .filter(|r| r.status == "MISMATCH")
@@ -242,7 +325,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         "{ran} runs, {} skipped, {bad} mismatched pixels (reference: raycast; raycast against raycast-brute, or zbuffer where brute force is too slow)",
         rows.len() - ran
     );
-    for w in &written {
+    for w in written {
         out!("wrote {}", w.display());
     }
     let line_ran = line_rows
@@ -256,9 +339,9 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             line_rows.len() - line_ran
         );
     }
-    Ok(if bad == 0 && line_failed == 0 {
+    if bad == 0 && line_failed == 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
-    })
+    }
 }
