@@ -148,30 +148,7 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
             m.curves(&ctx)?
         };
         for curve in curves {
-            let _ = writeln!(
-                md,
-                "\n## {} ({})\n\nReference: {}. Chart: `{}.png` ({} against {}).\n\n| variant | setting | {} | {} | time ms | error |\n|---|---|---:|---:|---:|---:|",
-                curve.title,
-                m.name(),
-                curve.reference,
-                curve.id,
-                curve.y_label,
-                curve.x_label,
-                curve.x_label,
-                curve.y_label
-            );
-            for p in &curve.points {
-                let _ = writeln!(
-                    md,
-                    "| {} | {} | {:.3} | {:.3} | {:.2} | {} |",
-                    p.variant, p.setting, p.x, p.y, p.time_ms, p.error
-                );
-                let _ = writeln!(
-                    csv,
-                    "{},{},{},{:.4},{},{:.6},{:.6}",
-                    curve.id, p.variant, p.setting, p.time_ms, p.error, p.x, p.y
-                );
-            }
+            write_curve(&mut md, &mut csv, m, &curve);
             let png = out.join(format!("{}.png", curve.id));
             chart(&curve, &png)?;
             written.push(png);
@@ -189,18 +166,53 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
         out!("wrote {}", w.display());
     }
     if a.criterion {
-        let mut cmd =
-            std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
-        cmd.current_dir(crate::scenes::root())
-            .args(["bench", "--workspace", "--bench", "*"]);
-        if a.quick {
-            cmd.args(["--", "--quick"]);
-        }
-        out!("running {cmd:?}");
-        let status = cmd.status().context("running cargo bench")?;
-        if !status.success() {
-            return Ok(ExitCode::FAILURE);
-        }
+        return criterion(a.quick);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The Markdown table of `curve` (of target `m`) into `md`, its CSV rows into `csv`.
+fn write_curve(md: &mut String, csv: &mut String, m: Target, curve: &Curve) {
+    let _ = writeln!(
+        md,
+        "\n## {} ({})\n\nReference: {}. Chart: `{}.png` ({} against {}).\n\n| variant | setting | {} | {} | time ms | error |\n|---|---|---:|---:|---:|---:|",
+        curve.title,
+        m.name(),
+        curve.reference,
+        curve.id,
+        curve.y_label,
+        curve.x_label,
+        curve.x_label,
+        curve.y_label
+    );
+    for p in &curve.points {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.3} | {:.3} | {:.2} | {} |",
+            p.variant, p.setting, p.x, p.y, p.time_ms, p.error
+        );
+        let _ = writeln!(
+            csv,
+            "{},{},{},{:.4},{},{:.6},{:.6}",
+            curve.id, p.variant, p.setting, p.time_ms, p.error, p.x, p.y
+        );
+    }
+}
+
+/// `--criterion`: every crate's criterion benches (`cargo bench --workspace --bench '*'`,
+/// `-- --quick` with `quick`); failure where they fail.
+fn criterion(quick: bool) -> Result<ExitCode> {
+    let mut cmd =
+        std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    cmd.current_dir(crate::scenes::root())
+        .args(["bench", "--workspace", "--bench", "*"]);
+    if quick {
+        cmd.args(["--", "--quick"]);
+    }
+    out!("running {cmd:?}");
+    let status = cmd.status().context("running cargo bench")?;
+    if !status.success() {
+        return Ok(ExitCode::FAILURE);
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use anyhow::Result;
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 
 use crate::curves::vocab::Curve;
@@ -62,6 +63,52 @@ fn short(s: &str) -> String {
     }
 }
 
+/// A chart value: positive, for log axes.
+fn pos(v: f64) -> f64 {
+    v.max(1e-6)
+}
+
+/// The axes of a curve's chart: which are logarithmic, and the ranges (x linear and log, y).
+struct Axes {
+    x_log: bool,
+    y_log: bool,
+    xr: std::ops::Range<f64>,
+    xl: std::ops::Range<f64>,
+    yr: std::ops::Range<f64>,
+}
+
+/// The axes of `curve`: logarithmic only over more than a decade (x also only where the curve
+/// asks for it), padded around the points.
+fn axes(curve: &Curve) -> Axes {
+    let xs: Vec<f64> = curve.points.iter().map(|p| pos(p.x)).collect();
+    let ys: Vec<f64> = curve.points.iter().map(|p| pos(p.y)).collect();
+    let (x0, x1) = xs
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+    let (y0, y1) = ys
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &y| (a.min(y), b.max(y)));
+    // Log axes only over more than a decade: a narrower log range gets one tick or none.
+    let y_log = y1 / y0 > 10.0;
+    let x_log = curve.x_log && x1 / x0 > 10.0;
+    let ypad = ((y1 - y0) * 0.1).max(y1 * 0.05).max(1e-6);
+    let yr = if y_log {
+        (y0 / 1.5)..(y1 * 1.5)
+    } else {
+        (y0 - ypad).max(0.0)..(y1 + ypad)
+    };
+    let xpad = ((x1 - x0) * 0.1).max(x1 * 0.05).max(1e-3);
+    let xr = (x0 - xpad).max(0.0)..x1 + xpad;
+    let xl = (x0 / 1.5)..(x1 * 1.5);
+    Axes {
+        x_log,
+        y_log,
+        xr,
+        xl,
+        yr,
+    }
+}
+
 /// Draws a curve as a PNG: one line per variant, its points joined in the order they were
 /// measured and each labelled with its setting; an axis is logarithmic where its values span
 /// more than a decade (and, for x, the curve asks for it), with eight value ticks a side.
@@ -72,120 +119,44 @@ pub fn chart(curve: &Curve, path: &Path) -> Result<()> {
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let pos = |v: f64| v.max(1e-6);
-        let xs: Vec<f64> = curve.points.iter().map(|p| pos(p.x)).collect();
-        let ys: Vec<f64> = curve.points.iter().map(|p| pos(p.y)).collect();
-        let (x0, x1) = xs
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-        let (y0, y1) = ys
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), &y| (a.min(y), b.max(y)));
-        // Log axes only over more than a decade: a narrower log range gets one tick or none.
-        let y_log = y1 / y0 > 10.0;
-        let x_log = curve.x_log && x1 / x0 > 10.0;
-        let ypad = ((y1 - y0) * 0.1).max(y1 * 0.05).max(1e-6);
-        let yr = if y_log {
-            (y0 / 1.5)..(y1 * 1.5)
-        } else {
-            (y0 - ypad).max(0.0)..(y1 + ypad)
-        };
-        let mut variants: Vec<String> = Vec::new();
-        for p in &curve.points {
-            if !variants.contains(&p.variant) {
-                variants.push(p.variant.clone());
-            }
-        }
-        macro_rules! draw {
-            ($chart:expr) => {{
-                let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .x_desc(curve.x_label)
-                    .y_desc(curve.y_label)
-                    .x_labels(8)
-                    .y_labels(8)
-                    .x_label_formatter(&|v| tick(*v))
-                    .y_label_formatter(&|v| tick(*v))
-                    .draw()
-                    .map_err(|e| anyhow::anyhow!("{e}"))?;
-                for (i, v) in variants.iter().enumerate() {
-                    let color = Palette99::pick(i).to_rgba();
-                    let pts: Vec<(f64, f64)> = curve
-                        .points
-                        .iter()
-                        .filter(|p| &p.variant == v)
-                        .map(|p| (pos(p.x), pos(p.y)))
-                        .collect();
-                    // Points are joined in the order of their knob setting, as measured.
-                    chart
-                        .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-                        .map_err(|e| anyhow::anyhow!("{e}"))?
-                        .label(v.clone())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-                        });
-                    chart
-                        .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
-                        .map_err(|e| anyhow::anyhow!("{e}"))?;
-                    // Every point labelled with its setting.
-                    let labels: Vec<((f64, f64), String)> = curve
-                        .points
-                        .iter()
-                        .filter(|p| &p.variant == v)
-                        .map(|p| ((pos(p.x), pos(p.y)), short(&p.setting)))
-                        .collect();
-                    chart
-                        .draw_series(labels.into_iter().map(|(p, s)| {
-                            EmptyElement::at(p)
-                                + Text::new(
-                                    s,
-                                    (5, -12),
-                                    ("sans-serif", 11).into_font().color(&color),
-                                )
-                        }))
-                        .map_err(|e| anyhow::anyhow!("{e}"))?;
-                }
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .position(SeriesLabelPosition::LowerRight)
-                    .draw()
-                    .map_err(|e| anyhow::anyhow!("{e}"))?;
-            }};
-        }
+        let Axes {
+            x_log,
+            y_log,
+            xr,
+            xl,
+            yr,
+        } = axes(curve);
         let mut builder = ChartBuilder::on(&root);
         builder
             .caption(&curve.title, ("sans-serif", 20))
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(70);
-        let xpad = ((x1 - x0) * 0.1).max(x1 * 0.05).max(1e-3);
-        let xr = (x0 - xpad).max(0.0)..x1 + xpad;
-        let xl = (x0 / 1.5)..(x1 * 1.5);
         let e = |e: plotters::drawing::DrawingAreaErrorKind<_>| anyhow::anyhow!("{e}");
         let (xt, yt) = (log_ticks(xl.start, xl.end), log_ticks(yr.start, yr.end));
         match (x_log, y_log) {
-            (true, true) => draw!(
+            (true, true) => draw(
                 builder
                     .build_cartesian_2d(
                         xl.log_scale().with_key_points(xt),
-                        yr.log_scale().with_key_points(yt)
+                        yr.log_scale().with_key_points(yt),
                     )
-                    .map_err(e)?
-            ),
-            (true, false) => draw!(
+                    .map_err(e)?,
+                curve,
+            )?,
+            (true, false) => draw(
                 builder
                     .build_cartesian_2d(xl.log_scale().with_key_points(xt), yr)
-                    .map_err(e)?
-            ),
-            (false, true) => draw!(
+                    .map_err(e)?,
+                curve,
+            )?,
+            (false, true) => draw(
                 builder
                     .build_cartesian_2d(xr, yr.log_scale().with_key_points(yt))
-                    .map_err(e)?
-            ),
-            (false, false) => draw!(builder.build_cartesian_2d(xr, yr).map_err(e)?),
+                    .map_err(e)?,
+                curve,
+            )?,
+            (false, false) => draw(builder.build_cartesian_2d(xr, yr).map_err(e)?, curve)?,
         }
         root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
     }
@@ -196,5 +167,74 @@ pub fn chart(curve: &Curve, path: &Path) -> Result<()> {
     )
     .expect("size");
     raster_io::write_png_rgb8(path, &img)?;
+    Ok(())
+}
+
+/// Draws the mesh, one line of labelled points per variant of `curve` (in order of first
+/// appearance), and the legend onto `chart`.
+fn draw<'a, 'b: 'a, X, Y>(
+    mut chart: ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>,
+    curve: &Curve,
+) -> Result<()>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let mut variants: Vec<String> = Vec::new();
+    for p in &curve.points {
+        if !variants.contains(&p.variant) {
+            variants.push(p.variant.clone());
+        }
+    }
+    chart
+        .configure_mesh()
+        .x_desc(curve.x_label)
+        .y_desc(curve.y_label)
+        .x_labels(8)
+        .y_labels(8)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .draw()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    for (i, v) in variants.iter().enumerate() {
+        let color = Palette99::pick(i).to_rgba();
+        let pts: Vec<(f64, f64)> = curve
+            .points
+            .iter()
+            .filter(|p| &p.variant == v)
+            .map(|p| (pos(p.x), pos(p.y)))
+            .collect();
+        // Points are joined in the order of their knob setting, as measured.
+        chart
+            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+            .map_err(|e| anyhow::anyhow!("{e}"))?
+            .label(v.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        // Every point labelled with its setting.
+        let labels: Vec<((f64, f64), String)> = curve
+            .points
+            .iter()
+            .filter(|p| &p.variant == v)
+            .map(|p| ((pos(p.x), pos(p.y)), short(&p.setting)))
+            .collect();
+        chart
+            .draw_series(labels.into_iter().map(|(p, s)| {
+                EmptyElement::at(p)
+                    + Text::new(s, (5, -12), ("sans-serif", 11).into_font().color(&color))
+            }))
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `cargo xtask render`: one scene, one method, a PNG (and on request the id and depth maps),
 //! optionally timed.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -579,37 +579,11 @@ fn run_radiosity(a: &RenderArgs) -> Result<ExitCode> {
             a.save.is_none() && a.faces.is_none(),
             "--load displays a saved solution: --save and --faces need a solve"
         );
-        let file = raster_io::read_solution(&raster_io::FileSystem, load)?;
-        let positions: Vec<glam::DVec3> = file
-            .positions
-            .iter()
-            .map(|p| glam::DVec3::from(*p))
-            .collect();
-        let tris: Vec<[u32; 3]> = file.patches.iter().map(|p| p.vertices).collect();
-        let corners: Vec<[[f32; 3]; 3]> = file.patches.iter().map(|p| p.corners).collect();
-        let start = Instant::now();
-        let img =
-            radiosity::display::render_patches(&positions, &tris, &corners, &s.shot.camera, w, h)
-                .with_context(|| format!("{}", load.display()))?;
-        raster_io::write_image(&out, &img)?;
-        out!(
-            "displayed {} ({} patches) at {w}x{h} in {:.1} ms, without solving",
-            load.display(),
-            tris.len(),
-            start.elapsed().as_secs_f64() * 1e3
-        );
-        out!("wrote {}", out.display());
+        display_saved(load, &s.shot.camera, w, h, &out)?;
         return Ok(ExitCode::SUCCESS);
     }
     let options = radiosity_options(a, &s.shot.scene)?;
-    let bar = indicatif::ProgressBar::new_spinner();
-    bar.enable_steady_tick(std::time::Duration::from_millis(200));
-    let start = Instant::now();
-    let solution = radiosity::Solution::solve_with_progress(&s.shot.scene, &options, &|stage| {
-        bar.set_message(stage.to_owned());
-    })?;
-    let solve_ms = start.elapsed().as_secs_f64() * 1e3;
-    bar.finish_and_clear();
+    let (solution, solve_ms) = solve(&s.shot.scene, &options)?;
     let t = Instant::now();
     let img = solution.render(&s.shot.camera, w, h)?;
     let display_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -642,50 +616,106 @@ fn run_radiosity(a: &RenderArgs) -> Result<ExitCode> {
     }
     out!("wrote {}", out.display());
     if let Some(p) = &a.faces {
-        let mut csv = String::from("face,area,r,g,b\n");
-        for (f, (area, b)) in solution
-            .face_means(s.shot.scene.face_count())
-            .iter()
-            .enumerate()
-        {
-            csv += &format!("{f},{area},{},{},{}\n", b[0], b[1], b[2]);
-        }
-        raster_io::write_atomic(p, csv.as_bytes())?;
-        out!("wrote {} (one row per face)", p.display());
+        write_face_means(p, &solution, s.shot.scene.face_count())?;
     }
     if let Some(p) = &a.save {
-        let file = raster_io::SolutionFile {
-            positions: solution
-                .mesh
-                .positions
-                .iter()
-                .map(|p| p.to_array())
-                .collect(),
-            patches: solution
-                .mesh
-                .patches
-                .iter()
-                .zip(&solution.rgb)
-                .zip(&solution.corners)
-                .map(|((p, b), c)| raster_io::SolutionPatch {
-                    vertices: p.vertices,
-                    face: p.face,
-                    area: p.area,
-                    radiosity: *b,
-                    corners: *c,
-                })
-                .collect(),
-        };
-        raster_io::write_solution(p, &file)?;
-        out!(
-            "wrote {} (the solution: --load it to display other views)",
-            p.display()
-        );
+        save_solution(p, &solution)?;
     }
     Ok(ExitCode::SUCCESS)
 }
 
-/// Runs `render`.
+/// `--load`: displays the saved solution `load` from `camera` at `w` x `h` into `out`,
+/// without solving.
+fn display_saved(
+    load: &Path,
+    camera: &raster_core::Camera,
+    w: u32,
+    h: u32,
+    out: &Path,
+) -> Result<()> {
+    let file = raster_io::read_solution(&raster_io::FileSystem, load)?;
+    let positions: Vec<glam::DVec3> = file
+        .positions
+        .iter()
+        .map(|p| glam::DVec3::from(*p))
+        .collect();
+    let tris: Vec<[u32; 3]> = file.patches.iter().map(|p| p.vertices).collect();
+    let corners: Vec<[[f32; 3]; 3]> = file.patches.iter().map(|p| p.corners).collect();
+    let start = Instant::now();
+    let img = radiosity::display::render_patches(&positions, &tris, &corners, camera, w, h)
+        .with_context(|| format!("{}", load.display()))?;
+    raster_io::write_image(out, &img)?;
+    out!(
+        "displayed {} ({} patches) at {w}x{h} in {:.1} ms, without solving",
+        load.display(),
+        tris.len(),
+        start.elapsed().as_secs_f64() * 1e3
+    );
+    out!("wrote {}", out.display());
+    Ok(())
+}
+
+/// Solves radiosity on `scene`, the stage on a spinner: the solution and the time (ms).
+fn solve(
+    scene: &raster_core::Scene,
+    options: &radiosity::Options,
+) -> Result<(radiosity::Solution, f64)> {
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let start = Instant::now();
+    let solution = radiosity::Solution::solve_with_progress(scene, options, &|stage| {
+        bar.set_message(stage.to_owned());
+    })?;
+    let solve_ms = start.elapsed().as_secs_f64() * 1e3;
+    bar.finish_and_clear();
+    Ok((solution, solve_ms))
+}
+
+/// `--faces`: one CSV row per face (face id, area, mean radiosity R G B).
+fn write_face_means(p: &Path, solution: &radiosity::Solution, faces: usize) -> Result<()> {
+    let mut csv = String::from("face,area,r,g,b\n");
+    for (f, (area, b)) in solution.face_means(faces).iter().enumerate() {
+        csv += &format!("{f},{area},{},{},{}\n", b[0], b[1], b[2]);
+    }
+    raster_io::write_atomic(p, csv.as_bytes())?;
+    out!("wrote {} (one row per face)", p.display());
+    Ok(())
+}
+
+/// `--save`: the solution, to display later with `--load`.
+fn save_solution(p: &Path, solution: &radiosity::Solution) -> Result<()> {
+    let file = raster_io::SolutionFile {
+        positions: solution
+            .mesh
+            .positions
+            .iter()
+            .map(|p| p.to_array())
+            .collect(),
+        patches: solution
+            .mesh
+            .patches
+            .iter()
+            .zip(&solution.rgb)
+            .zip(&solution.corners)
+            .map(|((p, b), c)| raster_io::SolutionPatch {
+                vertices: p.vertices,
+                face: p.face,
+                area: p.area,
+                radiosity: *b,
+                corners: *c,
+            })
+            .collect(),
+    };
+    raster_io::write_solution(p, &file)?;
+    out!(
+        "wrote {} (the solution: --load it to display other views)",
+        p.display()
+    );
+    Ok(())
+}
+
+/// Runs `render`: a line drawing (`--lines`), global illumination (`--global`), or a
+/// hidden-surface method's visible set, shaded.
 pub fn run(a: &RenderArgs) -> Result<ExitCode> {
     if let Some(c) = a.crease {
         anyhow::ensure!(
@@ -708,19 +738,13 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
             "--load, --save, --faces, --eye and --target belong to --global radiosity"
         ),
     }
-    check_output(a, &["png", "exr"], IMAGE_TYPES)?;
-    if a.transparency {
-        anyhow::ensure!(
-            a.method == Method::OBuffer,
-            "--transparency composites the O-buffer's lists: use --method obuffer"
-        );
-    }
-    if a.svg.is_some() {
-        anyhow::ensure!(
-            a.method == Method::WeilerAtherton,
-            "--svg writes Weiler-Atherton's visible fragments: use --method weiler-atherton"
-        );
-    }
+    run_surfaces(a)
+}
+
+/// Runs `render` with a hidden-surface method: the visible set (timed with `--time`),
+/// shaded (composited with `--transparency`) into the image, then the files asked for.
+fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
+    check_surface_args(a)?;
     let s = resolve(&a.scene)?.sized(a.width, a.height);
     let shader = shading_local::Shader::new(&s.shot.scene, a.shade_options())
         .map_err(|e| anyhow::anyhow!("--spectral: {e}"))?;
@@ -768,12 +792,42 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
         shaded.report
     );
     out!("wrote {}", out.display());
+    write_maps(a, &view, &rendered.visible)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The arguments of a surface render that need one method: `-o` an image, `--transparency`
+/// the O-buffer, `--svg` Weiler-Atherton.
+fn check_surface_args(a: &RenderArgs) -> Result<()> {
+    check_output(a, &["png", "exr"], IMAGE_TYPES)?;
+    if a.transparency {
+        anyhow::ensure!(
+            a.method == Method::OBuffer,
+            "--transparency composites the O-buffer's lists: use --method obuffer"
+        );
+    }
+    if a.svg.is_some() {
+        anyhow::ensure!(
+            a.method == Method::WeilerAtherton,
+            "--svg writes Weiler-Atherton's visible fragments: use --method weiler-atherton"
+        );
+    }
+    Ok(())
+}
+
+/// `--ids`, `--svg` and `--depth`: the id map, the visible fragments and the depth map of
+/// a surface render.
+fn write_maps(
+    a: &RenderArgs,
+    view: &raster_core::View<'_>,
+    visible: &raster_core::VisibleSet,
+) -> Result<()> {
     if let Some(p) = &a.ids {
-        raster_io::write_ids_png(p, rendered.visible.ids())?;
+        raster_io::write_ids_png(p, visible.ids())?;
         out!("wrote {} (id map)", p.display());
     }
     if let Some(p) = &a.svg {
-        let (frags, _) = visibility_image::WeilerAtherton::fragments(&view);
+        let (frags, _) = visibility_image::WeilerAtherton::fragments(view);
         let regions: Vec<raster_io::SvgRegion> = frags
             .iter()
             .map(|f| raster_io::SvgRegion {
@@ -785,8 +839,8 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
         out!("wrote {} ({} fragments)", p.display(), regions.len());
     }
     if let Some(p) = &a.depth {
-        raster_io::write_depth(p, rendered.visible.depth())?;
+        raster_io::write_depth(p, visible.depth())?;
         out!("wrote {} (depth, f32 little-endian)", p.display());
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
