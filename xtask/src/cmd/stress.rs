@@ -1,7 +1,7 @@
 //! `cargo xtask stress`: the numerical stability suite. Every registered method on every
 //! case, compared with f64 ray casting; a table of case x method, and a non-zero exit where
-//! a method fails a case inside its domain. Register a new method's cases in
-//! [`Method`] (its domain decides where it must pass).
+//! a method fails a case inside its domain. Register a new method's cases in [`Method`] (its
+//! domain decides where it must pass).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
