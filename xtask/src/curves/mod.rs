@@ -9,7 +9,7 @@
 //! This file only declares the modules: a file here names the item's own file
 //! (`crate::curves::vocab::Curve`), never a re-export of this one.
 
-pub mod image;
+pub mod image_space;
 pub mod list;
 pub mod object;
 pub mod radiosity;

@@ -142,22 +142,22 @@ impl Method {
     /// The run-time-against-error curves of this method's quality knobs (`cargo xtask
     /// bench`): register a new method's curves here.
     pub fn curves(self, ctx: &Ctx) -> anyhow::Result<Vec<Curve>> {
-        use crate::curves::{image, list, object, raytrace};
+        use crate::curves::{image_space, list, object, raytrace};
         Ok(match self {
             Method::ZBuffer => vec![
-                image::depth_storage_curve(ctx)?,
-                image::saved_background_curve(ctx)?,
+                image_space::depth_storage_curve(ctx)?,
+                image_space::saved_background_curve(ctx)?,
             ],
-            Method::RayCast => vec![image::bvh_preset_curve(ctx)?],
-            Method::RayCastBrute => vec![image::brute_curve(ctx)?],
-            Method::Scanline => image::growth_curves(ctx, self.instance().as_ref())?,
+            Method::RayCast => vec![image_space::bvh_preset_curve(ctx)?],
+            Method::RayCastBrute => vec![image_space::brute_curve(ctx)?],
+            Method::Scanline => image_space::growth_curves(ctx, self.instance().as_ref())?,
             Method::Warnock => {
-                let mut v = image::growth_curves(ctx, self.instance().as_ref())?;
-                v.push(image::warnock_coverage_curve(ctx)?);
+                let mut v = image_space::growth_curves(ctx, self.instance().as_ref())?;
+                v.push(image_space::warnock_coverage_curve(ctx)?);
                 v
             }
             Method::WeilerAtherton | Method::OBuffer => {
-                image::growth_curves(ctx, self.instance().as_ref())?
+                image_space::growth_curves(ctx, self.instance().as_ref())?
             }
             Method::OBufferCsg | Method::RayCastCsg => Vec::new(),
             Method::Bsp => vec![list::bsp_split_curve(ctx)?, list::fly_through_curve(ctx)?],
