@@ -1,6 +1,6 @@
 //! Invariants across crates: face ids survive clipping and triangulation; translating a
 //! scene by 1e6 or scaling it by 1e-4 leaves its visible set unchanged but for ties (thread
-//! counts: `xtask/src/methods.rs`, over the registry itself).
+//! counts: `xtask/src/registry/method.rs`, over the registry itself).
 
 use std::collections::BTreeSet;
 

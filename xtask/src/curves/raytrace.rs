@@ -9,7 +9,7 @@ use anyhow::Result;
 use raster_core::{Buffer, Shot};
 use raytrace::{TraceOptions, Tracer};
 
-use crate::curves::{Ctx, Curve, Point, time_median};
+use crate::curves::vocab::{Ctx, Curve, Point, time_median};
 
 /// Root-mean-square difference of two linear RGB images, over every channel.
 fn rmse(a: &Buffer<[f32; 3]>, b: &Buffer<[f32; 3]>) -> f64 {
@@ -204,9 +204,7 @@ pub fn throughput_curve(ctx: &Ctx) -> Result<Curve> {
         Some(dir) => {
             for n in names {
                 let p = dir.join(format!("{n}.toml"));
-                let mut s = raster_io::load_scene(&p)?.shot;
-                s.width = w;
-                s.height = h;
+                let s = crate::scenes::load_shot(&p, w, h)?;
                 scenes.push(((*n).to_owned(), s, Some(p)));
             }
         }

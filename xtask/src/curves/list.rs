@@ -8,16 +8,14 @@ use raster_core::{HiddenSurface, Shot};
 use visibility_image::RayCast;
 use visibility_list_priority::{Bsp, BspParams, BspTree, Sources};
 
-use crate::curves::{Ctx, Curve, Point, time_median};
+use crate::curves::vocab::{Ctx, Curve, Point, time_median};
 
 /// A model of ../shared/models at `size` x `size`, or None without them.
 fn shared(name: &str, size: u32) -> Result<Option<Shot>> {
     let Some(dir) = crate::scenes::shared_models() else {
         return Ok(None);
     };
-    let mut s = raster_io::load_scene(&dir.join(format!("{name}.toml")))?.shot;
-    s.width = size;
-    s.height = size;
+    let s = crate::scenes::load_shot(&dir.join(format!("{name}.toml")), size, size)?;
     Ok(Some(s))
 }
 
