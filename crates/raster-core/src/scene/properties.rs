@@ -88,10 +88,7 @@ impl SceneTraits {
         let mut non_planar = 0;
         for f in 0..scene.face_count() as u32 {
             let v = scene.face_vertices(f);
-            let p: Vec<DVec3> = v
-                .iter()
-                .map(|&i| scene.position(i))
-                .collect();
+            let p: Vec<DVec3> = v.iter().map(|&i| scene.position(i)).collect();
             let n = newell_normal(&p);
             let repeated = (0..v.len()).any(|i| v[i] == v[(i + 1) % v.len()]);
             if repeated || n == DVec3::ZERO {
