@@ -289,6 +289,9 @@ fn import_graph(files: &BTreeMap<String, String>) -> BTreeMap<String, BTreeSet<S
                 {
                     continue;
                 }
+                if s[..at].trim_end().ends_with("(in") {
+                    continue; // a visibility, `pub(in crate::a)`: no import
+                }
                 let len = s[at..]
                     .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
                     .unwrap_or(s.len() - at);
@@ -328,12 +331,22 @@ fn import_graph(files: &BTreeMap<String, String>) -> BTreeMap<String, BTreeSet<S
         }
         // `mod child;` declarations.
         for line in s.lines() {
-            let l = line.trim_start();
-            let l = l
-                .strip_prefix("pub(crate) ")
-                .or_else(|| l.strip_prefix("pub(super) "))
-                .or_else(|| l.strip_prefix("pub "))
-                .unwrap_or(l);
+            let mut l = line.trim_start();
+            // Attributes on the same line (`#[cfg(test)] mod tests;`).
+            while l.starts_with("#[") {
+                match l.find(']') {
+                    Some(e) => l = l[e + 1..].trim_start(),
+                    None => break,
+                }
+            }
+            // Any visibility: `pub`, `pub(crate)`, `pub(in a::b)`, `pub(self)`.
+            if let Some(rest) = l.strip_prefix("pub") {
+                let rest = rest.trim_start();
+                l = match rest.strip_prefix('(') {
+                    Some(r) => r.find(')').map_or(rest, |e| r[e + 1..].trim_start()),
+                    None => rest,
+                };
+            }
             if let Some(name) = l
                 .strip_prefix("mod ")
                 .and_then(|r| r.trim().strip_suffix(';'))
@@ -458,6 +471,38 @@ fn layer_violations(files: &BTreeMap<String, String>) -> Vec<(String, String)> {
             }
             paths.push(s[at..at + len].to_owned());
         }
+        // `super::` paths, made absolute from the file's module (a `super::` inside an
+        // inline module of the file first leaves that module).
+        let module: Vec<&str> = {
+            let mut m: Vec<&str> = rel.trim_end_matches(".rs").split('/').collect();
+            if m.last() == Some(&"mod") {
+                m.pop();
+            }
+            m
+        };
+        let spans = inline_modules(&s);
+        for (at, _) in s.match_indices("super::") {
+            let before = at.checked_sub(1).map(|i| s.as_bytes()[i]);
+            if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == b'_' || c == b':') {
+                continue;
+            }
+            let len = s[at..]
+                .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
+                .unwrap_or(s.len() - at);
+            let mut segs: Vec<&str> = s[at..at + len].trim_end_matches(':').split("::").collect();
+            let mut up = 0;
+            while segs.first() == Some(&"super") {
+                segs.remove(0);
+                up += 1;
+            }
+            let inline = spans.iter().filter(|&&(a, b)| a <= at && at <= b).count();
+            if up <= inline {
+                continue;
+            }
+            let base = &module[..module.len().saturating_sub(up - inline)];
+            let abs: Vec<&str> = base.iter().copied().chain(segs).collect();
+            paths.push(format!("crate::{}", abs.join("::")));
+        }
         for p in paths {
             let Some(rest) = p.strip_prefix("crate::") else {
                 continue;
@@ -515,15 +560,33 @@ fn raster_core_layers_import_only_downward() {
             "{mod_rs} says in its //! what it holds and what it may import"
         );
     }
-    let layered = files
+    let unlayered: Vec<&String> = files
         .keys()
-        .filter(|f| LAYERS.iter().any(|(l, _)| f.starts_with(&format!("{l}/"))))
-        .count();
-    assert!(
-        layered + 2 >= files.len(),
-        "every file but lib.rs and compat.rs sits in a layer: {:?}",
-        files.keys().collect::<Vec<_>>()
+        .filter(|f| !LAYERS.iter().any(|(l, _)| f.starts_with(&format!("{l}/"))))
+        .collect();
+    assert_eq!(
+        unlayered,
+        ["compat.rs", "lib.rs"],
+        "every file but lib.rs and compat.rs sits in a layer"
     );
+    // Each layer's "May import" sentence names exactly the layers the rule allows.
+    for (layer, allowed) in LAYERS {
+        let text = &files[&format!("{layer}/mod.rs")];
+        let from = text.find("May import:").unwrap() + "May import:".len();
+        let sentence = &text[from..];
+        let end = sentence
+            .find(".\n")
+            .or_else(|| sentence.find(". "))
+            .unwrap_or(sentence.len());
+        for (other, _) in LAYERS.iter().filter(|(o, _)| *o != layer) {
+            let named = sentence[..end].contains(&format!("crate::{other}`"));
+            assert_eq!(
+                named,
+                allowed.contains(other),
+                "{layer}/mod.rs: its \"May import\" sentence and the rule disagree on {other}"
+            );
+        }
+    }
     let bad = layer_violations(&files);
     assert!(bad.is_empty(), "imports against the layer order: {bad:?}");
 }
@@ -592,11 +655,34 @@ fn the_checks_catch_circles_and_upward_imports() {
             "//! v\nuse crate::scene::world::Scene;\nuse crate::ray::{Bvh, Hit};\n",
         ),
     ]);
+    let mut layers = layers;
+    layers.insert(
+        "ray/slab.rs".to_owned(),
+        "//! s\nuse super::super::scene::world::Scene;\npub(in crate::ray) fn f() {}\n".to_owned(),
+    );
     let bad = layer_violations(&layers);
     let files: Vec<&str> = bad.iter().map(|(f, _)| f.as_str()).collect();
     assert_eq!(
         files,
-        ["geom/plane.rs", "ray/bvh.rs", "scene/mesh.rs"],
+        [
+            "geom/plane.rs",
+            "ray/bvh.rs",
+            "ray/slab.rs",
+            "scene/mesh.rs"
+        ],
         "{bad:?}"
     );
+    // A `#[cfg(test)] mod x;` on one line is an edge; `pub(in crate::a)` is none.
+    let cfg_mod = tree(&[
+        ("lib.rs", "//! x\nmod a;\n"),
+        ("a/mod.rs", "//! a\n#[cfg(test)] mod t;\npub fn f() {}\n"),
+        ("a/t.rs", "//! t\nuse crate::a::f;\n"),
+    ]);
+    assert_eq!(circles(&import_graph(&cfg_mod)).len(), 1);
+    let restricted = tree(&[
+        ("lib.rs", "//! x\nmod a;\n"),
+        ("a/mod.rs", "//! a\nmod b;\n"),
+        ("a/b.rs", "//! b\npub(in crate::a) fn f() {}\n"),
+    ]);
+    assert!(circles(&import_graph(&restricted)).is_empty());
 }

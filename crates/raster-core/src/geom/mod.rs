@@ -6,7 +6,7 @@
 //! ray: these are the shapes and tests the layers above build on. Files import one another
 //! directly (`crate::geom::plane`), never through this module's re-exports:
 //! `predicates` and `triangulate` import nothing, `plane` imports both, `polygon` imports
-//! `plane` and `predicates`, `bounds` and `clip` only [`crate::numeric`].
+//! `plane`, `predicates` and `triangulate`, `bounds` and `clip` only [`crate::numeric`].
 
 pub(crate) mod bounds;
 pub(crate) mod clip;

@@ -12,7 +12,7 @@
 //! bounds of primary rays), `slab` (boxes and slab tests), `triangles` (triangle sets, hits,
 //! brute force) and `watertight` (the ray–triangle test). Within the folder a file imports
 //! only files below it in that list's dependency order (watertight ← triangles ← slab ←
-//! primary ← bvh ← single, leaves ← bundle), never through this module's re-exports.
+//! primary ← bvh ← single, frustum ← leaves ← bundle), never through this module's re-exports.
 //!
 //! Build O(n log n), query O(log n) expected. Ties: among hits at exactly the same `t` the
 //! smallest face id wins (then the smallest triangle index), so every query path and the

@@ -84,13 +84,13 @@ impl Material {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Face {
     /// Offset of its first vertex index in the scene's index list (see
-    /// [`Scene::face_vertices`]).
+    /// [`Mesh::face_vertices`]).
     pub start: u32,
     /// Number of vertices (3 or more).
     pub len: u32,
-    /// Index into [`Scene::materials`].
+    /// Index into [`Mesh::materials`].
     pub material: u32,
-    /// Index into [`Scene::objects`].
+    /// Index into [`Mesh::objects`].
     pub object: u32,
 }
 
@@ -215,12 +215,12 @@ impl Mesh {
     pub fn triangles(&self) -> &[[u32; 3]] {
         &self.triangles
     }
-    /// Face id of each triangle of [`Scene::triangles`].
+    /// Face id of each triangle of [`Mesh::triangles`].
     #[must_use]
     pub fn triangle_faces(&self) -> &[u32] {
         &self.triangle_face
     }
-    /// The face corners each triangle of [`Scene::triangles`] uses: indices into the corner
+    /// The face corners each triangle of [`Mesh::triangles`] uses: indices into the corner
     /// arrays (corner `i` of face `f` is `faces()[f].start + i`), in the triangle's vertex
     /// order, for per-corner attributes such as normals.
     #[must_use]

@@ -8,7 +8,7 @@
 //! (Thürmer and Wüthrich 1998, independent of how the faces around a vertex are tessellated).
 //! With a crease angle, a corner averages only the faces whose normals lie within that angle
 //! of its own face's normal, so hard edges stay hard. OBJ `vn` normals are kept per corner
-//! by the scene ([`Scene::obj_normals`]). Cost O(sum of vertex degrees squared) with a
+//! by the scene ([`Mesh::obj_normals`]). Cost O(sum of vertex degrees squared) with a
 //! crease angle, O(corners) without. Degenerate input: faces with a zero normal give no
 //! weight; a corner whose sum cancels to zero gets its face's normal (or zero when that is
 //! zero too).
@@ -105,7 +105,7 @@ impl CornerNormals {
     }
 
     /// The normals at the three corners of scene triangle `t` (the corners of its face that
-    /// it uses, [`Scene::triangle_corners`]).
+    /// it uses, [`Mesh::triangle_corners`]).
     #[must_use]
     pub fn triangle(&self, scene: &Mesh, t: u32) -> [Vec3; 3] {
         scene.triangle_corners()[t as usize].map(|c| self.normals[c as usize])

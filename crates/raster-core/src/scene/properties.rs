@@ -1,16 +1,13 @@
-//! Scene traits, computed once per scene: topology on exactly welded positions (closed,
-//! consistently oriented), degenerate, non-planar and concave faces, material classes, and
-//! (on demand, see [`Intersections`]) whether faces intersect.
+//! Scene traits, computed once per mesh: topology on exactly welded positions (closed,
+//! consistently oriented), degenerate, non-planar and concave faces, material classes.
+//! Whether faces intersect is computed on demand apart
+//! ([`crate::scene::Intersections`]).
 //!
-//! Topology comes from the scene's edge list on welded vertices ([`crate::EdgeList`]):
+//! Topology comes from the mesh's edge list on welded vertices ([`crate::EdgeList`]):
 //! closed means every edge has exactly two faces, oriented means each such edge is walked
-//! once each way. O(E log E). The intersection test is an exact one (Shewchuk's `orient3d`, through
-//! [`crate::geom`]): two triangles of different faces intersect when an edge of one strictly
-//! crosses the plane of the other within (or on the boundary of) it, or when coplanar
-//! triangles' interiors overlap; candidate pairs come from a uniform grid, O(n) expected.
-//! Ties and degenerate input: pairs that share a welded vertex are adjacent, not tested
-//! (a fold between neighbours is not reported); touching without crossing is not an
-//! intersection; zero-area triangles never intersect anything.
+//! once each way. O(E log E). Degenerate input: a face with a repeated vertex or a zero
+//! Newell normal counts as degenerate; a closed object's shells count as outward only when
+//! each encloses a positive signed volume.
 
 use std::collections::HashMap;
 

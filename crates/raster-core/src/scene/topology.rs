@@ -10,7 +10,7 @@
 //! neighbours are decided exactly (Shewchuk's `orient3d` on the f32 positions: every vertex
 //! of both faces on one plane, normals pointing the same way); creases compare the angle
 //! between the faces' Newell normals with a threshold; silhouettes compare the faces' facing
-//! for a view, decided exactly ([`crate::View::facing`]). Degenerate input: edges of a
+//! for a view, decided exactly (`EdgeList::classify`, in the view layer). Degenerate input: edges of a
 //! repeated vertex (`a == a`) are not edges; faces with no normal are never coplanar with
 //! anything and make no crease.
 

@@ -62,7 +62,7 @@ impl CsgOp {
 }
 
 /// A boolean operation of the scene: `a op b` of two of its objects (indices into
-/// [`Scene::objects`]); the other objects are drawn as they are.
+/// [`Mesh::objects`]); the other objects are drawn as they are.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Csg {
     /// The operation.

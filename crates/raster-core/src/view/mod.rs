@@ -5,8 +5,9 @@
 //!
 //! May import: the layers below ([`crate::numeric`], [`crate::geom`], [`crate::raster`],
 //! [`crate::ray`], [`crate::scene`]). `camera` imports nothing of the layer, `space` imports
-//! `camera`, and `prepare`, `polygons`, `edges` and `shot` import `space`; files import one
-//! another directly, never through these re-exports.
+//! `camera`, `polygons` and `shot` import `space`, and `prepare` and `edges` import `space`
+//! and call `polygons`' methods (clipping, facing); files import one another directly,
+//! never through these re-exports.
 
 pub(crate) mod camera;
 pub(crate) mod edges;

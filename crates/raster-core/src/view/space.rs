@@ -165,7 +165,7 @@ impl<'s> View<'s> {
     pub fn height(&self) -> u32 {
         self.height
     }
-    /// View-space positions (f64), indexed like [`Scene::positions`].
+    /// View-space positions (f64), indexed like [`crate::Mesh::positions`].
     #[must_use]
     pub fn view_positions(&self) -> &[DVec3] {
         &self.positions
