@@ -83,7 +83,7 @@ impl ClipVolume {
     }
 }
 
-/// Reusable buffers for [`View::clip_polygon`].
+/// Reusable buffers for [`View::clip_polygon`](crate::View::clip_polygon).
 #[derive(Debug, Default, Clone)]
 pub struct ClipScratch {
     pub(crate) poly: Vec<DVec4>,

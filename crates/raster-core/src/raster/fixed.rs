@@ -53,6 +53,6 @@ pub fn unsnap(p: I64Vec2) -> DVec2 {
     DVec2::new(p.x as f64, p.y as f64) / ONE as f64
 }
 
-/// Largest fixed-point coordinate magnitude [`RasterPolygon`] accepts (2^30: 65536 pixels,
+/// Largest fixed-point coordinate magnitude [`RasterPolygon`](crate::raster::RasterPolygon) accepts (2^30: 65536 pixels,
 /// four times the largest image side), so that its exact i64 arithmetic cannot overflow.
 pub const MAX_FIXED: i64 = 1 << 30;

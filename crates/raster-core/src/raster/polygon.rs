@@ -27,11 +27,11 @@ pub struct ScreenPolygon {
     pub face: u32,
     /// A piece of a split, or clipped by the view volume.
     pub split: bool,
-    /// Clipped vertices in clip space `(x / hx, y / hy, depth, w)` ([`View::to_clip`]).
+    /// Clipped vertices in clip space `(x / hx, y / hy, depth, w)` ([`View::to_clip`](crate::View::to_clip)).
     pub clip: Vec<DVec4>,
     /// The same vertices in pixel coordinates (y down).
     pub screen: Vec<DVec2>,
-    /// Nearness over the image: larger is nearer ([`View::nearness_range`]).
+    /// Nearness over the image: larger is nearer ([`View::nearness_range`](crate::View::nearness_range)).
     pub nearness: ScreenPlane,
 }
 
@@ -59,7 +59,7 @@ struct FillEdge {
 }
 
 /// A polygon of any shape ready for scan conversion: the same pixel-centre, top-left and
-/// snapping rules as [`RasterTriangle`] (see the module doc).
+/// snapping rules as [`RasterTriangle`](crate::raster::RasterTriangle) (see the module doc).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RasterPolygon {
     /// Face id.
@@ -74,7 +74,7 @@ pub struct RasterPolygon {
 }
 
 impl RasterPolygon {
-    /// Sets up the region bounded by `contours` (closed, fixed-point vertices as [`snap`]
+    /// Sets up the region bounded by `contours` (closed, fixed-point vertices as [`snap`](crate::raster::snap)
     /// makes them, any orientation) for a `width` x `height` image. None when no centre of
     /// the image can be inside, or when a coordinate exceeds [`MAX_FIXED`].
     #[must_use]

@@ -119,7 +119,7 @@ impl Bvh {
     }
 
     /// [`Bvh::closest_hit`], ignoring the triangles of face `exclude` (for example the face
-    /// a ray leaves, where offsetting its origin ([`SurfacePoint::spawn_origin`]) is not
+    /// a ray leaves, where offsetting its origin ([`SurfacePoint::spawn_origin`](crate::ray::SurfacePoint::spawn_origin)) is not
     /// wanted).
     #[must_use]
     pub fn closest_hit_excluding(

@@ -45,7 +45,7 @@ impl Hit {
 }
 
 /// Triangles in f64 with their face ids, in one space (view space for a [`crate::View`],
-/// world space for a scene): what a [`Bvh`] is built over. Triangle `i` is the `i`-th
+/// world space for a scene): what a [`Bvh`](crate::ray::Bvh) is built over. Triangle `i` is the `i`-th
 /// pushed.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TriangleSet {
@@ -68,7 +68,7 @@ impl TriangleSet {
         self.vertices.is_empty()
     }
 
-    /// The closest hit by testing every triangle: the reference for [`Bvh`] (the same hit,
+    /// The closest hit by testing every triangle: the reference for [`Bvh`](crate::ray::Bvh) (the same hit,
     /// by the same tie rule).
     #[must_use]
     pub fn closest_hit_brute(

@@ -30,7 +30,7 @@ impl Intersections {
         self.pairs == 0
     }
 
-    /// Finds intersecting triangle pairs of `scene` (prefer [`Scene::intersections`]).
+    /// Finds intersecting triangle pairs of `scene` (prefer [`Scene::intersections`](crate::Scene::intersections)).
     #[must_use]
     pub fn compute(scene: &Mesh) -> Self {
         let tf = scene.triangle_faces();

@@ -103,7 +103,7 @@ pub struct EdgeList {
 }
 
 impl EdgeList {
-    /// Computes the edge list (prefer [`Scene::edges`], which keeps it).
+    /// Computes the edge list (prefer [`Scene::edges`](crate::Scene::edges), which keeps it).
     #[must_use]
     pub fn compute(scene: &Mesh) -> Self {
         // Every polygon edge as (smaller vertex, larger vertex, face, forward, corner slot).

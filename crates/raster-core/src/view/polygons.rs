@@ -101,7 +101,7 @@ impl View<'_> {
     /// Per face, which way it faces the eye, exactly: `Front` when the eye is on the side
     /// its normal points to (the face is counter-clockwise as seen), `Back` when not, `On`
     /// when the eye lies in its plane (edge-on) or the face is degenerate. Decided on the
-    /// face's anchor ([`Plane::anchor`]) with exact predicates: the eye (the origin of view
+    /// face's anchor ([`Plane::anchor`](crate::geom::Plane::anchor)) with exact predicates: the eye (the origin of view
     /// space) against its plane in a perspective view, the sign of its projected area in an
     /// orthographic one.
     #[must_use]
