@@ -1,5 +1,7 @@
 //! `cargo xtask stress`: the numerical stability suite. Every registered method on every
-//! case, compared with f64 ray casting; a table of case x method, and a non-zero exit where
+//! case, compared with its reference ([`Method::verify_reference`]: a method of other
+//! visibility code, rendered on the case's reference shot); a table of case x method, and a
+//! non-zero exit where
 //! a method fails a case inside its domain. Register a new method's cases in [`Method`] (its
 //! domain decides where it must pass).
 
@@ -36,6 +38,7 @@ pub struct StressArgs {
 struct Row {
     case: String,
     method: String,
+    reference: String,
     equal: u64,
     ties: u64,
     mismatches: u64,
@@ -50,6 +53,7 @@ impl Row {
         Row {
             case,
             method,
+            reference: String::new(),
             equal: 0,
             ties: 0,
             mismatches: 0,
@@ -363,7 +367,29 @@ pub fn run(a: &StressArgs) -> Result<ExitCode> {
     Ok(summary(&results, &p))
 }
 
-/// Case `c`: every method against f64 ray casting of its reference, then the line methods.
+/// The reference renders of one case, each made once when a row first needs it.
+struct References<'v> {
+    view: &'v View<'v>,
+    done: Vec<(Method, VisibleSet)>,
+}
+
+impl References<'_> {
+    /// The visible set of `m` on the reference view.
+    fn get(&mut self, m: Method) -> &VisibleSet {
+        let i = match self.done.iter().position(|(d, _)| *d == m) {
+            Some(i) => i,
+            None => {
+                let v = m.instance().render(self.view).visible;
+                self.done.push((m, v));
+                self.done.len() - 1
+            }
+        };
+        &self.done[i].1
+    }
+}
+
+/// Case `c`: every method against its reference ([`Method::verify_reference`], a method of
+/// other visibility code) on the reference shot, then the line methods.
 fn run_case(
     c: &Case,
     methods: &[Method],
@@ -375,14 +401,17 @@ fn run_case(
     let view = c.shot.view().with_context(|| c.name.clone())?;
     let ref_shot = c.reference.as_ref().unwrap_or(&c.shot);
     let ref_view = ref_shot.view()?;
-    let reference = RayCast.render(&ref_view).visible;
+    let mut refs = References {
+        view: &ref_view,
+        done: Vec::new(),
+    };
     if !c.note.is_empty() {
         results.notes.push(format!("{}: {}", c.name, c.note));
     }
     for &m in methods {
         results
             .rows
-            .push(method_row(c, m, &view, &reference, &ref_view));
+            .push(method_row(c, m, &view, ref_shot, &mut refs));
         bar.inc(1);
     }
     // The line methods, drawing every edge, against f64 ray casting of the same view
@@ -398,7 +427,7 @@ fn run_case(
             own = RayCast.render(&view).visible;
             &own
         } else {
-            &reference
+            refs.get(Method::RayCast)
         };
         results.line_rows.extend(crate::cmd::lines::check(
             &c.name,
@@ -410,17 +439,19 @@ fn run_case(
     Ok(())
 }
 
-/// Method `m` on case `c` (its `view`) against the reference's visible set: skipped outside
-/// its domain or where too costly; a panic fails.
+/// Method `m` on case `c` (its `view`) against its reference rendered on the reference shot:
+/// skipped outside its domain or where too costly; a panic fails.
 fn method_row(
     c: &Case,
     m: Method,
     view: &View<'_>,
-    reference: &VisibleSet,
-    ref_view: &View<'_>,
+    ref_shot: &Shot,
+    refs: &mut References<'_>,
 ) -> Row {
     let method = m.instance();
     let mut row = Row::new(c.name.clone(), m.name().into());
+    let reference_method = m.verify_reference(ref_shot);
+    row.reference = reference_method.name().into();
     if let Some(req) = method.violation(view) {
         row.status = format!("outside domain ({req})");
     } else if let Some(why) = m.too_costly(&c.shot) {
@@ -429,7 +460,8 @@ fn method_row(
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| method.render(view)));
         match r {
             Ok(r) => {
-                let (e, t, mm, err) = compare(&r.visible, reference, ref_view);
+                let ref_view = refs.view;
+                let (e, t, mm, err) = compare(&r.visible, refs.get(reference_method), ref_view);
                 (row.equal, row.ties, row.mismatches, row.error) = (e, t, mm, err);
                 // Approximate methods are measured, never failed (as in verify).
                 row.pass = mm == 0 || !method.exact();
@@ -569,13 +601,13 @@ fn coplanar_gaps(methods: &[Method], bar: &ProgressBar, rows: &mut Vec<Row>) -> 
 /// The Markdown table of case x method.
 fn table(rows: &[Row]) -> String {
     let mut table = String::from(
-        "| case | method | equal | ties | mismatches | error | status |\n|---|---|---:|---:|---:|---:|---|\n",
+        "| case | method | reference | equal | ties | mismatches | error | status |\n|---|---|---|---:|---:|---:|---:|---|\n",
     );
     for r in rows {
         let _ = writeln!(
             table,
-            "| {} | {} | {} | {} | {} | {:.2e} | {} |",
-            r.case, r.method, r.equal, r.ties, r.mismatches, r.error, r.status
+            "| {} | {} | {} | {} | {} | {} | {:.2e} | {} |",
+            r.case, r.method, r.reference, r.equal, r.ties, r.mismatches, r.error, r.status
         );
     }
     table
@@ -584,7 +616,7 @@ fn table(rows: &[Row]) -> String {
 /// The report: the machine, the notes, the case table, the coplanar gaps and the line table.
 fn report(notes: &[String], table: &str, gaps: &str, lines_table: &str) -> String {
     format!(
-        "# cargo xtask stress\n\nMachine: {}. Reference: f64 ray casting (raycast). error = mismatches / covered pixels.\n\n{}\n\n{table}\n## Nearly coplanar faces\n\n{gaps}\n## Hidden lines (every edge, against f64 ray casting of the same view; at least {} each)\n\n{lines_table}",
+        "# cargo xtask stress\n\nMachine: {}. Reference: per method, a method of other visibility code (rasterizers against ray casting; ray casting and the ray tracer's primary rays against brute force, or the z-buffer where brute force is too slow; brute force against ray casting). error = mismatches / covered pixels.\n\n{}\n\n{table}\n## Nearly coplanar faces\n\n{gaps}\n## Hidden lines (every edge, against f64 ray casting of the same view; at least {} each)\n\n{lines_table}",
         crate::cmd::bench::machine(),
         notes
             .iter()

@@ -1,6 +1,7 @@
 //! `cargo xtask verify`: every registered method on every scene of the suite, within its
-//! domain, compared with its reference ([`Method::verify_reference`]: ray casting, and ray
-//! casting itself with brute force or the z-buffer); a table, diff images for mismatches,
+//! domain, compared with its reference ([`Method::verify_reference`]: a method of other
+//! visibility code, so rasterizers against ray casting, ray casting and the ray tracer's
+//! primary rays against brute force or the z-buffer); a table, diff images for mismatches,
 //! and a non-zero exit on any mismatch.
 
 use std::fmt::Write as _;
@@ -322,7 +323,7 @@ fn summary(results: &Results) -> ExitCode {
         .filter(|r| !r.status.starts_with("skipped"))
         .count();
     out!(
-        "{ran} runs, {} skipped, {bad} mismatched pixels (reference: raycast; raycast against raycast-brute, or zbuffer where brute force is too slow)",
+        "{ran} runs, {} skipped, {bad} mismatched pixels (each against a method of other visibility code: raycast for rasterizers, raycast-brute or the z-buffer for raycast and raytrace, raycast for raycast-brute)",
         rows.len() - ran
     );
     for w in written {

@@ -201,26 +201,88 @@ impl Method {
         }
     }
 
-    /// What verify compares this method's visible set with: ray casting, except for ray
-    /// casting itself, which is compared with brute force where that is affordable and with
-    /// the z-buffer elsewhere (never with itself).
-    pub fn verify_reference(self, shot: &Shot) -> Method {
+    /// Which visibility code the method runs: a reference must run another (a method
+    /// checked against one that shares its traversal or its rasterization could share its
+    /// bug).
+    pub fn engine(self) -> Engine {
         match self {
-            // The boolean operation is checked between its two independent evaluations.
-            Method::OBufferCsg => Method::RayCastCsg,
-            Method::RayCastCsg => Method::OBufferCsg,
-            Method::RayCast if Method::RayCastBrute.too_costly(shot).is_none() => {
-                Method::RayCastBrute
-            }
-            Method::RayCast => Method::ZBuffer,
-            _ => Method::RayCast,
+            Method::RayCast | Method::RayCastCsg | Method::Raytrace => Engine::Bvh,
+            Method::RayCastBrute => Engine::Brute,
+            Method::ZBuffer
+            | Method::Scanline
+            | Method::Warnock
+            | Method::WeilerAtherton
+            | Method::OBuffer
+            | Method::OBufferCsg
+            | Method::Bsp
+            | Method::Newell
+            | Method::Octree
+            | Method::Schumacker
+            | Method::DepthSort
+            | Method::ConvexBackface => Engine::Raster,
         }
     }
+
+    /// What verify and stress compare this method's visible set with: a method of another
+    /// [`Engine`]. Rasterizing methods are compared with ray casting; methods that trace
+    /// through the BVH (ray casting, the ray tracer's primary rays) with brute force where
+    /// that is affordable and with the z-buffer elsewhere; brute force with ray casting. The
+    /// boolean operations are compared with each other (the O-buffer's intervals against ray
+    /// casting's hit lists).
+    pub fn verify_reference(self, shot: &Shot) -> Method {
+        match self {
+            Method::OBufferCsg => Method::RayCastCsg,
+            Method::RayCastCsg => Method::OBufferCsg,
+            _ => match self.engine() {
+                Engine::Raster | Engine::Brute => Method::RayCast,
+                Engine::Bvh if Method::RayCastBrute.too_costly(shot).is_none() => {
+                    Method::RayCastBrute
+                }
+                Engine::Bvh => Method::ZBuffer,
+            },
+        }
+    }
+}
+
+/// The visibility code a method runs ([`Method::engine`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Engine {
+    /// Screen triangles or polygons, scan-converted with the top-left rule.
+    Raster,
+    /// Rays through raster-core's BVH.
+    Bvh,
+    /// Rays against every triangle, no acceleration structure.
+    Brute,
 }
 
 #[cfg(test)]
 mod tests {
     use super::Method;
+
+    /// Every method's reference runs other visibility code than the method itself, on a
+    /// scene where brute force is affordable and on one where it is not (so that a row of
+    /// verify or stress can fail when the method is wrong).
+    #[test]
+    fn every_reference_runs_other_visibility_code() {
+        let small = testkit::scenes::cornell_box(64, 48);
+        let mut large = testkit::scenes::cornell_box(64, 48);
+        large.width = 16384;
+        large.height = 16384;
+        assert!(super::Method::RayCastBrute.too_costly(&large).is_some());
+        for shot in [&small, &large] {
+            for m in Method::ALL {
+                let r = m.verify_reference(shot);
+                assert_ne!(r, m, "{} is its own reference", m.name());
+                assert_ne!(
+                    r.engine(),
+                    m.engine(),
+                    "{} and its reference {} run the same visibility code",
+                    m.name(),
+                    r.name()
+                );
+            }
+        }
+    }
 
     #[test]
     fn names_are_unique_and_parse_back() {
