@@ -366,7 +366,11 @@ impl HiddenSurface for OBufferCsg {
 
     fn render(&self, view: &View<'_>) -> Rendered {
         let Some(csg) = view.scene().csg() else {
-            return OBuffer.render(view);
+            // Outside the domain (`render_checked` refuses it): the plain O-buffer, which is
+            // not this method, and the report says so.
+            let mut r = OBuffer.render(view);
+            r.report.add(Report::FALLBACK, 1);
+            return r;
         };
         let objects = object_of_faces(view.scene());
         let h = view.height();
@@ -425,7 +429,11 @@ impl HiddenSurface for RayCastCsg {
 
     fn render(&self, view: &View<'_>) -> Rendered {
         let Some(csg) = view.scene().csg() else {
-            return crate::raycast::RayCast.render(view);
+            // Outside the domain (`render_checked` refuses it): plain ray casting, which is
+            // not this method, and the report says so.
+            let mut r = crate::raycast::RayCast.render(view);
+            r.report.add(Report::FALLBACK, 1);
+            return r;
         };
         let objects = object_of_faces(view.scene());
         let bvh = view.bvh();
@@ -511,6 +519,22 @@ mod tests {
                     case.name
                 );
             }
+        }
+    }
+
+    /// Without a boolean operation the CSG methods refuse (`render_checked`); rendered
+    /// anyway they report the fallback to the plain method, and with one they never do.
+    #[test]
+    fn csg_methods_refuse_or_report_a_scene_without_csg() {
+        let plain = testkit::scenes::cornell_box(48, 36);
+        let view = plain.view().unwrap();
+        let with = testkit::scenes::csg_pair(raster_core::CsgOp::Difference, 48, 36);
+        let csg_view = with.view().unwrap();
+        for m in [&OBufferCsg as &dyn HiddenSurface, &RayCastCsg] {
+            assert!(m.render_checked(&view).is_err(), "{}", m.name());
+            assert!(m.render(&view).report.fell_back(), "{}", m.name());
+            let r = m.render_checked(&csg_view).unwrap();
+            assert!(!r.report.fell_back(), "{}: {}", m.name(), r.report);
         }
     }
 

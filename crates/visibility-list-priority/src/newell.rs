@@ -559,7 +559,7 @@ impl HiddenSurface for Newell {
         report.add("splits", c.splits);
         report.add("cycles", c.cycles);
         report.add("cycles_broken", c.cycles_broken);
-        report.add("fallback", c.fallback);
+        report.add(Report::FALLBACK, c.fallback);
         pc.report(&mut report);
         Rendered { visible, report }
     }

@@ -37,7 +37,7 @@ use std::time::{Duration, Instant};
 use glam::DVec3;
 use rayon::prelude::*;
 
-use raster_core::{Domain, HiddenSurface, Plane, Rendered, Requirement, Scene, Side, View};
+use raster_core::{Domain, HiddenSurface, Plane, Rendered, Report, Requirement, Scene, Side, View};
 
 use crate::bsp::{BspParams, BspTree};
 use crate::order::{Class, Eye, PolygonPiece, Sources, paint_world};
@@ -571,14 +571,16 @@ impl HiddenSurface for Schumacker {
         match Clusters::build(view.scene()) {
             Ok(c) => self.render_with(view, &c),
             Err(_) => {
-                // Outside the domain: one BSP tree of everything, still exact; the report
-                // says the scene was not clustered.
+                // Outside the domain (`render_checked` refuses it): one BSP tree of
+                // everything, still exact, but not Schumacker's method, and the report says
+                // so.
                 let mut r = crate::bsp::Bsp {
                     paint: self.paint,
                     ..crate::bsp::Bsp::default()
                 }
                 .render(view);
                 r.report.add("clusters", 0);
+                r.report.add(Report::FALLBACK, 1);
                 r
             }
         }
@@ -623,5 +625,12 @@ mod tests {
             Schumacker::default().violation(&view),
             Some(Requirement::SeparableClusters)
         );
+        // Outside the domain it refuses; rendered anyway, it says it fell back to a BSP
+        // tree (its result is not Schumacker's), and inside the domain it never does.
+        assert!(Schumacker::default().render_checked(&view).is_err());
+        assert!(Schumacker::default().render(&view).report.fell_back());
+        let inside = testkit::scenes::embedded("platonic_solids", 64, 64).unwrap();
+        let r = Schumacker::default().render(&inside.view().unwrap());
+        assert!(!r.report.fell_back(), "{}", r.report);
     }
 }

@@ -463,11 +463,15 @@ fn method_row(
                 let ref_view = refs.view;
                 let (e, t, mm, err) = compare(&r.visible, refs.get(reference_method), ref_view);
                 (row.equal, row.ties, row.mismatches, row.error) = (e, t, mm, err);
-                // Approximate methods are measured, never failed (as in verify).
-                row.pass = mm == 0 || !method.exact();
+                // Approximate methods are measured, never failed (as in verify); a method
+                // that handed the view to another method fails whatever it matched.
+                let fell_back = r.report.fell_back();
+                row.pass = (mm == 0 || !method.exact()) && !fell_back;
                 let skipped =
                     r.report.get("degenerate").unwrap_or(0) + r.report.get("empty").unwrap_or(0);
-                row.status = if mm == 0 {
+                row.status = if fell_back {
+                    "FAIL: fell back to another method".into()
+                } else if mm == 0 {
                     "ok".into()
                 } else if row.pass {
                     "approximate (reported, not failed)".into()

@@ -163,8 +163,9 @@ struct Renders<'v, 's> {
     name: &'v str,
     view: &'v View<'s>,
     bar: &'v ProgressBar,
-    /// The method, its visible set and its time (ms).
-    done: Vec<(Method, VisibleSet, f64)>,
+    /// The method, its visible set, its time (ms) and whether it fell back to another
+    /// method ([`raster_core::Report::fell_back`]).
+    done: Vec<(Method, VisibleSet, f64, bool)>,
 }
 
 impl Renders<'_, '_> {
@@ -175,8 +176,9 @@ impl Renders<'_, '_> {
         }
         self.bar.set_message(format!("{} {}", self.name, m.name()));
         let t = Instant::now();
-        let v = m.instance().render(self.view).visible;
-        self.done.push((m, v, t.elapsed().as_secs_f64() * 1e3));
+        let r = m.instance().render(self.view);
+        let ms = t.elapsed().as_secs_f64() * 1e3;
+        self.done.push((m, r.visible, ms, r.report.fell_back()));
         self.done.len() - 1
     }
 }
@@ -255,13 +257,7 @@ fn verify_method(
         row.equal = cmp.equal;
         row.ties = cmp.ties();
         row.mismatches = cmp.mismatches;
-        row.status = if cmp.mismatches == 0 {
-            "ok".into()
-        } else if !method.exact() {
-            "approximate (reported, not failed)".into()
-        } else {
-            "MISMATCH".into()
-        };
+        row.status = status(cmp.mismatches, method.exact(), renders.done[i].3).into();
         if cmp.mismatches > 0 {
             std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
             let p = out.join(format!("{}-{}-diff.png", s.name, m.name()));
@@ -271,6 +267,24 @@ fn verify_method(
     }
     Ok(row)
 }
+
+/// The status of a row: a method that fell back to another method fails whatever it
+/// matched (its result is not that method's), an exact method fails on any mismatch, an
+/// approximate one is reported.
+fn status(mismatches: u64, exact: bool, fell_back: bool) -> &'static str {
+    if fell_back {
+        FELL_BACK
+    } else if mismatches == 0 {
+        "ok"
+    } else if !exact {
+        "approximate (reported, not failed)"
+    } else {
+        "MISMATCH"
+    }
+}
+
+/// The status of a row whose method handed the view to another method.
+const FELL_BACK: &str = "FELL BACK to another method";
 
 /// The Markdown table of the surface rows, and of the line rows where there are any.
 fn table(rows: &[Row], line_rows: &[LineRow]) -> String {
@@ -322,6 +336,10 @@ fn summary(results: &Results) -> ExitCode {
         .iter()
         .filter(|r| !r.status.starts_with("skipped"))
         .count();
+    let fell_back = rows.iter().filter(|r| r.status == FELL_BACK).count();
+    if fell_back > 0 {
+        out!("{fell_back} runs fell back to another method (failed)");
+    }
     out!(
         "{ran} runs, {} skipped, {bad} mismatched pixels (each against a method of other visibility code: raycast for rasterizers, raycast-brute or the z-buffer for raycast and raytrace, raycast for raycast-brute)",
         rows.len() - ran
@@ -340,9 +358,28 @@ fn summary(results: &Results) -> ExitCode {
             line_rows.len() - line_ran
         );
     }
-    if bad == 0 && line_failed == 0 {
+    if bad == 0 && line_failed == 0 && fell_back == 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{FELL_BACK, status};
+
+    /// A fallback fails the row even where the visible set matches (a BSP order painted
+    /// for Schumacker equals ray casting, and is still not Schumacker's method).
+    #[test]
+    fn a_fallback_fails_even_a_matching_row() {
+        assert_eq!(status(0, true, true), FELL_BACK);
+        assert_eq!(status(0, false, true), FELL_BACK);
+        assert_eq!(status(0, true, false), "ok");
+        assert_eq!(status(3, true, false), "MISMATCH");
+        assert_eq!(
+            status(3, false, false),
+            "approximate (reported, not failed)"
+        );
     }
 }

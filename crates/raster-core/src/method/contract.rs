@@ -124,6 +124,17 @@ impl Report {
     pub fn get(&self, name: &str) -> Option<u64> {
         self.counters.iter().find(|c| c.0 == name).map(|c| c.1)
     }
+    /// True when the method ran another method's algorithm for part or all of the view: its
+    /// counter [`Report::FALLBACK`] is above zero. Such a result is not that method's, and
+    /// verify and stress fail its row.
+    #[must_use]
+    pub fn fell_back(&self) -> bool {
+        self.get(Self::FALLBACK).is_some_and(|n| n > 0)
+    }
+    /// The counter a method adds, above zero, wherever it hands work to another method
+    /// (Newell past its split cap, Schumacker without separable clusters, a CSG method on a
+    /// scene without a boolean operation).
+    pub const FALLBACK: &'static str = "fallback";
 }
 
 impl fmt::Display for Report {
