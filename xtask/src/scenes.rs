@@ -125,3 +125,30 @@ pub fn shared_scene_files() -> Result<Vec<PathBuf>> {
     v.sort();
     Ok(v)
 }
+
+/// The core of the suite, always there: the embedded models at their own scene size and the
+/// generated cases at `size` (the minimum runs of each method count these,
+/// `Method::min_core_runs`).
+pub fn core_suite(size: u32) -> Vec<NamedShot> {
+    let mut v: Vec<NamedShot> = testkit::embedded::MODELS
+        .iter()
+        .map(|(name, ..)| NamedShot {
+            name: name.replace('_', "-"),
+            shot: testkit::embedded::load(name).expect("embedded").shot,
+        })
+        .collect();
+    v.extend(
+        testkit::scenes::generated(size, size)
+            .into_iter()
+            .map(|c| NamedShot {
+                name: c.name,
+                shot: c.shot,
+            }),
+    );
+    v
+}
+
+/// The number of scenes of [`core_suite`] (without building them).
+pub fn core_suite_len() -> usize {
+    testkit::embedded::MODELS.len() + testkit::scenes::generated(8, 8).len()
+}

@@ -16,7 +16,9 @@ use raster_core::{View, VisibleSet};
 use crate::cmd::lines::LineRow;
 use crate::registry::line_method::LineMethod;
 use crate::registry::method::Method;
-use crate::scenes::{NamedShot, resolve, shared_models, shared_scene_files};
+use crate::scenes::{
+    NamedShot, core_suite, core_suite_len, resolve, shared_models, shared_scene_files,
+};
 
 /// Arguments of `verify`.
 #[derive(Debug, clap::Args)]
@@ -64,15 +66,21 @@ struct Row {
     ties: u64,
     mismatches: u64,
     ms: f64,
+    /// A scene of the core suite (`scenes::core_suite`), where the minimum runs are counted.
+    core: bool,
 }
 
 /// What a run collects: a row per scene and surface method, the line rows, and the files
 /// written.
 #[derive(Default)]
 struct Results {
+    /// Whether the whole suite ran (no scenes named): only then do minimum runs apply.
+    full: bool,
     rows: Vec<Row>,
     line_rows: Vec<LineRow>,
     written: Vec<PathBuf>,
+    /// Methods that ran on fewer core scenes than they must.
+    too_few: Vec<&'static str>,
 }
 
 /// Runs `verify`: choose the methods, gather the suite, verify each scene as it is loaded,
@@ -89,14 +97,32 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
     }
     let bar = ProgressBar::new((pending.len() * methods.len()) as u64);
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}").expect("template"));
-    let mut results = Results::default();
+    let mut results = Results {
+        full: a.scenes.is_empty(),
+        ..Results::default()
+    };
     let (width, height) = a.resolution.unzip();
-    for p in pending {
+    let core = if results.full { core_suite_len() } else { 0 };
+    for (i, p) in pending.into_iter().enumerate() {
         let s = load(p, &bar)?.sized(width, height);
-        verify_scene(&s, &methods, &line_methods, &out, &bar, &mut results)?;
+        verify_scene(
+            &s,
+            i < core,
+            &methods,
+            &line_methods,
+            &out,
+            &bar,
+            &mut results,
+        )?;
     }
     bar.finish_and_clear();
-    let table = table(&results.rows, &results.line_rows);
+    let per_method = per_method(&methods, &results);
+    let table = format!(
+        "{}\n{}",
+        table(&results.rows, &results.line_rows),
+        per_method.text
+    );
+    results.too_few = per_method.too_few;
     out_raw!("{table}");
     let report = write_report(&out, &notes, &table)?;
     results.written.push(report);
@@ -115,19 +141,11 @@ fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>)> {
         }
         return Ok((pending, notes));
     }
-    for (name, ..) in testkit::embedded::MODELS {
-        let shot = testkit::embedded::load(name).expect("embedded").shot;
-        pending.push(Pending::Ready(Box::new(NamedShot {
-            name: name.replace('_', "-"),
-            shot,
-        })));
-    }
-    for c in testkit::scenes::generated(a.size, a.size) {
-        pending.push(Pending::Ready(Box::new(NamedShot {
-            name: c.name,
-            shot: c.shot,
-        })));
-    }
+    pending.extend(
+        core_suite(a.size)
+            .into_iter()
+            .map(|s| Pending::Ready(Box::new(s))),
+    );
     match shared_models() {
         Some(dir) => {
             let files = shared_scene_files()?;
@@ -144,6 +162,73 @@ fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>)> {
         ),
     }
     Ok((pending, notes))
+}
+
+/// What [`per_method`] found: the text, and the methods that ran on fewer core scenes than
+/// they must.
+struct PerMethod {
+    text: String,
+    too_few: Vec<&'static str>,
+}
+
+/// Per method: its runs and skips (with their reasons) over the whole run, and on a full
+/// suite its runs on the core scenes against [`Method::min_core_runs`]: a method that a
+/// domain check or a cost limit keeps off scenes it should handle fails.
+fn per_method(methods: &[Method], results: &Results) -> PerMethod {
+    let mut text = String::from(
+        "## Runs and skips per method\n\n| method | runs | core runs | at least | skips (reasons) |\n|---|---:|---:|---:|---|\n",
+    );
+    let mut too_few = Vec::new();
+    for &m in methods {
+        let rows: Vec<&Row> = results
+            .rows
+            .iter()
+            .filter(|r| r.method == m.name())
+            .collect();
+        let ran = |r: &&&Row| !r.status.starts_with("skipped");
+        let runs = rows.iter().filter(ran).count();
+        let core_runs = rows.iter().filter(|r| r.core).filter(ran).count();
+        let mut reasons: Vec<(String, usize)> = Vec::new();
+        for r in rows.iter().filter(|r| r.status.starts_with("skipped")) {
+            let why = r.status.trim_start_matches("skipped: ");
+            // Cost limits differ in their figures only: one group.
+            let why = if why.starts_with("too slow") {
+                "too slow (past its cost limit)".to_owned()
+            } else {
+                why.to_owned()
+            };
+            match reasons.iter_mut().find(|(w, _)| *w == why) {
+                Some(e) => e.1 += 1,
+                None => reasons.push((why, 1)),
+            }
+        }
+        let skips = reasons
+            .iter()
+            .map(|(w, n)| format!("{n} {w}"))
+            .collect::<Vec<_>>()
+            .join("; ");
+        let min = m.min_core_runs();
+        let short = results.full && core_runs < min;
+        if short {
+            too_few.push(m.name());
+        }
+        let _ = writeln!(
+            text,
+            "| {} | {runs} | {} | {min} | {} |",
+            m.name(),
+            if results.full {
+                core_runs.to_string()
+            } else {
+                "–".into()
+            },
+            if skips.is_empty() {
+                "none".into()
+            } else {
+                skips
+            }
+        );
+    }
+    PerMethod { text, too_few }
 }
 
 /// The scene of `p`, loaded now where it is a file.
@@ -185,8 +270,10 @@ impl Renders<'_, '_> {
 
 /// Every method on scene `s` against its reference, then the line methods against the
 /// z-buffer's visible set: their rows into `results`, diff images of mismatches into `out`.
+#[allow(clippy::too_many_arguments)]
 fn verify_scene(
     s: &NamedShot,
+    core: bool,
     methods: &[Method],
     line_methods: &[LineMethod],
     out: &Path,
@@ -204,7 +291,8 @@ fn verify_scene(
     };
     for &m in methods {
         bar.set_message(format!("{} {}", s.name, m.name()));
-        let row = verify_method(s, m, &mut renders, out, &mut results.written)?;
+        let mut row = verify_method(s, m, &mut renders, out, &mut results.written)?;
+        row.core = core;
         results.rows.push(row);
         bar.inc(1);
     }
@@ -243,6 +331,7 @@ fn verify_method(
         ties: 0,
         mismatches: 0,
         ms: 0.0,
+        core: false,
     };
     if let Some(req) = method.violation(view) {
         row.status = format!("skipped: outside domain ({req})");
@@ -326,6 +415,8 @@ fn summary(results: &Results) -> ExitCode {
         rows,
         line_rows,
         written,
+        too_few,
+        ..
     } = results;
     let bad: u64 = rows
         .iter()
@@ -339,6 +430,12 @@ fn summary(results: &Results) -> ExitCode {
     let fell_back = rows.iter().filter(|r| r.status == FELL_BACK).count();
     if fell_back > 0 {
         out!("{fell_back} runs fell back to another method (failed)");
+    }
+    if !too_few.is_empty() {
+        out!(
+            "ran on fewer core scenes than they must (failed): {}",
+            too_few.join(", ")
+        );
     }
     out!(
         "{ran} runs, {} skipped, {bad} mismatched pixels (each against a method of other visibility code: raycast for rasterizers, raycast-brute or the z-buffer for raycast and raytrace, raycast for raycast-brute)",
@@ -358,7 +455,7 @@ fn summary(results: &Results) -> ExitCode {
             line_rows.len() - line_ran
         );
     }
-    if bad == 0 && line_failed == 0 && fell_back == 0 {
+    if bad == 0 && line_failed == 0 && fell_back == 0 && too_few.is_empty() {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE

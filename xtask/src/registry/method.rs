@@ -201,6 +201,35 @@ impl Method {
         }
     }
 
+    /// On how many scenes of the core suite (`scenes::core_suite`: the embedded models and
+    /// the generated cases) verify must run this method, not skip it: the scenes inside its
+    /// domain and within its cost limit today. A domain check or a cost limit that starts
+    /// refusing a scene the method handles makes verify fail.
+    pub fn min_core_runs(self) -> usize {
+        match self {
+            Method::ZBuffer
+            | Method::RayCast
+            | Method::Scanline
+            | Method::Warnock
+            | Method::WeilerAtherton
+            | Method::OBuffer
+            | Method::Bsp
+            | Method::Newell
+            | Method::Octree
+            | Method::DepthSort
+            | Method::Raytrace => CORE_ALL,
+            // Spot at 512 x 512 is past brute force's cost limit.
+            Method::RayCastBrute => CORE_ALL - 1,
+            // Interpenetrating or cyclically overlapping faces, and scenes whose faces no
+            // plane separates into clusters, are outside Schumacker's domain.
+            Method::Schumacker => 8,
+            // One closed convex object: the chamfered cube.
+            Method::ConvexBackface => 1,
+            // One scene has a boolean operation: csg-difference.
+            Method::OBufferCsg | Method::RayCastCsg => 1,
+        }
+    }
+
     /// Which visibility code the method runs: a reference must run another (a method
     /// checked against one that shares its traversal or its rasterization could share its
     /// bug).
@@ -244,6 +273,9 @@ impl Method {
     }
 }
 
+/// Every scene of the core suite (4 embedded models, 10 generated cases).
+const CORE_ALL: usize = 14;
+
 /// The visibility code a method runs ([`Method::engine`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Engine {
@@ -258,6 +290,34 @@ pub enum Engine {
 #[cfg(test)]
 mod tests {
     use super::Method;
+
+    /// Each method is inside its domain and cost limit on at least its stated number of
+    /// core scenes, at verify's default sizes (a domain check that refuses more fails here
+    /// before verify runs).
+    #[test]
+    fn every_method_runs_on_its_stated_core_scenes() {
+        let suite = crate::scenes::core_suite(256);
+        assert_eq!(suite.len(), crate::scenes::core_suite_len());
+        let mut counts = Vec::new();
+        for m in Method::ALL {
+            let method = m.instance();
+            let n = suite
+                .iter()
+                .filter(|s| {
+                    let view = s.shot.view().unwrap();
+                    method.violation(&view).is_none() && m.too_costly(&s.shot).is_none()
+                })
+                .count();
+            counts.push(format!("{} {n}", m.name()));
+            assert!(
+                n >= m.min_core_runs(),
+                "{} runs on {n} core scenes, fewer than its {}",
+                m.name(),
+                m.min_core_runs()
+            );
+        }
+        eprintln!("{}", counts.join(", "));
+    }
 
     /// Every method's reference runs other visibility code than the method itself, on a
     /// scene where brute force is affordable and on one where it is not (so that a row of
