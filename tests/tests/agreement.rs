@@ -33,7 +33,7 @@ proptest! {
 
     #[test]
     fn list_priority_orders_agree_with_raycasting(seed in any::<u64>(), n in 1usize..60, w in 8u32..64, h in 8u32..64, ortho in any::<bool>(), front_to_back in any::<bool>()) {
-        use visibility_list_priority::{Bsp, Newell, Octree, Paint};
+        use visibility_list_priority::{Bsp, Newell, Octree, OctreeParams, Paint};
         let mut shot = testkit::scenes::random_triangles(seed, n, w, h);
         if ortho {
             shot.camera = Camera::new(DVec3::new(-0.2, 0.5, 4.0), DVec3::ZERO, DVec3::Y,
@@ -45,12 +45,17 @@ proptest! {
         let methods: [Box<dyn HiddenSurface>; 3] = [
             Box::new(Newell { paint }),
             Box::new(Bsp { paint, ..Bsp::default() }),
-            Box::new(Octree { paint, ..Octree::default() }),
+            // Leaves small enough that the octree is one (not a single leaf's BSP tree).
+            Box::new(Octree { paint, params: OctreeParams::deep(n) }),
         ];
         for m in methods {
-            let v = m.render(&view).visible;
-            let cmp = v.compare(&r, &view);
+            let out = m.render(&view);
+            let cmp = out.visible.compare(&r, &view);
             prop_assert_eq!(cmp.mismatches, 0, "{} mismatches at {:?}", m.name(), cmp.mismatch_positions);
+            if m.name() == "octree" && n >= 2 {
+                let (depth, leaves) = (out.report.get("depth"), out.report.get("leaves"));
+                prop_assert!(depth >= Some(2) && leaves >= Some(8), "octree of depth {:?}, {:?} leaves", depth, leaves);
+            }
         }
     }
 }

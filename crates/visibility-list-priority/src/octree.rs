@@ -49,6 +49,23 @@ impl Default for OctreeParams {
     }
 }
 
+impl OctreeParams {
+    /// Parameters that make a scene of `polygons` polygons an octree of at least three
+    /// levels wherever its polygons spread over their box (what verify runs, so that the
+    /// octree is tested as an octree and not as the one BSP tree of a single leaf): a leaf
+    /// size of `polygons / 64` (0 below 64 polygons: every cell that holds a polygon
+    /// divides down to the depth limit) and a depth limit of 4, which bounds the cells at
+    /// 8^4 however the polygons crowd.
+    #[must_use]
+    pub fn deep(polygons: usize) -> Self {
+        OctreeParams {
+            leaf_size: polygons / 64,
+            max_depth: 4,
+            ..OctreeParams::default()
+        }
+    }
+}
+
 /// Statistics of a built octree.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct OctreeStats {
@@ -303,6 +320,47 @@ impl HiddenSurface for Octree {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// With [`OctreeParams::deep`] every scene of the suite is an octree of at least three
+    /// levels and eight leaves, and paints the visible set of ray casting.
+    #[test]
+    fn deep_params_make_every_suite_scene_an_octree() {
+        for case in testkit::scenes::suite(48, 36) {
+            let sources = Sources::new(&case.shot.scene);
+            let params = OctreeParams::deep(sources.polygons.len());
+            let tree = OctreeTree::of_sources(&sources, &params);
+            let s = tree.stats();
+            assert!(s.depth >= 2 && s.leaves >= 8, "{}: {s:?}", case.name);
+            let view = case.shot.view().unwrap();
+            let octree = Octree {
+                params,
+                ..Octree::default()
+            };
+            let got = octree.render_with(&view, &sources, &tree);
+            let reference = visibility_image_free_reference(&view);
+            let c = got.visible.compare(&reference, &view);
+            assert_eq!(c.mismatches, 0, "{}", case.name);
+        }
+    }
+
+    /// Ray casting's visible set without depending on visibility-image (the list-priority
+    /// crate may not): the view's BVH, one ray per pixel centre.
+    fn visibility_image_free_reference(view: &View<'_>) -> raster_core::VisibleSet {
+        let (w, h) = (view.width(), view.height());
+        let (near, far) = (view.camera().near(), view.camera().far());
+        let mut ids = raster_core::Buffer::new(w, h, raster_core::BACKGROUND);
+        let mut depth = raster_core::Buffer::new(w, h, f32::INFINITY);
+        for y in 0..h {
+            for x in 0..w {
+                let (o, d) = view.pixel_ray(x, y);
+                if let Some(hit) = view.bvh().closest_hit(o, d, near, far) {
+                    raster_core::Framebuffer::set(&mut ids, x, y, hit.face);
+                    raster_core::Framebuffer::set(&mut depth, x, y, hit.t as f32);
+                }
+            }
+        }
+        raster_core::VisibleSet::from_parts(ids, depth).unwrap()
+    }
 
     #[test]
     fn the_octree_subdivides_only_where_there_are_polygons() {

@@ -379,7 +379,7 @@ impl References<'_> {
         let i = match self.done.iter().position(|(d, _)| *d == m) {
             Some(i) => i,
             None => {
-                let v = m.instance().render(self.view).visible;
+                let v = m.instance_for(self.view.scene()).render(self.view).visible;
                 self.done.push((m, v));
                 self.done.len() - 1
             }
@@ -448,7 +448,7 @@ fn method_row(
     ref_shot: &Shot,
     refs: &mut References<'_>,
 ) -> Row {
-    let method = m.instance();
+    let method = m.instance_for(&c.shot.scene);
     let mut row = Row::new(c.name.clone(), m.name().into());
     let reference_method = m.verify_reference(ref_shot);
     row.reference = reference_method.name().into();

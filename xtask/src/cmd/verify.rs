@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use raster_core::{View, VisibleSet};
+use raster_core::{Report, View, VisibleSet};
 
 use crate::cmd::lines::LineRow;
 use crate::registry::line_method::LineMethod;
@@ -248,9 +248,8 @@ struct Renders<'v, 's> {
     name: &'v str,
     view: &'v View<'s>,
     bar: &'v ProgressBar,
-    /// The method, its visible set, its time (ms) and whether it fell back to another
-    /// method ([`raster_core::Report::fell_back`]).
-    done: Vec<(Method, VisibleSet, f64, bool)>,
+    /// The method, its visible set, its time (ms) and its report.
+    done: Vec<(Method, VisibleSet, f64, Report)>,
 }
 
 impl Renders<'_, '_> {
@@ -261,9 +260,9 @@ impl Renders<'_, '_> {
         }
         self.bar.set_message(format!("{} {}", self.name, m.name()));
         let t = Instant::now();
-        let r = m.instance().render(self.view);
+        let r = m.instance_for(self.view.scene()).render(self.view);
         let ms = t.elapsed().as_secs_f64() * 1e3;
-        self.done.push((m, r.visible, ms, r.report.fell_back()));
+        self.done.push((m, r.visible, ms, r.report));
         self.done.len() - 1
     }
 }
@@ -320,7 +319,7 @@ fn verify_method(
     written: &mut Vec<PathBuf>,
 ) -> Result<Row> {
     let view = renders.view;
-    let method = m.instance();
+    let method = m.instance_for(&s.shot.scene);
     let reference_method = m.verify_reference(&s.shot);
     let mut row = Row {
         scene: s.name.clone(),
@@ -346,7 +345,11 @@ fn verify_method(
         row.equal = cmp.equal;
         row.ties = cmp.ties();
         row.mismatches = cmp.mismatches;
-        row.status = status(cmp.mismatches, method.exact(), renders.done[i].3).into();
+        let report = &renders.done[i].3;
+        row.status = status(cmp.mismatches, method.exact(), report.fell_back()).into();
+        if let Some(why) = shallow_octree(m, report) {
+            row.status = why;
+        }
         if cmp.mismatches > 0 {
             std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
             let p = out.join(format!("{}-{}-diff.png", s.name, m.name()));
@@ -371,6 +374,17 @@ fn status(mismatches: u64, exact: bool, fell_back: bool) -> &'static str {
         "MISMATCH"
     }
 }
+
+/// Why an octree row fails for its shape: fewer than three levels or eight leaves, so that
+/// it tested one BSP tree rather than an octree (`Method::instance_for` sizes its leaves).
+fn shallow_octree(m: Method, report: &Report) -> Option<String> {
+    let (depth, leaves) = (report.get("depth")?, report.get("leaves")?);
+    (m == Method::Octree && (depth < 2 || leaves < 8))
+        .then(|| format!("{SHALLOW}: depth {depth}, {leaves} leaves"))
+}
+
+/// The status prefix of an octree row of fewer than three levels.
+const SHALLOW: &str = "SHALLOW octree (not tested as an octree)";
 
 /// The status of a row whose method handed the view to another method.
 const FELL_BACK: &str = "FELL BACK to another method";
@@ -428,6 +442,13 @@ fn summary(results: &Results) -> ExitCode {
         .filter(|r| !r.status.starts_with("skipped"))
         .count();
     let fell_back = rows.iter().filter(|r| r.status == FELL_BACK).count();
+    let shallow = rows
+        .iter()
+        .filter(|r| r.status.starts_with(SHALLOW))
+        .count();
+    if shallow > 0 {
+        out!("{shallow} octree runs of fewer than three levels (failed)");
+    }
     if fell_back > 0 {
         out!("{fell_back} runs fell back to another method (failed)");
     }
@@ -455,7 +476,7 @@ fn summary(results: &Results) -> ExitCode {
             line_rows.len() - line_ran
         );
     }
-    if bad == 0 && line_failed == 0 && fell_back == 0 && too_few.is_empty() {
+    if bad == 0 && line_failed == 0 && fell_back == 0 && shallow == 0 && too_few.is_empty() {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
@@ -464,7 +485,20 @@ fn summary(results: &Results) -> ExitCode {
 
 #[cfg(test)]
 mod tests {
-    use super::{FELL_BACK, status};
+    use super::{FELL_BACK, Method, Report, shallow_octree, status};
+
+    /// An octree row of fewer than three levels or eight leaves fails; other methods'
+    /// counters of the same names do not matter.
+    #[test]
+    fn a_shallow_octree_fails() {
+        let report = |depth, leaves| Report {
+            counters: vec![("depth", depth), ("leaves", leaves)],
+        };
+        assert!(shallow_octree(Method::Octree, &report(1, 8)).is_some());
+        assert!(shallow_octree(Method::Octree, &report(4, 7)).is_some());
+        assert!(shallow_octree(Method::Octree, &report(2, 8)).is_none());
+        assert!(shallow_octree(Method::Bsp, &report(0, 1)).is_none());
+    }
 
     /// A fallback fails the row even where the visible set matches (a BSP order painted
     /// for Schumacker equals ray casting, and is still not Schumacker's method).

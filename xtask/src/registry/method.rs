@@ -4,7 +4,7 @@
 //! [`HiddenSurface::name`]: the command line, the tables and the file names all read it
 //! from there.
 
-use raster_core::{HiddenSurface, Shot};
+use raster_core::{HiddenSurface, Scene, Shot};
 use visibility_image::{
     DepthStorage, OBuffer, OBufferCsg, RayCast, RayCastBrute, RayCastCsg, Scanline, Warnock,
     WeilerAtherton, ZBuffer,
@@ -78,6 +78,20 @@ impl Method {
         Method::ConvexBackface,
         Method::Raytrace,
     ];
+
+    /// The method object as verify and stress run it on `scene`: [`Method::instance`], but
+    /// the octree with a leaf size that makes every scene an octree of at least three levels
+    /// (`OctreeParams::deep`), not the single leaf and one BSP tree that the default leaf
+    /// size of 64 makes of a small scene.
+    pub fn instance_for(self, scene: &Scene) -> Box<dyn HiddenSurface> {
+        match self {
+            Method::Octree => Box::new(visibility_list_priority::Octree {
+                params: visibility_list_priority::OctreeParams::deep(scene.face_count()),
+                ..visibility_list_priority::Octree::default()
+            }),
+            _ => self.instance(),
+        }
+    }
 
     /// The method object.
     pub fn instance(self) -> Box<dyn HiddenSurface> {
