@@ -23,7 +23,8 @@
 //! counted as crossing the chain once or not at all, never twice; crossing points and depths
 //! are then computed in f64 (their errors move a cut along the line by rounding, or matter
 //! only where the two lines meet in space). Where two paths reach a vertex with different QI
-//! the counter `qi_inconsistencies` says so (zero on every scene of the suite).
+//! the counter `qi_inconsistencies` says so, and verify fails where it is not zero: it is on
+//! every scene of the suite but the beetle of ../shared/models (1, a defect still open).
 //!
 //! Domain: every vertex beyond the near plane (the near plane would cut faces into new
 //! contours). Cost: O(n) set-up for n triangles (each triangle's image orientation once, the

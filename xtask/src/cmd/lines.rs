@@ -114,9 +114,12 @@ pub fn check(
         .map(|(n, v)| format!("{n} {v:.5}"))
         .collect();
         row.check = Some(c);
-        row.pass = low.is_empty();
+        let qi = qi_failure(&r.report);
+        row.pass = low.is_empty() && qi.is_none();
         row.status = if row.pass {
             "ok".into()
+        } else if let Some(q) = qi {
+            format!("FAIL: {q}")
         } else {
             format!("FAIL: {} below {THRESHOLD}", low.join(", "))
         };
@@ -142,6 +145,14 @@ pub fn check(
         });
     }
     rows
+}
+
+/// Why a line drawing fails whatever its check says: Appel's quantitative invisibility came
+/// out inconsistent somewhere (the same point reached with two QI values, counted as
+/// `qi_inconsistencies`, which must be zero on every scene it runs on).
+fn qi_failure(report: &raster_core::Report) -> Option<String> {
+    let n = report.get("qi_inconsistencies")?;
+    (n > 0).then(|| format!("{n} QI inconsistencies"))
 }
 
 /// The Markdown table of `rows`.
@@ -171,6 +182,18 @@ pub fn table(rows: &[LineRow]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A drawing with any QI inconsistency fails; a method without the counter, or with
+    /// zero, does not.
+    #[test]
+    fn qi_inconsistencies_fail_a_line_row() {
+        let with = |n| raster_core::Report {
+            counters: vec![("qi_inconsistencies", n)],
+        };
+        assert!(qi_failure(&with(1)).is_some());
+        assert!(qi_failure(&with(0)).is_none());
+        assert!(qi_failure(&raster_core::Report::default()).is_none());
+    }
 
     #[test]
     fn both_methods_pass_and_agree_on_the_platonic_solids() {
