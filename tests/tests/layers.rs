@@ -644,7 +644,7 @@ fn the_checks_catch_circles_and_upward_imports() {
         ("geom/plane.rs", "//! p\nuse crate::view::space::View;\n"),
         (
             "ray/bvh.rs",
-            "//! b\nfn f() -> crate::raster::fixed::ScreenPlane { todo!() }\n",
+            "//! b\nfn f(_: crate::raster::fixed::ScreenPlane) {}\n",
         ),
         (
             "scene/mesh.rs",

@@ -147,8 +147,3 @@ pub fn core_suite(size: u32) -> Vec<NamedShot> {
     );
     v
 }
-
-/// The number of scenes of [`core_suite`] (without building them).
-pub fn core_suite_len() -> usize {
-    testkit::embedded::MODELS.len() + testkit::scenes::generated(8, 8).len()
-}

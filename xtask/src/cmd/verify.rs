@@ -16,9 +16,7 @@ use raster_core::{Report, View, VisibleSet};
 use crate::cmd::lines::LineRow;
 use crate::registry::line_method::LineMethod;
 use crate::registry::method::Method;
-use crate::scenes::{
-    NamedShot, core_suite, core_suite_len, resolve, shared_models, shared_scene_files,
-};
+use crate::scenes::{NamedShot, core_suite, resolve, shared_models, shared_scene_files};
 
 /// Arguments of `verify`.
 #[derive(Debug, clap::Args)]
@@ -91,7 +89,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| crate::scenes::out_dir().join("verify"));
-    let (pending, notes) = suite(a)?;
+    let (pending, notes, core) = suite(a)?;
     for n in &notes {
         out!("{n}");
     }
@@ -102,7 +100,6 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
         ..Results::default()
     };
     let (width, height) = a.resolution.unzip();
-    let core = if results.full { core_suite_len() } else { 0 };
     for (i, p) in pending.into_iter().enumerate() {
         let s = load(p, &bar)?.sized(width, height);
         verify_scene(
@@ -132,20 +129,18 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
 /// The scenes to verify, with notes on where they came from: those named, or the embedded
 /// models at their own scene size, the generated cases at `--size` and the scene files of
 /// ../shared/models where present.
-fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>)> {
+fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>, usize)> {
     let mut pending: Vec<Pending> = Vec::new();
     let mut notes = Vec::new();
     if !a.scenes.is_empty() {
         for s in &a.scenes {
             pending.push(Pending::Ready(Box::new(resolve(s)?)));
         }
-        return Ok((pending, notes));
+        return Ok((pending, notes, 0));
     }
-    pending.extend(
-        core_suite(a.size)
-            .into_iter()
-            .map(|s| Pending::Ready(Box::new(s))),
-    );
+    let core_scenes = core_suite(a.size);
+    let core = core_scenes.len();
+    pending.extend(core_scenes.into_iter().map(|s| Pending::Ready(Box::new(s))));
     match shared_models() {
         Some(dir) => {
             let files = shared_scene_files()?;
@@ -161,7 +156,7 @@ fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>)> {
                 .into(),
         ),
     }
-    Ok((pending, notes))
+    Ok((pending, notes, core))
 }
 
 /// What [`per_method`] found: the text, and the methods that ran on fewer core scenes than

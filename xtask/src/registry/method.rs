@@ -311,7 +311,7 @@ mod tests {
     #[test]
     fn every_method_runs_on_its_stated_core_scenes() {
         let suite = crate::scenes::core_suite(256);
-        assert_eq!(suite.len(), crate::scenes::core_suite_len());
+        assert_eq!(suite.len(), super::CORE_ALL, "the core suite's size");
         let mut counts = Vec::new();
         for m in Method::ALL {
             let method = m.instance();
