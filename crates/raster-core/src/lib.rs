@@ -68,9 +68,10 @@ pub use compat::{
 pub use geom::ClipScratch;
 pub use geom::{Aabb, Dop8, Dop14, Interval, Plane, Polygon, Rect, Side, Sphere, Split};
 pub use method::{
-    Comparison, Domain, DomainError, EdgeSelection, HiddenLine, HiddenSurface, LineCheck, LineKind,
-    LineSegment, Rendered, RenderedLines, Report, Requirement, TieKind, VisibleLines, VisibleSet,
-    check_lines,
+    Comparison, Domain, DomainError, EdgeSelection, HiddenLine, HiddenSurface,
+    LINE_CHECK_MAX_PIXELS, LineCheck, LineKind, LineSegment, MIN_FACE_PX, Rendered, RenderedLines,
+    Report, Requirement, TieKind, VisibleLines, VisibleSet, check_lines, line_check_size,
+    median_face_px,
 };
 pub use raster::{
     Buffer, FillRule, Framebuffer, MaskBuffer, RasterPolygon, RasterTriangle, RectCover, Region,

@@ -19,16 +19,19 @@ fn generated(name: &str, size: u32) -> Shot {
         .shot
 }
 
-/// The line check of `m` on `shot`: every fraction at least 0.999.
+/// The line check of `m` on `shot`, at the check's resolution (the median face 8 px
+/// across): every fraction at least 0.999 and no wrong stretch over 3 px.
 fn assert_checks(m: &dyn HiddenLine, shot: &Shot, what: &str) {
-    let view = shot.view().unwrap();
+    let (w, h) = raster_core::line_check_size(&shot.view().unwrap());
+    let view = raster_core::View::new(&shot.scene, &shot.camera, w, h).unwrap();
     let z = ZBuffer::default().render(&view).visible;
     let r = m.render_checked(&view).expect("in the domain");
     let c = check_lines(&view, &r.lines, &z);
     assert!(
-        c.soundness() >= 0.999 && c.hidden_soundness() >= 0.999 && c.completeness() >= 0.999,
-        "{} on {what}: {c:?} ({})",
+        c.failures().is_empty(),
+        "{} on {what} ({w}x{h}): {:?} {c:?} ({})",
         m.name(),
+        c.failures(),
         r.report
     );
     assert!(c.visible_samples > 100, "{what}: nothing drawn");

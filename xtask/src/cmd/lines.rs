@@ -1,8 +1,10 @@
 //! The line check shared by `verify` and `stress`: each registered hidden-line
 //! method, inside its domain, drawing every edge, checked against a visible set of the same
 //! view ([`raster_core::check_lines`]: soundness, hidden soundness, completeness, each at
-//! least [`THRESHOLD`]), and Roberts against Appel where both apply (visible lengths within
-//! [`AGREEMENT`] of the total).
+//! least [`THRESHOLD`], and no wrong stretch longer than [`LineCheck::RUN_LIMIT_PX`]) at the
+//! resolution where the median face is [`raster_core::MIN_FACE_PX`] across
+//! ([`raster_core::line_check_size`]), and Roberts against Appel where both apply (visible
+//! lengths within [`AGREEMENT`] of the total).
 
 use std::fmt::Write as _;
 use std::time::Instant;
@@ -13,7 +15,7 @@ use crate::registry::line_method::LineMethod;
 use crate::registry::method::Method;
 
 /// The least soundness, hidden soundness and completeness a line method must reach.
-pub const THRESHOLD: f64 = 0.999;
+pub const THRESHOLD: f64 = LineCheck::THRESHOLD;
 
 /// The largest difference of visible length between two line methods, relative to the
 /// total length of the drawing.
@@ -50,6 +52,8 @@ pub struct LineRow {
     pub scene: String,
     /// Method name, or `roberts = appel` for the agreement row.
     pub method: String,
+    /// The image size the check ran at ([`raster_core::line_check_size`]).
+    pub size: (u32, u32),
     /// The check against the visible set, where the method ran.
     pub check: Option<LineCheck>,
     /// Visible length (px).
@@ -64,21 +68,54 @@ pub struct LineRow {
     pub pass: bool,
 }
 
-/// Runs `methods` on `view` (every edge) and checks each against `visible`; adds the
-/// Roberts-against-Appel row where both ran. Panics of a method are caught and failed.
+/// Runs `methods` on `view` at the check's resolution ([`raster_core::line_check_size`]:
+/// `view`'s camera, the image enlarged until the median face is
+/// [`raster_core::MIN_FACE_PX`] across), drawing every edge, and checks each against the
+/// visible set `visible_of` gives for that view; adds the Roberts-against-Appel row where
+/// both ran. Panics of a method are caught and failed.
 pub fn check(
     scene: &str,
     view: &View<'_>,
     methods: &[LineMethod],
-    visible: &VisibleSet,
+    visible_of: &dyn Fn(&View<'_>) -> VisibleSet,
 ) -> Vec<LineRow> {
     let mut rows = Vec::new();
+    let size = raster_core::line_check_size(view);
+    let big;
+    let view = if size == (view.width(), view.height()) {
+        view
+    } else {
+        match View::new(view.scene(), view.camera(), size.0, size.1) {
+            Ok(v) => {
+                big = v;
+                &big
+            }
+            Err(e) => {
+                return methods
+                    .iter()
+                    .map(|m| LineRow {
+                        scene: scene.to_owned(),
+                        method: m.name().to_owned(),
+                        size,
+                        check: None,
+                        visible_px: 0.0,
+                        hidden_px: 0.0,
+                        ms: 0.0,
+                        status: format!("FAIL: no view at the check's size: {e}"),
+                        pass: false,
+                    })
+                    .collect();
+            }
+        }
+    };
+    let mut visible: Option<VisibleSet> = None;
     let mut lengths: Vec<(LineMethod, f64, f64)> = Vec::new();
     for &m in methods {
         let method = m.instance(EdgeSelection::All);
         let mut row = LineRow {
             scene: scene.to_owned(),
             method: m.name().to_owned(),
+            size,
             check: None,
             visible_px: 0.0,
             hidden_px: 0.0,
@@ -100,28 +137,21 @@ pub fn check(
             rows.push(row);
             continue;
         };
+        let visible = visible.get_or_insert_with(|| visible_of(view));
         let c = raster_core::check_lines(view, &r.lines, visible);
         row.visible_px = r.lines.length(true);
         row.hidden_px = r.lines.length(false);
         lengths.push((m, row.visible_px, row.visible_px + row.hidden_px));
-        let low: Vec<String> = [
-            ("soundness", c.soundness()),
-            ("hidden", c.hidden_soundness()),
-            ("completeness", c.completeness()),
-        ]
-        .iter()
-        .filter(|(_, v)| *v < THRESHOLD)
-        .map(|(n, v)| format!("{n} {v:.5}"))
-        .collect();
+        let mut wrong = c.failures();
+        if let Some(q) = qi_failure(&r.report) {
+            wrong.insert(0, q);
+        }
         row.check = Some(c);
-        let qi = qi_failure(&r.report);
-        row.pass = low.is_empty() && qi.is_none();
+        row.pass = wrong.is_empty();
         row.status = if row.pass {
             "ok".into()
-        } else if let Some(q) = qi {
-            format!("FAIL: {q}")
         } else {
-            format!("FAIL: {} below {THRESHOLD}", low.join(", "))
+            format!("FAIL: {}", wrong.join(", "))
         };
         rows.push(row);
     }
@@ -132,6 +162,7 @@ pub fn check(
         rows.push(LineRow {
             scene: scene.to_owned(),
             method: "roberts = appel".into(),
+            size,
             check: None,
             visible_px: r.1 - a.1,
             hidden_px: 0.0,
@@ -158,18 +189,29 @@ fn qi_failure(report: &raster_core::Report) -> Option<String> {
 /// The Markdown table of `rows`.
 pub fn table(rows: &[LineRow]) -> String {
     let mut t = String::from(
-        "| scene | method | soundness | hidden | completeness | visible px | hidden px | ms | status |\n|---|---|---:|---:|---:|---:|---:|---:|---|\n",
+        "| scene | method | size | soundness | hidden | completeness | longest wrong px | visible px | hidden px | ms | status |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n",
     );
     for r in rows {
         let f = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.5}"));
+        let run = r.check.map_or(String::new(), |c| {
+            format!(
+                "{:.1}",
+                c.longest_unsound_px
+                    .max(c.longest_unhidden_px)
+                    .max(c.longest_uncovered_px as f64)
+            )
+        });
         let _ = writeln!(
             t,
-            "| {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {} |",
+            "| {} | {} | {}x{} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {} |",
             r.scene,
             r.method,
+            r.size.0,
+            r.size.1,
             f(r.check.map(|c| c.soundness())),
             f(r.check.map(|c| c.hidden_soundness())),
             f(r.check.map(|c| c.completeness())),
+            run,
             r.visible_px,
             r.hidden_px,
             r.ms,
@@ -199,7 +241,7 @@ mod tests {
     fn both_methods_pass_and_agree_on_the_platonic_solids() {
         let shot = testkit::scenes::embedded("platonic_solids", 128, 128).expect("embedded");
         let view = shot.view().unwrap();
-        let z = Method::ZBuffer.instance().render(&view).visible;
+        let z = |v: &View<'_>| Method::ZBuffer.instance().render(v).visible;
         let rows = check("platonic", &view, &LineMethod::ALL, &z);
         assert_eq!(rows.len(), 3, "{}", table(&rows));
         assert!(rows.iter().all(|r| r.pass), "{}", table(&rows));
@@ -220,11 +262,11 @@ mod tests {
             a.camera.far(),
         )
         .unwrap();
-        let z = Method::ZBuffer
-            .instance()
-            .render(&b.view().unwrap())
-            .visible;
-        let rows = check("moved", &a.view().unwrap(), &[LineMethod::Appel], &z);
+        let moved = |v: &View<'_>| {
+            let w = View::new(&b.scene, &b.camera, v.width(), v.height()).unwrap();
+            Method::ZBuffer.instance().render(&w).visible
+        };
+        let rows = check("moved", &a.view().unwrap(), &[LineMethod::Appel], &moved);
         assert!(!rows[0].pass, "{}", table(&rows));
     }
 }

@@ -422,18 +422,12 @@ fn run_case(
             .extend(unchecked_line_rows(c, why, &view, line_methods));
     } else if !line_methods.is_empty() {
         bar.set_message(format!("{} lines", c.name));
-        let own;
-        let visible = if c.reference.is_some() {
-            own = RayCast.render(&view).visible;
-            &own
-        } else {
-            refs.get(Method::RayCast)
-        };
+        let visible = |v: &View<'_>| RayCast.render(v).visible;
         results.line_rows.extend(crate::cmd::lines::check(
             &c.name,
             &view,
             line_methods,
-            visible,
+            &visible,
         ));
     }
     Ok(())
@@ -512,6 +506,7 @@ fn unchecked_line_rows(
             LineRow {
                 scene: c.name.clone(),
                 method: m.name().into(),
+                size: (view.width(), view.height()),
                 check: None,
                 visible_px: 0.0,
                 hidden_px: 0.0,

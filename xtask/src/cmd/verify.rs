@@ -292,13 +292,10 @@ fn verify_scene(
     }
     if !line_methods.is_empty() {
         bar.set_message(format!("{} lines", s.name));
-        let z = renders.get(Method::ZBuffer);
-        results.line_rows.extend(crate::cmd::lines::check(
-            &s.name,
-            &view,
-            line_methods,
-            &renders.done[z].1,
-        ));
+        let z = |v: &View<'_>| Method::ZBuffer.instance().render(v).visible;
+        results
+            .line_rows
+            .extend(crate::cmd::lines::check(&s.name, &view, line_methods, &z));
     }
     Ok(())
 }

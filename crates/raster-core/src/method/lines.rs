@@ -275,7 +275,7 @@ pub trait HiddenLine: Send + Sync {
 }
 
 /// How a line drawing agrees with a visible set of the same view ([`check_lines`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LineCheck {
     /// Points sampled along visible pieces (every half pixel, inside the image).
     pub visible_samples: u64,
@@ -299,6 +299,15 @@ pub struct LineCheck {
     /// Boundaries left out because they are depth ties (the other face lies within the depth
     /// tie band at the pixel: z-fighting of overlapping faces, which no line draws).
     pub tie_boundaries: u64,
+    /// The longest stretch of one visible piece (px) whose samples are neither near a
+    /// boundary nor left out as sub-pixel: a piece drawn where no edge is seen.
+    pub longest_unsound_px: f64,
+    /// The longest stretch of one hidden piece (px) with no nearer surface within 1 px: a
+    /// piece called hidden where nothing hides it.
+    pub longest_unhidden_px: f64,
+    /// The largest connected set of boundaries (pixel edges, neighbours within 1 px) that no
+    /// visible piece covers: an edge seen in the id map that the drawing leaves out.
+    pub longest_uncovered_px: u64,
 }
 
 impl LineCheck {
@@ -324,6 +333,108 @@ fn ratio(a: u64, b: u64) -> f64 {
     if b == 0 { 1.0 } else { a as f64 / b as f64 }
 }
 
+impl LineCheck {
+    /// The least soundness, hidden soundness and completeness a drawing must reach.
+    pub const THRESHOLD: f64 = 0.999;
+    /// The longest stretch (px) of a drawing that may be wrong in one place: unsound,
+    /// unhidden or uncovered. At the check's resolution ([`line_check_size`]: the median face
+    /// at least [`MIN_FACE_PX`] across) a piece dropped, shifted by 2 px or drawn with the
+    /// wrong visibility is wrong over most of its length, several pixels; what a right
+    /// drawing leaves is a pixel or two where pieces meet at sharp corners.
+    pub const RUN_LIMIT_PX: f64 = 3.0;
+
+    /// Why the drawing fails the check, if it does: each fraction below [`Self::THRESHOLD`]
+    /// and each stretch longer than [`Self::RUN_LIMIT_PX`], named.
+    #[must_use]
+    pub fn failures(&self) -> Vec<String> {
+        let mut f: Vec<String> = [
+            ("soundness", self.soundness()),
+            ("hidden", self.hidden_soundness()),
+            ("completeness", self.completeness()),
+        ]
+        .iter()
+        .filter(|(_, v)| *v < Self::THRESHOLD)
+        .map(|(n, v)| format!("{n} {v:.5} below {}", Self::THRESHOLD))
+        .collect();
+        for (n, v) in [
+            ("unsound", self.longest_unsound_px),
+            ("unhidden", self.longest_unhidden_px),
+            ("uncovered", self.longest_uncovered_px as f64),
+        ] {
+            if v > Self::RUN_LIMIT_PX {
+                f.push(format!(
+                    "{n} over {v:.1} px (limit {} px)",
+                    Self::RUN_LIMIT_PX
+                ));
+            }
+        }
+        f
+    }
+}
+
+/// The least median size (square root of the projected area, px) of the faces in the image
+/// at which [`check_lines`] is meaningful: its tolerance of about 1.5 px is then under a fifth
+/// of a face, so a piece in the wrong place is off every boundary.
+pub const MIN_FACE_PX: f64 = 8.0;
+
+/// The most pixels [`line_check_size`] asks for.
+pub const LINE_CHECK_MAX_PIXELS: u64 = 4096 * 4096;
+
+/// The median size (square root of the projected area, px) of the faces of `view` that lie
+/// in front of the eye and reach the image, or None where there is none.
+#[must_use]
+pub fn median_face_px(view: &View<'_>) -> Option<f64> {
+    let scene = view.scene();
+    let mut area = vec![0.0f64; scene.face_count()];
+    let mut seen = vec![false; scene.face_count()];
+    let (w, h) = (f64::from(view.width()), f64::from(view.height()));
+    let near = view.camera().near();
+    for (t, &f) in scene.triangle_faces().iter().enumerate() {
+        let v = view.triangle(t as u32);
+        if v.iter().any(|p| -p.z < near) {
+            continue;
+        }
+        let [a, b, c] = v.map(|p| view.project(p));
+        let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
+        if hi.x < 0.0 || hi.y < 0.0 || lo.x > w || lo.y > h {
+            continue;
+        }
+        area[f as usize] += 0.5 * (b - a).perp_dot(c - a).abs();
+        seen[f as usize] = true;
+    }
+    let mut sizes: Vec<f64> = area
+        .iter()
+        .zip(&seen)
+        .filter(|&(&a, &s)| s && a > 0.0)
+        .map(|(a, _)| a.sqrt())
+        .collect();
+    if sizes.is_empty() {
+        return None;
+    }
+    let mid = sizes.len() / 2;
+    let (_, m, _) = sizes.select_nth_unstable_by(mid, f64::total_cmp);
+    Some(*m)
+}
+
+/// The image size at which to check a line drawing of `view` ([`check_lines`]): `view`'s own
+/// size times the least integer factor that makes the median face ([`median_face_px`]) at
+/// least [`MIN_FACE_PX`] across, within [`LINE_CHECK_MAX_PIXELS`] and
+/// [`crate::view::MAX_DIMENSION`] (the factor is smaller where those caps bind; the median
+/// reached is then `factor * median_face_px`).
+#[must_use]
+pub fn line_check_size(view: &View<'_>) -> (u32, u32) {
+    let (w, h) = (view.width(), view.height());
+    let Some(m) = median_face_px(view) else {
+        return (w, h);
+    };
+    let want = (MIN_FACE_PX / m).ceil().max(1.0);
+    let px = (u64::from(w) * u64::from(h)) as f64;
+    let cap_pixels = (LINE_CHECK_MAX_PIXELS as f64 / px).sqrt().floor();
+    let cap_dim = f64::from(crate::view::space::MAX_DIMENSION / w.max(h));
+    let k = want.min(cap_pixels).min(cap_dim).max(1.0) as u32;
+    (w * k, h * k)
+}
+
 /// Checks `lines` against `visible`, both of `view` (independently of how either was made):
 /// soundness (points along visible pieces lie within 1 px of a boundary between two face
 /// ids, a face and the background, or the image's border; points in front of every surface
@@ -331,7 +442,11 @@ fn ratio(a: u64, b: u64) -> f64 {
 /// pieces have a nearer surface
 /// within 1 px) and completeness (every boundary between two ids in the image lies within
 /// 1 px of a visible piece, except boundaries between faces in one plane, and boundaries
-/// that are depth ties, counted apart). Meaningful for
+/// that are depth ties, counted apart), with the longest wrong stretch of each kind (one
+/// piece drawn where no edge is seen, called hidden where nothing hides it, or an edge seen
+/// that nothing draws), which [`LineCheck::failures`] bounds by [`LineCheck::RUN_LIMIT_PX`]:
+/// fractions alone pass a drawing that is wrong in one place. Its tolerance is about 1.5 px,
+/// so run it where faces are several times larger ([`line_check_size`]). Meaningful for
 /// drawings of every edge ([`EdgeSelection::All`]); a drawing of feature edges is sound but
 /// not complete. O(samples + pixels) with a grid of the visible pieces.
 #[must_use]
@@ -369,9 +484,14 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
     };
     for s in &lines.segments {
         let n = (s.length() / 0.5).ceil().max(1.0) as u32;
+        let step = s.length() / f64::from(n);
+        // Consecutive wrong samples of this piece (unsound where visible, unhidden where
+        // hidden).
+        let mut run = 0u32;
         for k in 0..n {
             let (p, d) = s.at((f64::from(k) + 0.5) / f64::from(n), perspective);
             if !inside(p) {
+                run = 0;
                 continue;
             }
             if s.visible {
@@ -403,6 +523,7 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
                         Some(_) => {}
                     }
                 });
+                let mut wrong = false;
                 if boundary {
                     c.on_boundary += 1;
                 } else if first.is_some_and(|f| {
@@ -413,7 +534,11 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
                     f >= nf || s.faces.contains(&f) || face_depth(view, f, p) > d * (1.0 + 1e-6)
                 }) {
                     c.sub_pixel += 1;
+                } else {
+                    wrong = true;
                 }
+                run = if wrong { run + 1 } else { 0 };
+                c.longest_unsound_px = c.longest_unsound_px.max(f64::from(run) * step);
             } else {
                 c.hidden_samples += 1;
                 let mut nearer = false;
@@ -422,6 +547,8 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
                     nearer |= z < d * (1.0 - 1e-6);
                 });
                 c.behind += u64::from(nearer);
+                run = if nearer { 0 } else { run + 1 };
+                c.longest_unhidden_px = c.longest_unhidden_px.max(f64::from(run) * step);
             }
         }
     }
@@ -459,6 +586,7 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
             }
         }
     }
+    let mut uncovered: Vec<(u32, u32)> = Vec::new();
     let close = |m: DVec2| {
         let (x, y) = (
             ((m.x / cell) as usize).min(gw - 1),
@@ -501,11 +629,49 @@ pub fn check_lines(view: &View<'_>, lines: &VisibleLines, visible: &VisibleSet) 
                     c.tie_boundaries += 1;
                 } else {
                     c.boundaries += 1;
+                    // Twice the midpoint: integer.
+                    uncovered.push((x + nx + 1, y + ny + 1));
                 }
             }
         }
     }
+    c.longest_uncovered_px = largest_cluster(&uncovered);
     c
+}
+
+/// The size of the largest set of `points` (twice the midpoints of pixel edges, so integer)
+/// connected by steps of at most 1 px (2 in these units). O(p) with a hash of the points.
+fn largest_cluster(points: &[(u32, u32)]) -> u64 {
+    let index: HashMap<(u32, u32), usize> =
+        points.iter().enumerate().map(|(i, &p)| (p, i)).collect();
+    let mut parent: Vec<usize> = (0..points.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for (i, &(x, y)) in points.iter().enumerate() {
+        for (dx, dy) in [(1i64, 1i64), (2, 0), (0, 2), (1, -1)] {
+            let (qx, qy) = (i64::from(x) + dx, i64::from(y) + dy);
+            let (Ok(qx), Ok(qy)) = (u32::try_from(qx), u32::try_from(qy)) else {
+                continue;
+            };
+            if let Some(&j) = index.get(&(qx, qy)) {
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                parent[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let mut size = vec![0u64; points.len()];
+    let mut best = 0;
+    for i in 0..points.len() {
+        let r = root(&mut parent, i);
+        size[r] += 1;
+        best = best.max(size[r]);
+    }
+    best
 }
 
 impl fmt::Display for VisibleLines {

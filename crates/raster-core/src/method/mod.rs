@@ -17,8 +17,8 @@ pub use bands::{
 };
 pub use contract::{Domain, DomainError, HiddenSurface, Rendered, Report, Requirement};
 pub use lines::{
-    EdgeSelection, HiddenLine, LineCheck, LineKind, LineSegment, RenderedLines, VisibleLines,
-    check_lines,
+    EdgeSelection, HiddenLine, LINE_CHECK_MAX_PIXELS, LineCheck, LineKind, LineSegment,
+    MIN_FACE_PX, RenderedLines, VisibleLines, check_lines, line_check_size, median_face_px,
 };
 pub use visible::{
     Comparison, DEPTH_TOLERANCE, EDGE_TOLERANCE_PX, NO_TRIANGLE, TieKind, VisibleSet,
