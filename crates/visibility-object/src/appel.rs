@@ -20,11 +20,16 @@
 //! the eye for perspective views, `orient2d` for orthographic ones); a contour end lying
 //! exactly on a line's image, or a line end exactly on a contour's, is moved to one side by
 //! a fixed rule (simulation of simplicity), so that a line through a contour vertex is
-//! counted as crossing the chain once or not at all, never twice; crossing points and depths
-//! are then computed in f64 (their errors move a cut along the line by rounding, or matter
-//! only where the two lines meet in space). Where two paths reach a vertex with different QI
-//! the counter `qi_inconsistencies` says so, and verify fails where it is not zero: it is on
-//! every scene of the suite but the beetle of ../shared/models (1, a defect still open).
+//! counted as crossing the chain once or not at all, never twice; whether a contour passes in
+//! front of the line where their images cross is an exact predicate too (the sign of
+//! `orient3d(a, b, x, y)` against that of the eye, `Prep::contour_in_front`), so it agrees
+//! with the exact side tests of the piercings even where the two meet in space within
+//! rounding (a flat fold of the beetle's mesh, crossed within 2e-20 of its depth, once gave
+//! a QI inconsistency with depths compared in f64); only an exact tie falls back to
+//! comparing the f64 depths of the crossing points, whose errors move a cut along the line
+//! by rounding. Where two paths reach a vertex with different QI the counter
+//! `qi_inconsistencies` says so, and verify and stress fail where it is not zero: it is zero
+//! on every scene of the suite and of ../shared/models.
 //!
 //! Domain: every vertex beyond the near plane (the near plane would cut faces into new
 //! contours). Cost: O(n) set-up for n triangles (each triangle's image orientation once, the
@@ -469,6 +474,32 @@ impl<'v> Prep<'v> {
         }
     }
 
+    /// Whether contour edge `(c0, c1)` passes in front of line `(a, b)` where their images
+    /// cross, decided exactly: the contour meets the plane through the eye and the line
+    /// (the view plane of the crossing) at a point `q = x + u (y - x)`, `u > 0`, where `x` is
+    /// the end off that plane; `orient3d(a, b, x, z)` is affine in `z` and zero on the line,
+    /// so `q` lies on the eye's side of the line, in front of it, exactly when
+    /// `orient3d(a, b, x, y)` has the sign of `orient3d(a, b, x, eye)`. For an orthographic
+    /// view the eye is a point straight above `a` (`+z`). None where that is degenerate:
+    /// both ends in the view plane, or the contour meeting the line in space (a depth tie).
+    fn contour_in_front(&self, a: DVec3, b: DVec3, c0: DVec3, c1: DVec3) -> Option<bool> {
+        let (x, y) = if self.side(a, b, c0) != Side::On {
+            (c0, c1)
+        } else if self.side(a, b, c1) != Side::On {
+            (c1, c0)
+        } else {
+            return None;
+        };
+        let eye = if self.perspective {
+            DVec3::ZERO
+        } else {
+            DVec3::new(a.x, a.y, a.z + a.z.abs().max(1.0))
+        };
+        let s = Side::of(orient3d(a, b, x, y));
+        let e = Side::of(orient3d(a, b, x, eye));
+        (s != Side::On && e != Side::On).then_some(s == e)
+    }
+
     /// The signed value behind [`Prep::side`] (its magnitude is used for crossing points).
     #[inline]
     fn side_value(&self, p: DVec3, q: DVec3, x: DVec3) -> f64 {
@@ -704,9 +735,12 @@ impl<'v> Prep<'v> {
             } else {
                 (d0 / (d0 - d1)).clamp(0.0, 1.0)
             };
-            let p = line.at(t);
-            let q = c0 + (c1 - c0) * u;
-            if -q.z < -p.z {
+            let in_front = self.contour_in_front(a, b, c0, c1).unwrap_or_else(|| {
+                let p = line.at(t);
+                let q = c0 + (c1 - c0) * u;
+                -q.z < -p.z
+            });
+            if in_front {
                 c.crossings_in_front += 1;
                 // From a's side to b's: left (Front, +1) to right is +jump.
                 ev.push((t, if sa > 0 { ct.jump } else { -ct.jump }));

@@ -219,3 +219,118 @@ fn the_check_fails_a_drawing_with_visibility_flipped() {
         );
     }
 }
+/// World positions (f32, as loaded) of the beetle's vertices around a flat fold of its mesh
+/// (../shared/models/beetle.obj: the Utah VW Bug as re-made in Blender), by vertex id.
+const FOLD_POSITIONS: [(u32, [f32; 3]); 26] = [
+    (337, [-0.189978, 0.47745, 0.143756]),
+    (338, [-0.189978, 0.483446, 0.139171]),
+    (339, [-0.19553, 0.480227, 0.142147]),
+    (340, [-0.194364, 0.475841, 0.148102]),
+    (341, [-0.191145, 0.476863, 0.148102]),
+    (342, [-0.194364, 0.484612, 0.139171]),
+    (343, [-0.19553, 0.469846, 0.131727]),
+    (344, [-0.19553, 0.468235, 0.148102]),
+    (352, [-0.18837, 0.488998, 0.137682]),
+    (354, [-0.194364, 0.490607, 0.137682]),
+    (360, [-0.194364, 0.48783, 0.131727]),
+    (449, [-0.18515, 0.47745, 0.238901]),
+    (450, [-0.189978, 0.475841, 0.238901]),
+    (453, [-0.189978, 0.476863, 0.162988]),
+    (454, [-0.192753, 0.475841, 0.161498]),
+    (463, [-0.19553, 0.468235, 0.162988]),
+    (464, [-0.194364, 0.468235, 0.197222]),
+    (471, [-0.200359, 0.459466, 0.195733]),
+    (473, [-0.201525, 0.459466, 0.161498]),
+    (487, [-0.203134, 0.441537, 0.13024]),
+    (488, [-0.201525, 0.457855, 0.131727]),
+    (850, [-0.197139, 0.468235, 0.112376]),
+    (852, [-0.201525, 0.462241, 0.112376]),
+    (860, [-0.19553, 0.472623, 0.112376]),
+    (901, [-0.194364, 0.478618, 0.11982]),
+    (903, [-0.194364, 0.486221, 0.124285]),
+];
+
+/// Its triangles there, by vertex id, as wound in the model.
+const FOLD_TRIANGLES: [[u32; 3]; 32] = [
+    [337, 338, 339],
+    [337, 339, 340],
+    [337, 340, 341],
+    [339, 338, 342],
+    [339, 342, 343],
+    [339, 344, 340],
+    [339, 343, 344],
+    [342, 338, 352],
+    [342, 352, 354],
+    [343, 342, 354],
+    [343, 354, 360],
+    [449, 453, 454],
+    [450, 449, 454],
+    [453, 341, 340],
+    [454, 453, 340],
+    [450, 454, 463],
+    [464, 450, 463],
+    [454, 340, 344],
+    [463, 454, 344],
+    [473, 464, 463],
+    [471, 473, 488],
+    [487, 471, 488],
+    [488, 473, 463],
+    [463, 344, 343],
+    [488, 463, 343],
+    [488, 852, 487],
+    [852, 488, 343],
+    [850, 852, 343],
+    [860, 850, 343],
+    [860, 343, 901],
+    [901, 343, 903],
+    [903, 343, 360],
+];
+
+/// The beetle's patch around a flat fold (two coplanar triangles folded onto each other,
+/// 578 and 868, and the fold edge 343-463 of 868 and 869 crossed by edge 339-344 within
+/// 2e-20 of its depth), seen from the beetle scene's camera.
+fn beetle_fold() -> Shot {
+    let mut b = SceneBuilder::new();
+    let m = b.material(Material::default());
+    let ids: std::collections::HashMap<u32, u32> = FOLD_POSITIONS
+        .iter()
+        .map(|&(v, p)| (v, b.position(Vec3::from(p))))
+        .collect();
+    b.object("fold");
+    for t in FOLD_TRIANGLES {
+        b.face(&t.map(|v| ids[&v]), m);
+    }
+    Shot {
+        scene: b.build().unwrap(),
+        camera: Camera::new(
+            DVec3::new(1.19858, 0.963159, 1.22917),
+            DVec3::new(-0.0456132, 0.403272, 0.233818),
+            DVec3::Y,
+            Projection::Perspective { fovy_deg: 30.0 },
+            1.08,
+            2.61,
+        )
+        .unwrap(),
+        width: 512,
+        height: 512,
+    }
+}
+
+/// Regression (the beetle of ../shared/models): where an edge crosses a fold edge of the
+/// mesh within rounding of its depth, whether the fold passes in front is decided exactly
+/// (as the piercing of the fold's face is), so the QI carried along the edge agrees with the
+/// QI counted at its far end. With the depths compared in f64 at the crossing it did not:
+/// one QI inconsistency, and a hidden stretch drawn wrongly.
+#[test]
+fn a_crossing_at_a_flat_fold_is_decided_exactly() {
+    let shot = beetle_fold();
+    let view = shot.view().unwrap();
+    let r = Appel { edges: ALL }.render(&view);
+    assert_eq!(r.report.get("qi_inconsistencies"), Some(0), "{}", r.report);
+    assert_eq!(r.report.get("negative_qi"), Some(0), "{}", r.report);
+    assert!(
+        r.report.get("crossings_in_front").unwrap() > 0,
+        "{}",
+        r.report
+    );
+}
