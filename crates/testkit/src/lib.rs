@@ -11,6 +11,7 @@
 //! assert!(suite.iter().any(|c| c.name == "concave-face"));
 //! ```
 
+pub mod csg_oracle;
 pub mod embedded;
 pub mod meshes;
 pub mod scenes;

@@ -337,6 +337,183 @@ pub fn csg_pair(op: raster_core::CsgOp, width: u32, height: u32) -> Shot {
     )
 }
 
+/// The floor of the CSG scenes: one quad at `y`, a third object drawn as it is.
+fn csg_floor(b: &mut SceneBuilder, y: f32, material: u32) {
+    b.object("floor");
+    let f = [[-3.0, -3.0], [3.0, -3.0], [3.0, 3.0], [-3.0, 3.0]]
+        .map(|v| b.position(Vec3::new(v[0], y, v[1])));
+    b.face(&[f[0], f[3], f[2], f[1]], material);
+}
+
+/// Two boxes: an axis-aligned block `a` and a longer, thinner box `b`, rotated, that pokes
+/// out of both ends of it, on a floor; `a op b`.
+#[must_use]
+pub fn csg_boxes(op: raster_core::CsgOp, width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(22);
+    let m = materials(&mut b, 3, &mut rng);
+    b.object("block");
+    add_box(
+        &mut b,
+        Vec3::new(-0.7, -0.5, -0.6),
+        Vec3::new(0.7, 0.5, 0.6),
+        m[0],
+    );
+    b.object("beam");
+    let q = Quat::from_euler(glam::EulerRot::XYZ, 0.35, 0.6, 0.2);
+    add_transformed_box(
+        &mut b,
+        Vec3::new(-0.25, -0.22, -1.1),
+        Vec3::new(0.25, 0.22, 1.1),
+        m[1],
+        |p| q * p + Vec3::new(0.05, 0.08, 0.0),
+    );
+    csg_floor(&mut b, -1.2, m[2]);
+    b.csg(raster_core::Csg { op, a: 0, b: 1 });
+    lit(&mut b);
+    shot(
+        b,
+        persp([1.4, 1.5, 3.4], [0.0, -0.1, 0.0], 45.0, 1.0, 9.0),
+        width,
+        height,
+    )
+}
+
+/// A thin slab `a` and an icosphere `b` (320 faces) thicker than it, poking out of both its
+/// faces, on a floor; `a op b` (the difference is a slab with a round hole whose wall is the
+/// sphere's).
+#[must_use]
+pub fn csg_slab_sphere(op: raster_core::CsgOp, width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let m = materials(&mut b, 3, &mut rng);
+    b.object("slab");
+    add_box(
+        &mut b,
+        Vec3::new(-0.9, -0.6, -0.25),
+        Vec3::new(0.9, 0.6, 0.25),
+        m[0],
+    );
+    b.object("sphere");
+    crate::meshes::add_icosphere(&mut b, 2, m[1], |p| p * 0.5 + Vec3::new(0.2, 0.05, 0.0));
+    csg_floor(&mut b, -1.0, m[2]);
+    b.csg(raster_core::Csg { op, a: 0, b: 1 });
+    lit(&mut b);
+    shot(
+        b,
+        persp([1.0, 1.1, 3.2], [0.0, 0.0, 0.0], 45.0, 1.0, 9.0),
+        width,
+        height,
+    )
+}
+
+/// The bore's camera: oblique to the bore's axis (z), so its inner walls show and some rays
+/// pass through it.
+fn bore_camera(projection: Projection) -> Camera {
+    Camera::new(
+        DVec3::new(0.9, 0.7, 4.0),
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::Y,
+        projection,
+        1.0,
+        9.0,
+    )
+    .expect("valid camera")
+}
+
+/// A square bore: a block `a` minus a longer, thinner box `b` along z that pokes out of
+/// both its faces, seen obliquely in perspective: the bore's inner walls (faces of `b`) are
+/// visible, and the background through it.
+#[must_use]
+pub fn csg_bore(width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(24);
+    let m = materials(&mut b, 2, &mut rng);
+    b.object("block");
+    add_box(
+        &mut b,
+        Vec3::new(-1.0, -0.7, -0.6),
+        Vec3::new(1.0, 0.7, 0.6),
+        m[0],
+    );
+    b.object("bore");
+    add_box(
+        &mut b,
+        Vec3::new(-0.3, -0.26, -1.3),
+        Vec3::new(0.32, 0.28, 1.3),
+        m[1],
+    );
+    b.csg(raster_core::Csg {
+        op: raster_core::CsgOp::Difference,
+        a: 0,
+        b: 1,
+    });
+    lit(&mut b);
+    shot(
+        b,
+        bore_camera(Projection::Perspective { fovy_deg: 40.0 }),
+        width,
+        height,
+    )
+}
+
+/// [`csg_bore`] through an orthographic camera.
+#[must_use]
+pub fn csg_bore_orthographic(width: u32, height: u32) -> Shot {
+    let mut s = csg_bore(width, height);
+    s.camera = bore_camera(Projection::Orthographic { height: 3.0 });
+    s
+}
+
+/// The scenes of boolean operations of convex operands that the closed-form oracle
+/// ([`crate::csg_oracle`]) answers: union, intersection and difference of two boxes, of a
+/// slab and a sphere, and of [`csg_pair`]'s box and sphere; the bore in perspective and
+/// orthographic; the boxes' intersection orthographic.
+#[must_use]
+pub fn csg_cases(width: u32, height: u32) -> Vec<Case> {
+    use raster_core::CsgOp::{Difference, Intersection, Union};
+    let mut v = Vec::new();
+    for (op, name) in [
+        (Union, "union"),
+        (Intersection, "intersection"),
+        (Difference, "difference"),
+    ] {
+        for (scene, shot) in [
+            ("csg-boxes", csg_boxes(op, width, height)),
+            ("csg-slab-sphere", csg_slab_sphere(op, width, height)),
+            ("csg-pair", csg_pair(op, width, height)),
+        ] {
+            v.push(Case {
+                name: format!("{scene}-{name}"),
+                shot,
+            });
+        }
+    }
+    let mut ortho = csg_boxes(Intersection, width, height);
+    ortho.camera = Camera::new(
+        DVec3::new(1.4, 1.5, 3.4),
+        DVec3::new(0.0, -0.1, 0.0),
+        DVec3::Y,
+        Projection::Orthographic { height: 3.2 },
+        1.0,
+        9.0,
+    )
+    .expect("valid camera");
+    v.push(Case {
+        name: "csg-boxes-intersection-orthographic".into(),
+        shot: ortho,
+    });
+    v.push(Case {
+        name: "csg-bore".into(),
+        shot: csg_bore(width, height),
+    });
+    v.push(Case {
+        name: "csg-bore-orthographic".into(),
+        shot: csg_bore_orthographic(width, height),
+    });
+    v
+}
+
 /// The Cornell box with a mirror for its tall block (`illum` 3) and a glass sphere (`illum`
 /// 7, `Ni` 1.5, `d` 0) floating above the short block, closed by a blue wall just behind
 /// the camera (seen only in reflections): the ray tracer's scene. The same
