@@ -465,10 +465,39 @@ pub fn csg_bore_orthographic(width: u32, height: u32) -> Shot {
     s
 }
 
+/// The eye inside the first operand: a large box `a` around the camera and an icosphere `b`
+/// in front of it; `a op b`. Every ray starts inside `a`, so what is seen depends on the
+/// state a ray starts in: the sphere's near side for the intersection, its far side (the
+/// wall of a cavity) for the difference, nothing for the union.
+#[must_use]
+pub fn csg_eye_inside(op: raster_core::CsgOp, width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(25);
+    let m = materials(&mut b, 2, &mut rng);
+    b.object("room");
+    add_box(
+        &mut b,
+        Vec3::new(-4.0, -3.5, -4.5),
+        Vec3::new(4.5, 4.0, 4.0),
+        m[0],
+    );
+    b.object("sphere");
+    crate::meshes::add_icosphere(&mut b, 2, m[1], |p| p * 0.8 + Vec3::new(0.1, -0.05, 0.0));
+    b.csg(raster_core::Csg { op, a: 0, b: 1 });
+    lit(&mut b);
+    shot(
+        b,
+        persp([0.3, 0.4, 2.5], [0.0, 0.0, 0.0], 50.0, 0.5, 9.0),
+        width,
+        height,
+    )
+}
+
 /// The scenes of boolean operations of convex operands that the closed-form oracle
 /// ([`crate::csg_oracle`]) answers: union, intersection and difference of two boxes, of a
 /// slab and a sphere, and of [`csg_pair`]'s box and sphere; the bore in perspective and
-/// orthographic; the boxes' intersection orthographic.
+/// orthographic; the boxes' intersection orthographic; the eye inside the first operand
+/// (intersection and difference).
 #[must_use]
 pub fn csg_cases(width: u32, height: u32) -> Vec<Case> {
     use raster_core::CsgOp::{Difference, Intersection, Union};
@@ -503,6 +532,12 @@ pub fn csg_cases(width: u32, height: u32) -> Vec<Case> {
         name: "csg-boxes-intersection-orthographic".into(),
         shot: ortho,
     });
+    for (op, name) in [(Intersection, "intersection"), (Difference, "difference")] {
+        v.push(Case {
+            name: format!("csg-eye-inside-{name}"),
+            shot: csg_eye_inside(op, width, height),
+        });
+    }
     v.push(Case {
         name: "csg-bore".into(),
         shot: csg_bore(width, height),
