@@ -77,7 +77,8 @@ pub fn load_shot(path: &Path, width: u32, height: u32) -> Result<Shot> {
 }
 
 /// Loads `arg`: a TOML path, the name of an embedded model (`cornell_box`, `cornell-box`), or
-/// of a generated case of the verify suite (`csg-difference`, 512x512).
+/// of a generated case of the verify suite (`csg-difference`, 512x512) or of the CSG oracle's
+/// cases (`csg-bore`: `testkit::scenes::csg_cases`).
 pub fn resolve(arg: &str) -> Result<NamedShot> {
     let key = arg.replace('-', "_");
     if let Some(l) = testkit::embedded::load(&key) {
@@ -91,6 +92,7 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
         // The generated cases of the verify suite, by name.
         if let Some(c) = testkit::scenes::generated(512, 512)
             .into_iter()
+            .chain(testkit::scenes::csg_cases(512, 512))
             .find(|c| c.name == arg)
         {
             return Ok(NamedShot {
@@ -101,6 +103,7 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
         let names: Vec<&str> = testkit::embedded::MODELS.iter().map(|m| m.0).collect();
         let generated: Vec<String> = testkit::scenes::generated(1, 1)
             .into_iter()
+            .chain(testkit::scenes::csg_cases(1, 1))
             .map(|c| c.name)
             .collect();
         anyhow::bail!(

@@ -87,7 +87,10 @@ impl fmt::Display for OracleError {
         match self {
             Self::NoCsg => write!(f, "csg oracle: the scene has no boolean operation"),
             Self::BadOperands { a, b } => {
-                write!(f, "csg oracle: operands {a} and {b} are not two objects of the scene")
+                write!(
+                    f,
+                    "csg oracle: operands {a} and {b} are not two objects of the scene"
+                )
             }
             Self::NotSolid { object } => {
                 write!(f, "csg oracle: object {object} encloses no volume")
@@ -333,8 +336,16 @@ fn intersection(a: &[Span], b: &[Span]) -> Vec<Span> {
     let (mut i, mut j) = (0, 0);
     while i < a.len() && j < b.len() {
         let (p, q) = (a[i], b[j]);
-        let (t0, f0) = if p.t0 >= q.t0 { (p.t0, p.f0) } else { (q.t0, q.f0) };
-        let (t1, f1) = if p.t1 <= q.t1 { (p.t1, p.f1) } else { (q.t1, q.f1) };
+        let (t0, f0) = if p.t0 >= q.t0 {
+            (p.t0, p.f0)
+        } else {
+            (q.t0, q.f0)
+        };
+        let (t1, f1) = if p.t1 <= q.t1 {
+            (p.t1, p.f1)
+        } else {
+            (q.t1, q.f1)
+        };
         if t0 < t1 {
             out.push(Span { t0, f0, t1, f1 });
         }
@@ -745,7 +756,13 @@ mod tests {
                 ))
             })
             .collect();
-        for q in [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2]] {
+        for q in [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+        ] {
             b.face(&q.map(|i| c[i]), 0);
         }
         b.object("cube");

@@ -498,6 +498,9 @@ pub fn csg_eye_inside(op: raster_core::CsgOp, width: u32, height: u32) -> Shot {
 /// slab and a sphere, and of [`csg_pair`]'s box and sphere; the bore in perspective and
 /// orthographic; the boxes' intersection orthographic; the eye inside the first operand
 /// (intersection and difference).
+///
+/// # Panics
+/// Never: the scenes are valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn csg_cases(width: u32, height: u32) -> Vec<Case> {
     use raster_core::CsgOp::{Difference, Intersection, Union};

@@ -13,7 +13,11 @@ use visibility_image::{OBufferCsg, RayCastCsg};
 fn pixels_of_object(shot: &Shot, v: &VisibleSet, object: u32) -> u64 {
     let o = &shot.scene.objects()[object as usize];
     let faces = o.first_face..o.first_face + o.face_count;
-    v.ids().as_slice().iter().filter(|id| faces.contains(id)).count() as u64
+    v.ids()
+        .as_slice()
+        .iter()
+        .filter(|id| faces.contains(id))
+        .count() as u64
 }
 
 /// Renders `shot` with both methods and compares each with the oracle; the oracle's
@@ -53,7 +57,11 @@ fn both_csg_methods_match_the_closed_form_oracle() {
         // The second operand shows: as itself (union), as the solid's boundary inside the
         // first (intersection), or as a wall cut into the first (difference).
         let b = pixels_of_object(&case.shot, &oracle, csg.b);
-        assert!(b > 0, "{}: no face of the second operand visible", case.name);
+        assert!(
+            b > 0,
+            "{}: no face of the second operand visible",
+            case.name
+        );
         for s in &sets {
             assert!(pixels_of_object(&case.shot, s, csg.b) > 0, "{}", case.name);
         }

@@ -1,8 +1,9 @@
 //! `cargo xtask verify`: every registered method on every scene of the suite, within its
 //! domain, compared with its reference ([`Method::verify_reference`]: a method of other
 //! visibility code, so rasterizers against ray casting, ray casting and the ray tracer's
-//! primary rays against brute force or the z-buffer); a table, diff images for mismatches,
-//! and a non-zero exit on any mismatch.
+//! primary rays against brute force or the z-buffer); the CSG methods also against
+//! testkit's closed-form oracle wherever the operands are convex (`csg-oracle` rows); a
+//! table, diff images for mismatches, and a non-zero exit on any mismatch.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -178,7 +179,7 @@ fn per_method(methods: &[Method], results: &Results) -> PerMethod {
         let rows: Vec<&Row> = results
             .rows
             .iter()
-            .filter(|r| r.method == m.name())
+            .filter(|r| r.method == m.name() && r.reference != ORACLE)
             .collect();
         let ran = |r: &&&Row| !r.status.starts_with("skipped");
         let runs = rows.iter().filter(ran).count();
@@ -287,7 +288,14 @@ fn verify_scene(
         bar.set_message(format!("{} {}", s.name, m.name()));
         let mut row = verify_method(s, m, &mut renders, out, &mut results.written)?;
         row.core = core;
+        let ran = !row.status.starts_with("skipped");
         results.rows.push(row);
+        if ran
+            && matches!(m, Method::OBufferCsg | Method::RayCastCsg)
+            && let Some(row) = against_oracle(s, m, &mut renders, out, &mut results.written)?
+        {
+            results.rows.push(row);
+        }
         bar.inc(1);
     }
     if !line_methods.is_empty() {
@@ -353,6 +361,47 @@ fn verify_method(
         }
     }
     Ok(row)
+}
+
+/// The reference name of the rows that compare a CSG method with testkit's closed-form
+/// oracle (`testkit::csg_oracle`), which shares no code with either CSG method.
+const ORACLE: &str = "csg-oracle";
+
+/// CSG method `m` (which ran on scene `s`) against the closed-form oracle as well, where the
+/// scene's operands are convex solids: its row (reference [`ORACLE`]), or None where the
+/// oracle refuses the scene (an operand not closed or not convex). A mismatch fails the row
+/// and writes its diff image.
+fn against_oracle(
+    s: &NamedShot,
+    m: Method,
+    renders: &mut Renders<'_, '_>,
+    out: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<Option<Row>> {
+    let Ok(oracle) = testkit::csg_oracle::visible_set(&s.shot) else {
+        return Ok(None);
+    };
+    let view = renders.view;
+    let i = renders.get(m);
+    let (r, ms, report) = (&renders.done[i].1, renders.done[i].2, &renders.done[i].3);
+    let cmp = r.compare(&oracle, view);
+    if cmp.mismatches > 0 {
+        std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+        let p = out.join(format!("{}-{}-oracle-diff.png", s.name, m.name()));
+        raster_io::write_png_rgb8(&p, &cmp.diff_image(r))?;
+        written.push(p);
+    }
+    Ok(Some(Row {
+        scene: s.name.clone(),
+        method: m.name(),
+        reference: ORACLE,
+        status: status(cmp.mismatches, true, report.fell_back()).into(),
+        equal: cmp.equal,
+        ties: cmp.ties(),
+        mismatches: cmp.mismatches,
+        ms,
+        core: false,
+    }))
 }
 
 /// The status of a row: a method that fell back to another method fails whatever it
@@ -454,7 +503,7 @@ fn summary(results: &Results) -> ExitCode {
         );
     }
     out!(
-        "{ran} runs, {} skipped, {bad} mismatched pixels (each against a method of other visibility code: raycast for rasterizers, raycast-brute or the z-buffer for raycast and raytrace, raycast for raycast-brute)",
+        "{ran} runs, {} skipped, {bad} mismatched pixels (each against a method of other visibility code: raycast for rasterizers, raycast-brute or the z-buffer for raycast and raytrace, raycast for raycast-brute, each other and the closed-form oracle for the CSG methods)",
         rows.len() - ran
     );
     for w in written {
