@@ -4,6 +4,13 @@
 //! rasterizers) on union, intersection and difference of boxes and spheres, a bore whose
 //! inner wall shows, operands poking out of both sides of each other, in perspective and
 //! orthographic views: no mismatch outside the tie band of CONVENTIONS.md.
+//!
+//! Mutants seen to fail here (and to pass the O-buffer-against-ray-casting test in
+//! `obuffer.rs`, which shares the code they change): `CsgOp::apply`'s difference made
+//! `a && b` (csg-boxes-difference: 2666 mismatched pixels for obuffer-csg; csg-bore: 4928),
+//! and `csg_first` ignoring the state a ray starts in (csg-eye-inside-intersection: 4860).
+//! The O-buffer's choice between the solid and a nearer other object reversed fails
+//! csg-boxes-union (1653).
 
 use raster_core::{BACKGROUND, Framebuffer, HiddenSurface, Shot, VisibleSet};
 use testkit::csg_oracle;
