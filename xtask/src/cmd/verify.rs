@@ -529,7 +529,47 @@ fn summary(results: &Results) -> ExitCode {
 
 #[cfg(test)]
 mod tests {
-    use super::{FELL_BACK, Method, Report, shallow_octree, status};
+    use super::{
+        FELL_BACK, Method, ORACLE, Renders, Report, against_oracle, shallow_octree, status,
+    };
+    use crate::scenes::NamedShot;
+
+    /// Each CSG method gets a row against the closed-form oracle on a scene of convex
+    /// operands, matching it; a scene the oracle refuses (the Cornell box: no boolean
+    /// operation) gets none.
+    #[test]
+    fn csg_methods_are_compared_with_the_oracle() {
+        let out = std::env::temp_dir().join("realism-verify-oracle-test");
+        for (name, shot, rows) in [
+            ("csg-bore", testkit::scenes::csg_bore(48, 40), true),
+            ("cornell-box", testkit::scenes::cornell_box(16, 16), false),
+        ] {
+            let s = NamedShot {
+                name: name.into(),
+                shot,
+            };
+            let view = s.shot.view().unwrap();
+            let bar = indicatif::ProgressBar::hidden();
+            let mut renders = Renders {
+                name: &s.name,
+                view: &view,
+                bar: &bar,
+                done: Vec::new(),
+            };
+            for m in [Method::OBufferCsg, Method::RayCastCsg] {
+                let mut written = Vec::new();
+                let row = against_oracle(&s, m, &mut renders, &out, &mut written).unwrap();
+                assert_eq!(row.is_some(), rows, "{name} {}", m.name());
+                if let Some(r) = row {
+                    assert_eq!(
+                        (r.reference, r.mismatches, r.status.as_str()),
+                        (ORACLE, 0, "ok")
+                    );
+                    assert!(r.equal > 0 && written.is_empty());
+                }
+            }
+        }
+    }
 
     /// An octree row of fewer than three levels or eight leaves fails; other methods'
     /// counters of the same names do not matter.
