@@ -13,8 +13,10 @@
 //! traversal is O(cells + fragments). Ties and degenerate input: a polygon lying in a cell's
 //! plane goes to the low side, which keeps the order valid (nothing on the far side can hide
 //! it, it hides nothing on the near side that the near side's own order does not settle);
-//! the eye exactly on a plane sees that plane edge-on, either order is valid; sides are the
-//! error-bounded predicate of [`crate::order`]; a cell stops dividing at the depth limit
+//! the eye exactly on a plane sees that plane edge-on, either order is valid; a piece's side
+//! of a cell plane is exact (its stored vertices' coordinates against the plane's, without
+//! the slack of [`crate::order`], which is of the source polygon's size and would let a piece
+//! of a huge polygon sit "on" a plane it clears, in a cell beside its own); a cell stops dividing at the depth limit
 //! (polygons sharing a vertex cannot all be separated), and its BSP tree orders what is left.
 
 use std::time::{Duration, Instant};
@@ -150,7 +152,11 @@ impl OctreeTree {
                 for (code, list) in parts {
                     let (mut low, mut high) = (Vec::new(), Vec::new());
                     for f in list {
-                        match f.classify(&plane) {
+                        // Exact sides of the stored vertices, without the pieces' slack: a
+                        // cell's order holds for the geometry as it is painted, and a slack
+                        // of the source polygon's size (1e4 for a triangle 1e20 across) would
+                        // put a piece 2.5 above a plane on it, in a cell beside its own.
+                        match Class::of_sides(f.poly.points.iter().map(|&p| plane.side(p))) {
                             Class::Back | Class::On => low.push(f),
                             Class::Front => high.push(f),
                             Class::Spanning => {
@@ -360,6 +366,30 @@ mod tests {
             }
         }
         raster_core::VisibleSet::from_parts(ids, depth).unwrap()
+    }
+
+    /// Regression (stress's coordinate cases): a triangle 1e20 to 3e38 across at z = 0 and an
+    /// ordinary one at z = -5 behind it, the octree forced to divide. With the pieces' slack
+    /// (of their source's size) in the cell splits the big triangle's pieces sat "on" the
+    /// z planes below them, in the cells of the small triangle, which then painted over them
+    /// (555 of 16384 pixels wrong); the cell splits are exact now.
+    #[test]
+    fn cells_far_from_the_origin_keep_their_order() {
+        for huge in [1e20f32, 1e30, 3e38] {
+            let shot = testkit::stress::extreme_triangles(huge, 1e30, 128, 128);
+            let sources = Sources::new(&shot.scene);
+            let params = OctreeParams::deep(sources.polygons.len());
+            let tree = OctreeTree::of_sources(&sources, &params);
+            assert!(tree.stats().depth >= 4, "{:?}", tree.stats());
+            let view = shot.view().unwrap();
+            let octree = Octree {
+                params,
+                ..Octree::default()
+            };
+            let got = octree.render_with(&view, &sources, &tree).visible;
+            let c = got.compare(&visibility_image_free_reference(&view), &view);
+            assert_eq!(c.mismatches, 0, "{huge}");
+        }
     }
 
     #[test]

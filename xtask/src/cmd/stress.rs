@@ -442,10 +442,8 @@ fn method_row(
     ref_shot: &Shot,
     refs: &mut References<'_>,
 ) -> Row {
-    // The default instances: with the octree forced to divide (`Method::instance_for`,
-    // what verify runs) the coordinate cases at 1e20 and beyond fail (555 mismatched pixels
-    // of 16384), a defect of the octree's cell splits far from the origin still to mend.
-    let method = m.instance();
+    // What verify runs: the octree forced to divide (`Method::instance_for`).
+    let method = m.instance_for(&c.shot.scene);
     let mut row = Row::new(c.name.clone(), m.name().into());
     let reference_method = m.verify_reference(ref_shot);
     row.reference = reference_method.name().into();
