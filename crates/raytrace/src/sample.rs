@@ -70,7 +70,40 @@ mod tests {
 
     #[test]
     fn samples_depend_on_the_seed_and_the_pixel_only() {
-        assert_eq!(position(9, 4, 4, 2, 16), position(9, 4, 4, 2, 16));
+        // Every sample of a block of pixels, drawn in row order on this thread, then again
+        // in reverse order across a pool of threads, interleaved with another seed's draws:
+        // the same positions, so nothing but (seed, x, y, i, n) decides one (no counter, no
+        // per-thread generator, no dependence on what was drawn before).
+        let keys: Vec<(u32, u32, u32)> = (0..5)
+            .flat_map(|y| (0..6).flat_map(move |x| (0..16).map(move |i| (x, y, i))))
+            .collect();
+        let forward: Vec<(f64, f64)> = keys
+            .iter()
+            .map(|&(x, y, i)| position(9, x, y, i, 16))
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        let backward: Vec<(f64, f64)> = pool.install(|| {
+            use rayon::prelude::*;
+            keys.par_iter()
+                .rev()
+                .map(|&(x, y, i)| {
+                    let _ = position(10, y, x, i, 16);
+                    position(9, x, y, i, 16)
+                })
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect()
+        });
+        let differ = forward
+            .iter()
+            .zip(&backward)
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(differ, 0, "{differ} of {} samples moved", keys.len());
         assert_ne!(position(9, 4, 4, 2, 16), position(10, 4, 4, 2, 16));
         assert_ne!(
             position(9, 4, 4, 2, 16).0 - 4.0,
