@@ -341,7 +341,21 @@ mod tests {
             .render(&view);
             let r = Warnock::default().render(&view);
             assert_eq!(r.visible, z.visible, "{}", case.name);
-            assert!(r.report.get("areas_level_0").unwrap() > 0);
+            // Level 0 is the tiles, one root area each; every level has at most four
+            // children per area of the level above.
+            let tiles = u64::from(view.width().div_ceil(TILE) * view.height().div_ceil(TILE));
+            let level = |k: usize| {
+                let name = if k + 1 < LEVELS {
+                    format!("areas_level_{k}")
+                } else {
+                    format!("areas_level_{k}_and_deeper")
+                };
+                r.report.get(&name).unwrap_or(0)
+            };
+            assert_eq!(level(0), tiles, "{}", case.name);
+            for k in 1..LEVELS - 1 {
+                assert!(level(k) <= 4 * level(k - 1), "{}: level {k}", case.name);
+            }
         }
     }
 
