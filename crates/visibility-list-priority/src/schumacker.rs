@@ -594,18 +594,41 @@ mod tests {
     #[test]
     fn separate_convex_solids_get_fixed_priorities_and_planes() {
         let shot = testkit::scenes::embedded("platonic_solids", 64, 64).unwrap();
-        let c = Clusters::build(&shot.scene).unwrap();
+        let scene = &shot.scene;
+        let c = Clusters::build(scene).unwrap();
         let s = c.stats();
-        assert_eq!(s.components, 5, "{s:?}");
-        assert_eq!(s.clusters, 5, "{s:?}");
-        assert_eq!(s.planes, 4, "{s:?}");
-        // Four solids are convex to the last bit; the dodecahedron's pentagons are not planar
-        // in f32, so they are triangles that bend by a rounding error, and its priority
-        // graph has cycles: its cluster is ordered by a BSP tree.
-        assert_eq!(s.fixed, 4, "{s:?}");
+        // Each solid is one connected part and, apart, one cluster: no cluster is broken,
+        // and the separating planes are the inner nodes of a binary tree over the clusters.
+        let objects = scene.objects().len() as u64;
+        assert_eq!(s.components, objects, "{s:?}");
+        assert_eq!(s.clusters, objects, "{s:?}");
+        assert_eq!(s.broken, 0, "{s:?}");
+        assert_eq!(s.planes, s.clusters - 1, "{s:?}");
+        // A convex solid whose faces are exactly planar has no edge in its priority graph
+        // (no face reaches behind another's plane), so it gets a fixed priority. A solid
+        // with a face that is not planar in f32 (the dodecahedron's pentagons, by a
+        // rounding error) is triangles that bend: its graph has cycles and its cluster is
+        // ordered by a BSP tree. Planarity decided exactly, here, by orient3d.
+        let planar = |f: u32| {
+            let p: Vec<DVec3> = scene
+                .face_vertices(f)
+                .iter()
+                .map(|&i| scene.positions()[i as usize].as_dvec3())
+                .collect();
+            p[3..]
+                .iter()
+                .all(|&q| raster_core::predicates::orient3d(p[0], p[1], p[2], q) == 0.0)
+        };
+        let flat_solids = scene
+            .objects()
+            .iter()
+            .filter(|o| (o.first_face..o.first_face + o.face_count).all(planar))
+            .count() as u64;
+        assert!(flat_solids < objects, "the case needs a bent solid");
+        assert_eq!(s.fixed, flat_solids, "{s:?}");
         let view = shot.view().unwrap();
         let (_, fixed, bsp) = c.order(&view);
-        assert_eq!((fixed, bsp), (4, 1));
+        assert_eq!((fixed, bsp), (flat_solids, objects - flat_solids));
     }
 
     #[test]
