@@ -597,6 +597,50 @@ mod tests {
         assert_eq!((c1.specular, c2.specular), (0, 1));
     }
 
+    /// `f_att = min(1, 1 / (c1 + c2 d + c3 d^2))` where the denominator falls below 1: a
+    /// light so close that the formula alone would brighten the surface beyond `I_p`.
+    #[test]
+    fn attenuation_is_clamped_to_one_near_the_light() {
+        let m = Material {
+            ka: Vec3::ZERO,
+            ke: Vec3::ZERO,
+            ks: Vec3::ZERO,
+            kd: Vec3::new(0.2, 0.5, 0.8),
+            ..Material::default()
+        };
+        let p = DVec3::new(0.25, 0.25, 0.0);
+        // Light 0.5 above p: d = 0.5, N.L = 1. Distance-dependent: 0.1 + 0.2 * 0.5 + 0.3 *
+        // 0.25 = 0.275, 1 / 0.275 = 3.6 unclamped. Constant: 1 / 0.25 = 4 unclamped. A
+        // far one (d = 10) of the first kind, 1 / (0.1 + 2 + 30) = 1 / 32.1, unclamped.
+        for (height, c, want_att) in [
+            (0.5f32, Vec3::new(0.1, 0.2, 0.3), 1.0f64),
+            (0.5, Vec3::new(0.25, 0.0, 0.0), 1.0),
+            (10.0, Vec3::new(0.1, 0.2, 0.3), 1.0 / 32.1),
+        ] {
+            let light = Light::Point {
+                position: Vec3::new(0.25, 0.25, height),
+                intensity: Vec3::splat(2.0),
+                attenuation: c,
+            };
+            let s = scene(m.clone(), &[light], Vec3::ZERO);
+            let model = LocalModel::new(&s, SpectralBasis::rgb(), ModelOptions::default());
+            let got = rgb(&model, p, DVec3::Z, DVec3::Z);
+            let want = m.kd.as_dvec3() * 2.0 * want_att;
+            assert!(
+                (got.as_dvec3() - want).abs().max_element() < 1e-6 * want.max_element(),
+                "{c}: {got} vs {want}"
+            );
+            // The same factor where radiosity asks for it.
+            let (_, d, att, _) = model.light_at(0, p);
+            assert!((d - f64::from(height)).abs() < 1e-6);
+            // (The coefficients are f32: 1e-6 covers their rounding; 1 is exact.)
+            assert!(
+                (att - want_att).abs() <= 1e-6 * want_att,
+                "{c}: f_att {att}"
+            );
+        }
+    }
+
     /// The diffuse term against radiometry: a point light of radiant intensity `I` at
     /// distance `d` gives irradiance `E = I cos(theta) / d^2`; a Lambertian surface of
     /// reflectance `kd` (BRDF `kd / pi`) leaves radiance `L = kd E / pi`. With attenuation
