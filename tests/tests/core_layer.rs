@@ -72,17 +72,31 @@ fn split_pieces_cover_each_centre_of_the_face_once() {
         let (w, h) = (view.width(), view.height());
         let mut scratch = ClipScratch::default();
         // Cut every polygon by the plane through the view axis at 30 degrees.
-        let cut = Plane::from_points(&[
+        let through = [
             DVec3::ZERO,
             DVec3::new(0.0, 0.0, -1.0),
             DVec3::new(0.5f64.sqrt(), 0.75f64.sqrt(), -1.0),
-        ])
-        .unwrap();
-        let mut spanning = 0;
+        ];
+        let cut = Plane::from_points(&through).unwrap();
+        let (mut spanning, mut straddling) = (0, 0);
         for poly in view.polygons() {
             let Some(whole) = view.screen_polygon(&poly, &mut scratch) else {
                 continue;
             };
+            // Independently: the polygon has corners strictly on both sides of the plane
+            // through those three points (exact orient3d).
+            let signs: Vec<f64> = poly
+                .points
+                .iter()
+                .map(|&p| {
+                    raster_core::predicates::orient3d(through[0], through[1], through[2], p)
+                        .signum()
+                })
+                .filter(|&o| o != 0.0)
+                .collect();
+            if signs.contains(&1.0) && signs.contains(&-1.0) {
+                straddling += 1;
+            }
             let fill = |sp: &raster_core::ScreenPolygon| {
                 let mut v = Vec::new();
                 if let Some(r) = RasterPolygon::from_screen(sp, w, h) {
@@ -122,16 +136,17 @@ fn split_pieces_cover_each_centre_of_the_face_once() {
                 );
             }
         }
-        assert!(
-            spanning > 0 || view.scene().face_count() < 4,
-            "{}",
-            case.name
-        );
+        // Split spans exactly the polygons that straddle the plane, and every scene of the
+        // suite has one (the plane holds the view axis, so it crosses the image centre, and
+        // each scene has faces across it): no case checks nothing.
+        assert_eq!(spanning, straddling, "{}", case.name);
+        assert!(spanning > 0, "{}: no polygon split", case.name);
     }
 }
 
 #[test]
 fn closed_meshes_have_every_edge_twice_and_silhouettes_bound_the_visible_set() {
+    let mut closed_cases = 0;
     for case in suite() {
         let scene = &case.shot.scene;
         let edges = scene.edges();
@@ -151,6 +166,7 @@ fn closed_meshes_have_every_edge_twice_and_silhouettes_bound_the_visible_set() {
         if !(traits.closed && traits.outward_objects.iter().all(|&o| o)) {
             continue;
         }
+        closed_cases += 1;
         let view = case.shot.view().unwrap();
         let vis = ZBuffer::default().render(&view).visible;
         let classes = edges.classify(&view, 30.0);
@@ -198,8 +214,11 @@ fn closed_meshes_have_every_edge_twice_and_silhouettes_bound_the_visible_set() {
                 checked += 1;
             }
         }
-        assert!(checked > 0 || scene.face_count() < 8, "{}", case.name);
+        // Every closed, outward scene of the suite is in view with its outline unhidden
+        // somewhere (no other object covers the whole outline), so each checks some edge.
+        assert!(checked > 0, "{}: no silhouette edge checked", case.name);
     }
+    assert!(closed_cases > 0, "no closed, outward scene in the suite");
 }
 
 #[test]
