@@ -269,33 +269,228 @@ fn solvers_agree_and_energy_is_bounded_on_the_cornell_box() {
             }
         }
     }
-    // B >= E (nothing absorbs more than it receives), and the power leaving is bounded by
-    // the emitted power's reflection series.
+    // Bounds from the discrete system itself, per channel and patch. B solves (I - K) B =
+    // E + r, K = rho F (non-negative), r the residual the solver stopped at (|r_i| <=
+    // residual * max E). E_i is Ke plus the point light's direct diffuse light where a shadow
+    // ray reaches the centroid: between Ke alone and Ke plus the unshadowed term kd I_p
+    // max(0, N.L) f_att, both computed here. (I - K)^-1 = sum_m K^m is monotone, so
+    //   L - |r| / (1 - q) <= B <= U + |r| / (1 - q),  L = (I - K)^-1 Ke, U = (I - K)^-1 E_up,
+    // with q = max_i rho_i sum_j F_ij < 1 (rows sum to at most 1). L and U are summed here
+    // by Jacobi in f64 for k sweeps from 0, which reach them from below, the rest of the
+    // series at most q^k / (1 - q) max E. The f32 storage of F and B adds a relative 1e-5.
     let shot = testkit::scenes::cornell_box(8, 8);
-    let rho_max = shot
-        .scene
-        .materials()
-        .iter()
-        .map(|m| m.kd.max_element())
-        .fold(0.0, f32::max);
-    let (mut out, mut emitted) = (0.0f64, 0.0f64);
-    for (patch, b) in g.mesh.patches.iter().zip(&g.rgb) {
-        let ke = shot.scene.face_material(patch.face).ke;
-        for c in 0..3 {
-            assert!(f64::from(b[c]) >= f64::from(ke[c]) - 1e-6);
+    let scene = &shot.scene;
+    let mesh = &g.mesh;
+    let tris: Vec<[u32; 3]> = mesh.patches.iter().map(|p| p.vertices).collect();
+    let ps = radiosity::display::patch_scene(&mesh.positions, &tris).unwrap();
+    let f = form_factor::matrix(mesh, &ps, FormFactors::Hemicube { resolution: 32 });
+    let n = mesh.patches.len();
+    let series = |e: &[f64], rho: &[f64], sweeps: usize| {
+        let mut x = vec![0.0f64; n];
+        for _ in 0..sweeps {
+            x = (0..n)
+                .map(|i| {
+                    let gathered: f64 = (0..n).map(|j| f64::from(f.get(i, j)) * x[j]).sum();
+                    e[i] + rho[i] * gathered
+                })
+                .collect();
         }
-        out += f64::from(b[0] + b[1] + b[2]) * patch.area;
-        emitted += f64::from(ke.x + ke.y + ke.z) * patch.area;
+        x
+    };
+    for c in 0..3 {
+        let (mut ke, mut e_up, mut rho) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for (i, p) in mesh.patches.iter().enumerate() {
+            let m = scene.face_material(p.face);
+            ke[i] = f64::from(m.ke[c]);
+            rho[i] = f64::from(m.kd[c]).clamp(0.0, 1.0);
+            e_up[i] = ke[i];
+            for l in scene.lights() {
+                if let raster_core::Light::Point {
+                    position,
+                    intensity,
+                    attenuation: k,
+                } = l
+                {
+                    let to = position.as_dvec3() - p.centroid;
+                    let d = to.length();
+                    let att = (1.0
+                        / (f64::from(k.x) + f64::from(k.y) * d + f64::from(k.z) * d * d))
+                        .min(1.0);
+                    e_up[i] +=
+                        rho[i] * f64::from(intensity[c]) * p.normal.dot(to / d).max(0.0) * att;
+                }
+            }
+        }
+        let q = (0..n)
+            .map(|i| rho[i] * f.row(i).iter().map(|&x| f64::from(x)).sum::<f64>())
+            .fold(0.0f64, f64::max);
+        assert!(q < 1.0, "{q}");
+        let e_max = e_up.iter().fold(0.0f64, |m, &x| m.max(x));
+        let sweeps = 200;
+        let tail = q.powi(sweeps as i32) / (1.0 - q) * e_max;
+        let slack = g.residual * e_max / (1.0 - q);
+        let (lo, up) = (series(&ke, &rho, sweeps), series(&e_up, &rho, sweeps));
+        let (mut out, mut out_lo, mut out_up) = (0.0f64, 0.0f64, 0.0f64);
+        for (i, (p, b)) in mesh.patches.iter().zip(&g.rgb).enumerate() {
+            let b = f64::from(b[c]);
+            let hi = (up[i] + tail + slack) * (1.0 + 1e-5);
+            assert!(
+                lo[i] - slack <= b && b <= hi,
+                "channel {c} patch {i}: {} <= {b} <= {hi}",
+                lo[i] - slack
+            );
+            out += b * p.area;
+            out_lo += lo[i] * p.area;
+            out_up += up[i] * p.area;
+        }
+        // The totals lie between the bounds' too: the light leaving is the emitted power's
+        // reflection series, and no more than the unshadowed one's.
+        let total_hi = (out_up + (tail + slack) * mesh.area()) * (1.0 + 1e-5);
+        assert!(
+            out_lo - slack * mesh.area() <= out && out <= total_hi,
+            "channel {c}: {out_lo} {out} {total_hi}"
+        );
     }
-    assert!(out > emitted);
     assert!(g.residual <= 1e-7, "{}", g.residual);
-    // The lights' direct light is in (the point light), so the bound includes it loosely.
-    assert!(
-        out < 4.0 * emitted / (1.0 - f64::from(rho_max)),
-        "{out} {emitted}"
-    );
-    // Colour bleeding: the floor next to the red wall is redder than next to the green one.
-    assert!(g.report.get("patches").unwrap() > 50);
+}
+
+/// A closed unit box, faces inward, lit by its emitting ceiling only: floor, back, front and
+/// ceiling grey, the wall at x = 0 red and the one at x = 1 green.
+fn coloured_box() -> Scene {
+    let mut b = SceneBuilder::new();
+    let grey = Material {
+        kd: Vec3::splat(0.5),
+        ..Material::default()
+    };
+    let light = b.material(Material {
+        ke: Vec3::ONE,
+        ..grey.clone()
+    });
+    let red = b.material(Material {
+        kd: Vec3::new(0.7, 0.05, 0.05),
+        ..Material::default()
+    });
+    let green = b.material(Material {
+        kd: Vec3::new(0.05, 0.7, 0.05),
+        ..Material::default()
+    });
+    let grey = b.material(grey);
+    let v: Vec<u32> = (0..8u32)
+        .map(|i| {
+            b.position(Vec3::new(
+                (i & 1) as f32,
+                ((i >> 1) & 1) as f32,
+                ((i >> 2) & 1) as f32,
+            ))
+        })
+        .collect();
+    // Floor (y = 0), ceiling, x = 0, x = 1, z = 0, z = 1; each wound to face inward.
+    for (q, m) in [
+        ([0, 4, 5, 1], grey),
+        ([2, 3, 7, 6], light),
+        ([0, 2, 6, 4], red),
+        ([1, 5, 7, 3], green),
+        ([0, 1, 3, 2], grey),
+        ([4, 6, 7, 5], grey),
+    ] {
+        b.face(&q.map(|i: usize| v[i]), m);
+    }
+    b.build().unwrap()
+}
+
+/// Colour bleeding against its first term. In the coloured box, per channel, `B = sum_k (rho
+/// F)^k E` (the Neumann series); light the ceiling emits straight to the floor, or by way
+/// of the grey surfaces only, is the same in R and G, so the first term of the floor's
+/// `D = B^r - B^g` that is not zero is the ceiling's light reflected once by a coloured wall
+/// and then by the floor: `M_i = rho_f sum_j F_ij (kd_j^r - kd_j^g) F_j,ceiling`, over the
+/// wall patches `j`. It is computed here from the geometry alone (the exact point-to-polygon
+/// form factors, at each patch's stratified points; the box is empty, so nothing is
+/// occluded), and is positive beside the red wall (it fills more of the floor's hemisphere
+/// there), negative beside the green one. The later terms (three bounces and more) carry the
+/// same colour to the same side: the grey surfaces' share of `D` has each half's sign,
+/// checked too. So each floor half is redder (greener) by at least its mean `|M|`.
+#[test]
+fn the_floor_beside_the_red_wall_is_redder_by_the_margin_of_its_form_factors() {
+    let scene = coloured_box();
+    let options = Options {
+        mesh: MeshOptions {
+            max_area: 0.04,
+            ..MeshOptions::default()
+        },
+        form_factors: FormFactors::Analytic { samples: 16 },
+        stop: Stop {
+            tolerance: 1e-9,
+            max_iterations: 10_000,
+        },
+        ..Options::default()
+    };
+    let s = Solution::solve(&scene, &options).unwrap();
+    let (floor, red, green) = (0u32, 2u32, 3u32);
+    let d: Vec<f64> = s.rgb.iter().map(|b| f64::from(b[0] - b[1])).collect();
+    let rho_f = 0.5;
+    let mesh = &s.mesh;
+    let ceiling: Vec<DVec3> = scene
+        .face_vertices(1)
+        .iter()
+        .map(|&i| scene.positions()[i as usize].as_dvec3())
+        .collect();
+    // Per wall patch, D after one reflection of the ceiling's light (E = 1).
+    let once_reflected: Vec<f64> = (0..mesh.patches.len())
+        .map(|j| {
+            let q = &mesh.patches[j];
+            let kd = scene.face_material(q.face).kd;
+            let pts = form_factor::triangle_points(mesh.corners(j), 16);
+            let f = pts
+                .iter()
+                .map(|&x| radiosity::point_to_polygon(x, q.normal, &ceiling, Some(-DVec3::Y)))
+                .sum::<f64>()
+                / pts.len() as f64;
+            f64::from(kd.x - kd.y) * f
+        })
+        .collect();
+    // Per half (beside red: x < 1/2), area-weighted, with the half's sign: the excess D,
+    // the grey surfaces' share of it, and the first term M.
+    let mut half = [(0.0f64, 0.0f64, 0.0f64, 0.0f64); 2];
+    for (i, p) in mesh.patches.iter().enumerate() {
+        if p.face != floor {
+            continue;
+        }
+        let pts = form_factor::triangle_points(mesh.corners(i), 16);
+        let (mut rest, mut once) = (0.0, 0.0);
+        for (j, q) in mesh.patches.iter().enumerate() {
+            if q.face == floor {
+                continue;
+            }
+            let f = pts
+                .iter()
+                .map(|&x| {
+                    radiosity::point_to_polygon(x, p.normal, &mesh.corners(j), Some(q.normal))
+                })
+                .sum::<f64>()
+                / pts.len() as f64;
+            if q.face == red || q.face == green {
+                once += rho_f * f * once_reflected[j];
+            } else {
+                rest += rho_f * f * d[j];
+            }
+        }
+        let (k, sign) = if p.centroid.x < 0.5 {
+            (0, 1.0)
+        } else {
+            (1, -1.0)
+        };
+        half[k].0 += p.area;
+        half[k].1 += p.area * sign * d[i];
+        half[k].2 += p.area * sign * rest;
+        half[k].3 += p.area * sign * once;
+    }
+    for (k, (area, excess, rest, once)) in half.iter().enumerate() {
+        let (excess, rest, margin) = (excess / area, rest / area, once / area);
+        assert!(
+            margin > 0.0 && excess >= margin && rest >= 0.0,
+            "half {k}: {excess} of {margin}, grey share {rest}"
+        );
+    }
 }
 
 #[test]
