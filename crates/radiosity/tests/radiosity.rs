@@ -215,24 +215,34 @@ fn the_furnace_gives_e_over_one_minus_rho() {
     assert!(worst < 0.01, "hemicube furnace: {worst}");
 }
 
+/// Reciprocity `A_i F_ij = A_j F_ji` holds for exact form factors; the analytic method's
+/// violation is its quadrature error over the source patch: the mean of the exact
+/// point-to-polygon factor at the centroids of `k^2` sub-triangles (a midpoint rule, error
+/// O(h^2) = O(1 / samples) for a smooth integrand). So quadrupling the samples divides the
+/// weighted violation by 4 asymptotically, a little less while pairs sharing an edge
+/// (where the integrand is not smooth) still weigh in; a first-order rule (one corner of
+/// each sub-triangle) would divide it by 2 only. Each quadrupling must divide it by at least
+/// 2.5. In the closed, empty cube every ray reaches its target, so ray casting gives the
+/// analytic matrix exactly: the same checks, bit for bit.
 #[test]
-fn reciprocity_holds_and_rows_sum_to_one_in_a_closed_cube() {
-    let (s, _) = furnace(
-        0.5,
-        FormFactors::Analytic { samples: 64 },
-        Solver::GaussSeidel,
-    );
-    assert!(s.checks.unwrap().reciprocity < 0.05, "{:?}", s.checks);
-    let (s, _) = furnace(
-        0.5,
-        FormFactors::RayCast { samples: 16 },
-        Solver::GaussSeidel,
-    );
-    assert!(
-        s.checks.unwrap().reciprocity < 0.1 && s.checks.unwrap().row_sum_mean_deviation < 0.02,
-        "{:?}",
-        s.checks
-    );
+fn reciprocity_converges_at_the_quadrature_rate_and_rows_sum_to_one_in_a_closed_cube() {
+    let checks = |method| furnace(0.5, method, Solver::GaussSeidel).0.checks.unwrap();
+    let analytic: Vec<radiosity::Checks> = [4u32, 16, 64]
+        .iter()
+        .map(|&samples| checks(FormFactors::Analytic { samples }))
+        .collect();
+    for w in analytic.windows(2) {
+        assert!(
+            w[0].reciprocity >= 2.5 * w[1].reciprocity,
+            "{} then {}",
+            w[0].reciprocity,
+            w[1].reciprocity
+        );
+    }
+    for c in &analytic {
+        assert!(c.row_sum_max_deviation < 1e-6, "{c:?}");
+    }
+    assert_eq!(checks(FormFactors::RayCast { samples: 16 }), analytic[1]);
 }
 
 fn cornell(solver: Solver, max_area: f64) -> Solution {
