@@ -75,7 +75,9 @@ pub struct TraceOptions {
     pub samples: usize,
     /// The local model's options (specular form; its own skipping).
     pub model: ModelOptions,
-    /// Skip the rays a scene cannot need (never changes the image; off for testing that).
+    /// Skip the rays a scene cannot need (never changes the image) and cut rays below
+    /// [`TraceOptions::min_weight`]; off, every ray is traced, the weight cut-off ignored
+    /// (the reference the skipping is tested against).
     pub skip_unneeded: bool,
     /// Seed of the sample positions.
     pub seed: u64,

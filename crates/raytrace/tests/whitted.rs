@@ -261,6 +261,68 @@ fn skipping_never_changes_the_image_and_the_counters_show_it() {
         assert!(full.counts.reflection > skipped.counts.reflection);
         assert!(full.counts.refraction > skipped.counts.refraction);
     }
+    // At the default cut-off. With skipping off every ray is traced, the weight cut-off
+    // included, so that image is the one above (skipping at min_weight 0), bit for bit.
+    // With skipping on, a ray is also cut where its path weight w_ray (largest sample) falls
+    // below min_weight; each cut ray would have added w_ray L to its pixel, L the radiance
+    // it returns, at most L_max = local_max (1 + r + ... + r^(D - 1)) for D bounces left,
+    // local_max the largest local term (Ka I_a + Ke + sum of I_p (Kd + Ks): attenuation,
+    // cosines and the specular power at most 1) and r the largest weight of one bounce
+    // (Ks + the transmitted 1 - d). So, summed over pixels, the largest channel differs by
+    // at most cut_by_weight * min_weight * L_max.
+    let shot = testkit::scenes::cornell_mirror_glass(40, 32);
+    let view = shot.view().unwrap();
+    let defaults = TraceOptions::default();
+    let run = |skip: bool, min_weight: f32| {
+        let o = TraceOptions {
+            skip_unneeded: skip,
+            min_weight,
+            ..defaults
+        };
+        Tracer::new(&shot.scene, o).unwrap().render(&view)
+    };
+    let w = defaults.min_weight;
+    assert!(w > 0.0);
+    let (cut, full) = (run(true, w), run(false, w));
+    assert_eq!(full.image, run(true, 0.0).image);
+    let scene = &shot.scene;
+    let ia = scene.ambient();
+    let (mut local_max, mut r) = (0.0f64, 0.0f64);
+    for m in scene.materials() {
+        let mut l = (m.ka * ia + m.ke).max_element();
+        for light in scene.lights() {
+            let i = match light {
+                Light::Point { intensity, .. } | Light::Directional { intensity, .. } => *intensity,
+            };
+            l += (i * (m.kd + m.ks)).max_element();
+        }
+        local_max = local_max.max(f64::from(l));
+        let transmit = if matches!(m.illum, 4 | 6 | 7) {
+            (1.0 - m.dissolve).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        r = r.max(f64::from(m.ks.max_element() + transmit).max(1.0));
+    }
+    let l_max = local_max * f64::from(defaults.max_depth) * r.powi(defaults.max_depth as i32);
+    let diff: f64 = cut
+        .image
+        .as_slice()
+        .iter()
+        .zip(full.image.as_slice())
+        .map(|(a, b)| {
+            (0..3)
+                .map(|c| f64::from((a[c] - b[c]).abs()))
+                .fold(0.0, f64::max)
+        })
+        .sum();
+    let bound = cut.counts.cut_by_weight as f64 * f64::from(w) * l_max;
+    eprintln!(
+        "PROBE diff {diff} bound {bound} cut {} lmax {l_max}",
+        cut.counts.cut_by_weight
+    );
+    assert!(cut.counts.cut_by_weight > 0, "nothing cut at the default");
+    assert!(diff <= bound, "{diff} > {bound}");
     // The plain box needs neither reflection nor refraction rays.
     let shot = testkit::scenes::cornell_box(40, 32);
     let tracer = Tracer::new(&shot.scene, TraceOptions::default()).unwrap();
