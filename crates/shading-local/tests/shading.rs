@@ -1,7 +1,9 @@
 //! Flat, Gouraud and Phong shading against independent evaluations: Phong with face normals
 //! is the model evaluated exactly at every visible point; 3 samples are the RGB formula bit
 //! for bit; skipping never changes an image; every hidden-surface method is shaded alike;
-//! screen-space interpolation over a triangle is the seed's scanline interpolation.
+//! screen-space interpolation over a triangle is the seed's scanline interpolation; Phong's
+//! interpolated normal is the closed form on a sphere of exact corner normals; Gouraud over
+//! a rectangle is bilinear in its corners.
 
 use glam::{DVec2, DVec3, Vec3};
 use raster_core::{
@@ -540,4 +542,249 @@ fn transparency_composites_the_obuffer_layers_front_to_back() {
         }
     }
     assert!(both > 50 && alone > 50, "{both} {alone}");
+}
+
+/// A unit icosahedron about the origin whose corners carry the exact sphere normals (their
+/// own directions) as OBJ normals, lit by a point and a directional light, seen in
+/// perspective.
+fn normal_sphere(width: u32, height: u32) -> raster_core::Shot {
+    let mut b = raster_core::SceneBuilder::new();
+    let m = b.material(raster_core::Material {
+        ka: Vec3::splat(0.1),
+        kd: Vec3::new(0.6, 0.5, 0.4),
+        ks: Vec3::splat(0.4),
+        ns: 20.0,
+        illum: 2,
+        ..raster_core::Material::default()
+    });
+    let phi = (1.0 + 5f32.sqrt()) / 2.0;
+    let mut pts = Vec::new();
+    for s in [-1.0f32, 1.0] {
+        for t in [-1.0f32, 1.0] {
+            pts.push(Vec3::new(0.0, s, t * phi));
+            pts.push(Vec3::new(s, t * phi, 0.0));
+            pts.push(Vec3::new(t * phi, 0.0, s));
+        }
+    }
+    let pts: Vec<Vec3> = pts.iter().map(|p| p.normalize()).collect();
+    let ids: Vec<u32> = pts.iter().map(|&p| b.position(p)).collect();
+    // The faces: the triples of mutually adjacent corners (edge 2 before normalising),
+    // wound outward.
+    let edge = (pts[0] - pts[1]).length().min((pts[0] - pts[3]).length());
+    let near = |i: usize, j: usize| ((pts[i] - pts[j]).length() - edge).abs() < 1e-4;
+    let mut faces = 0;
+    for i in 0..12 {
+        for j in i + 1..12 {
+            for k in j + 1..12 {
+                if !(near(i, j) && near(j, k) && near(i, k)) {
+                    continue;
+                }
+                let (a, bb, c) = (pts[i], pts[j], pts[k]);
+                let tri = if (bb - a).cross(c - a).dot(a + bb + c) > 0.0 {
+                    [i, j, k]
+                } else {
+                    [i, k, j]
+                };
+                b.face_with_normals(&tri.map(|v| ids[v]), &tri.map(|v| pts[v]), m);
+                faces += 1;
+            }
+        }
+    }
+    assert_eq!(faces, 20);
+    b.light(Light::Point {
+        position: Vec3::new(2.0, 3.0, 4.0),
+        intensity: Vec3::splat(0.8),
+        attenuation: Vec3::new(1.0, 0.0, 0.0),
+    });
+    b.light(Light::Directional {
+        direction: Vec3::new(1.0, 0.5, -1.0),
+        intensity: Vec3::splat(0.3),
+    });
+    b.ambient(Vec3::splat(0.2));
+    raster_core::Shot {
+        scene: b.build().unwrap(),
+        camera: raster_core::Camera::new(
+            DVec3::new(0.4, 0.3, 3.5),
+            DVec3::ZERO,
+            DVec3::Y,
+            raster_core::Projection::Perspective { fovy_deg: 40.0 },
+            0.5,
+            10.0,
+        )
+        .unwrap(),
+        width,
+        height,
+    }
+}
+
+/// Phong's interpolated normal, checked on its own. On the icosahedron with exact sphere
+/// normals at its corners, at every visible pixel the normal must be the closed form:
+/// the corner normals weighted by the screen barycentrics of the pixel centre in the
+/// projected triangle (linear interpolation in the image), renormalised; the image must be
+/// the model (written out here in RGB) at the exact point with that normal. Twenty faces
+/// bend the normal far from the face's: most pixels are more than 5 degrees off it, and there
+/// the face normal gives a visibly different colour.
+#[test]
+fn phong_interpolates_the_corner_normals_in_the_image_and_renormalises() {
+    let shot = normal_sphere(64, 64);
+    let scene = &shot.scene;
+    let view = shot.view().unwrap();
+    let vis = ZBuffer::default().render(&view).visible;
+    let shader = Shader::new(
+        scene,
+        ShadeOptions {
+            shading: Shading::Phong,
+            normals: NormalSource::Obj,
+            ..ShadeOptions::default()
+        },
+    )
+    .unwrap();
+    let img = shader.shade(&view, &vis).image;
+    let vp = view.view_positions();
+    let face_n = face_normals(scene);
+    let eye = view.camera().eye();
+    let (mut checked, mut bent) = (0, 0);
+    for y in 0..vis.height() {
+        for x in 0..vis.width() {
+            let f = vis.ids().get(x, y);
+            if f == BACKGROUND {
+                continue;
+            }
+            let Some(p) = exact_point(&view, f, x, y) else {
+                continue;
+            };
+            let verts = scene.face_vertices(f);
+            let pts: Vec<DVec2> = verts
+                .iter()
+                .map(|&i| view.project(vp[i as usize]))
+                .collect();
+            let c = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+            let (e1, e2) = (pts[1] - pts[0], pts[2] - pts[0]);
+            let d = e1.perp_dot(e2);
+            let b1 = (c - pts[0]).perp_dot(e2) / d;
+            let b2 = e1.perp_dot(c - pts[0]) / d;
+            let b = [1.0 - b1 - b2, b1, b2];
+            let n: DVec3 = verts
+                .iter()
+                .zip(b)
+                .map(|(&i, w)| scene.positions()[i as usize].as_dvec3().normalize() * w)
+                .sum::<DVec3>()
+                .normalize();
+            let v = (eye - p).normalize();
+            let m = scene.faces()[f as usize].material;
+            let want = rgb_model(scene, m, p, n, v);
+            let got = Vec3::from(img.get(x, y));
+            assert!(
+                (got - want).abs().max_element() <= 1e-4 * want.max_element().max(1.0),
+                "({x}, {y}): {got} vs {want}"
+            );
+            checked += 1;
+            let nf = face_n[f as usize];
+            let flat = rgb_model(scene, m, p, nf, v);
+            if n.angle_between(nf).to_degrees() > 5.0 && (flat - want).abs().max_element() > 1e-2 {
+                bent += 1;
+            }
+        }
+    }
+    assert!(
+        checked > 1000 && bent > checked / 2,
+        "{checked} checked, {bent} bent"
+    );
+}
+
+/// Gouraud over a quad against bilinear interpolation. A rectangle facing an orthographic
+/// camera squarely projects to an axis-aligned rectangle, where the scanline rule (along
+/// the two vertical edges, then along the span) is exactly bilinear interpolation of the
+/// corner intensities in the rectangle's own coordinates (s, t). A point light close to it
+/// makes the four corner intensities (the model written out here, at each corner) differ.
+#[test]
+fn gouraud_over_a_rectangle_is_bilinear_in_its_corners() {
+    let mut b = raster_core::SceneBuilder::new();
+    let m = b.material(raster_core::Material {
+        ka: Vec3::splat(0.1),
+        kd: Vec3::new(0.7, 0.6, 0.5),
+        ks: Vec3::splat(0.3),
+        ns: 8.0,
+        illum: 2,
+        ..raster_core::Material::default()
+    });
+    let corners = [[-1.5f32, -1.0], [1.5, -1.0], [1.5, 1.0], [-1.5, 1.0]];
+    let ids = corners.map(|[x, y]| b.position(Vec3::new(x, y, -5.0)));
+    b.face(&ids, m);
+    b.light(Light::Point {
+        position: Vec3::new(-1.2, 0.7, -4.0),
+        intensity: Vec3::ONE,
+        attenuation: Vec3::new(0.5, 0.0, 0.5),
+    });
+    b.ambient(Vec3::splat(0.2));
+    let shot = raster_core::Shot {
+        scene: b.build().unwrap(),
+        camera: raster_core::Camera::new(
+            DVec3::ZERO,
+            DVec3::NEG_Z,
+            DVec3::Y,
+            raster_core::Projection::Orthographic { height: 2.4 },
+            0.1,
+            100.0,
+        )
+        .unwrap(),
+        width: 48,
+        height: 36,
+    };
+    let scene = &shot.scene;
+    let view = shot.view().unwrap();
+    let vis = ZBuffer::default().render(&view).visible;
+    let shader = Shader::new(
+        scene,
+        ShadeOptions {
+            shading: Shading::Gouraud,
+            normals: NormalSource::Face,
+            ..ShadeOptions::default()
+        },
+    )
+    .unwrap();
+    let img = shader.shade(&view, &vis).image;
+    let v = DVec3::Z;
+    let val: Vec<Vec3> = corners
+        .iter()
+        .map(|&[x, y]| {
+            rgb_model(
+                scene,
+                m,
+                DVec3::new(f64::from(x), f64::from(y), -5.0),
+                DVec3::Z,
+                v,
+            )
+        })
+        .collect();
+    let spread = val.iter().map(|c| c.x).fold(0.0f32, f32::max)
+        - val.iter().map(|c| c.x).fold(f32::INFINITY, f32::min);
+    assert!(spread > 0.5, "{val:?}");
+    // The rectangle in pixels: x from -1.5 to 1.5 and y from 1 to -1 over 48 x 36 pixels of
+    // 2.4 / 36 world units.
+    let px = 36.0 / 2.4;
+    let (x0, x1) = (24.0 - 1.5 * px, 24.0 + 1.5 * px);
+    let (y0, y1) = (18.0 + px, 18.0 - px);
+    let mut checked = 0;
+    for y in 0..vis.height() {
+        for x in 0..vis.width() {
+            if vis.ids().get(x, y) == BACKGROUND {
+                continue;
+            }
+            let s = (f64::from(x) + 0.5 - x0) / (x1 - x0);
+            let t = (f64::from(y) + 0.5 - y0) / (y1 - y0);
+            let (s, t) = (s as f32, t as f32);
+            let want = val[0] * (1.0 - s) * (1.0 - t)
+                + val[1] * s * (1.0 - t)
+                + val[2] * s * t
+                + val[3] * (1.0 - s) * t;
+            let got = Vec3::from(img.get(x, y));
+            assert!(
+                (got - want).abs().max_element() <= 1e-4,
+                "({x}, {y}): {got} vs {want}"
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 45 * 30);
 }
