@@ -399,16 +399,57 @@ mod tests {
                     "{n}: {c}"
                 );
             }
-            // Saturated colours come back with their hue: the largest channel stays largest.
+            // Colours. Smits' rule: with the channels sorted lo <= mid <= hi, white times lo,
+            // the two-channel colour of mid and hi (cyan, magenta or yellow) times mid - lo,
+            // and hi's primary times hi - mid; to_rgb is linear, so the round trip is exactly
+            // that combination of the basis spectra's own RGB, and its error is the same
+            // combination of theirs: |c - rgb| <= sum_k coef_k |rgb(basis_k) - ideal_k|,
+            // the ideal of each being its colour (white (1, 1, 1), cyan (0, 1, 1), ...).
+            // The bound is what n samples of Smits' spectra allow, nothing looser.
+            let ideal = [
+                Vec3::ONE,
+                Vec3::new(0.0, 1.0, 1.0),
+                Vec3::new(1.0, 0.0, 1.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::X,
+                Vec3::Y,
+                Vec3::Z,
+            ];
+            let own: Vec<Vec3> = (0..7)
+                .map(|k| b.to_rgb(&Spectrum::from_samples(&b.basis[k][..n])))
+                .collect();
             for rgb in [
                 Vec3::new(0.8, 0.1, 0.1),
                 Vec3::new(0.1, 0.7, 0.2),
                 Vec3::new(0.1, 0.2, 0.9),
+                Vec3::new(0.6, 0.3, 0.45),
+                Vec3::new(0.2, 0.5, 0.35),
+                Vec3::new(0.7, 0.65, 0.05),
             ] {
+                let mut order = [0usize, 1, 2];
+                order.sort_by(|&i, &j| rgb[i].total_cmp(&rgb[j]));
+                let [lo, mid, hi] = order;
+                // Basis indices: 0 white, 1 cyan, 2 magenta, 3 yellow, 4 red, 5 green, 6 blue;
+                // the two-channel colour lacks lo.
+                let coef = [
+                    (0, rgb[lo]),
+                    (1 + lo, rgb[mid] - rgb[lo]),
+                    (4 + hi, rgb[hi] - rgb[mid]),
+                ];
+                let combined: Vec3 = coef.iter().map(|&(k, a)| own[k] * a).sum();
+                let bound: f32 = coef
+                    .iter()
+                    .map(|&(k, a)| a * (own[k] - ideal[k]).length())
+                    .sum();
                 let c = b.to_rgb(&b.from_rgb(rgb));
-                let arg = |v: Vec3| (0..3).max_by(|&i, &j| v[i].total_cmp(&v[j])).unwrap();
-                assert_eq!(arg(c), arg(rgb), "{n}: {rgb} -> {c}");
-                assert!((c - rgb).length() < 0.35, "{n}: {rgb} -> {c}");
+                assert!(
+                    (c - combined).abs().max_element() <= 1e-6,
+                    "{n}: {rgb} -> {c}, not {combined}"
+                );
+                assert!(
+                    (c - rgb).length() <= bound * (1.0 + 1e-5) + 1e-6,
+                    "{n}: {rgb} -> {c}, beyond {bound}"
+                );
             }
         }
         // The matching functions peak where the CIE tables do.
