@@ -377,4 +377,121 @@ mod tests {
         }
         assert!(ones > 1000 && partial > 50, "{ones} {partial}");
     }
+
+    /// The area of the part of the polygon `poly` (pixel coordinates) inside the pixel
+    /// square `[x, x + 1] x [y, y + 1]`: Sutherland-Hodgman against its four sides, then the
+    /// shoelace formula.
+    fn area_in_pixel(poly: &[glam::DVec2], x: f64, y: f64) -> f64 {
+        let mut pts = poly.to_vec();
+        // Each side as (inside test, crossing).
+        let sides: [(glam::DVec2, f64); 4] = [
+            (glam::DVec2::X, x),
+            (-glam::DVec2::X, -(x + 1.0)),
+            (glam::DVec2::Y, y),
+            (-glam::DVec2::Y, -(y + 1.0)),
+        ];
+        for (n, c) in sides {
+            let d = |p: glam::DVec2| n.dot(p) - c;
+            let mut out = Vec::new();
+            for k in 0..pts.len() {
+                let (a, b) = (pts[k], pts[(k + 1) % pts.len()]);
+                if d(a) >= 0.0 {
+                    out.push(a);
+                }
+                if (d(a) >= 0.0) != (d(b) >= 0.0) {
+                    out.push(a + (b - a) * (d(a) / (d(a) - d(b))));
+                }
+            }
+            pts = out;
+            if pts.is_empty() {
+                return 0.0;
+            }
+        }
+        let mut twice = 0.0;
+        for k in 0..pts.len() {
+            twice += pts[k].perp_dot(pts[(k + 1) % pts.len()]);
+        }
+        twice.abs() / 2.0
+    }
+
+    /// Coverage against the exact area. One triangle before the background, in an
+    /// orthographic view where world units are pixels, `s = 2^subpixel` finer centres per
+    /// pixel side. A pixel no edge crosses has coverage 1 exactly. A pixel one edge crosses:
+    /// take the columns of finer centres (rows, if the edge is steeper than 45 degrees); in
+    /// each column the edge crosses, the centres inside are those of an interval with one
+    /// free end, at most half a centre spacing from its length at the column's middle,
+    /// 1 / (2 s^2) of the pixel; and the column's exact area is that length times 1 / s
+    /// unless the pixel's side bends the clipped edge inside the column, which moves its
+    /// mean by at most a slope of 1 times 1 / (8 s). So |coverage - exact| <= s (1 / (2 s^2)
+    /// + 1 / (8 s^2)) = 5 / (8 s). A pixel k edges cross (near a corner): only the finer
+    /// cells the edges pass through can be misjudged, at most 2 s - 1 per edge, each by its
+    /// area 1 / s^2: k (2 s - 1) / s^2.
+    #[test]
+    fn coverage_is_the_exact_area_within_its_sampling_bound() {
+        use glam::{DVec2, DVec3, Vec3};
+        let tri = [
+            DVec2::new(2.3, 1.7),
+            DVec2::new(13.6, 5.2),
+            DVec2::new(5.1, 14.4),
+        ];
+        let mut b = raster_core::SceneBuilder::new();
+        let m = b.material(raster_core::Material::default());
+        let v = tri.map(|p| b.position(Vec3::new((p.x - 8.0) as f32, (8.0 - p.y) as f32, -5.0)));
+        b.face(&v, m);
+        let shot = raster_core::Shot {
+            scene: b.build().unwrap(),
+            camera: raster_core::Camera::new(
+                DVec3::ZERO,
+                DVec3::NEG_Z,
+                DVec3::Y,
+                raster_core::Projection::Orthographic { height: 16.0 },
+                0.1,
+                100.0,
+            )
+            .unwrap(),
+            width: 16,
+            height: 16,
+        };
+        let view = shot.view().unwrap();
+        let w = Warnock { subpixel: 3 };
+        let s = f64::from(1u32 << w.subpixel);
+        let vis = w.render(&view).visible;
+        let cov = w.coverage(&view, &vis).unwrap();
+        let (mut inside, mut edge) = (0, 0);
+        for y in 0..16u32 {
+            for x in 0..16u32 {
+                if vis.ids().get(x, y) == BACKGROUND {
+                    assert_eq!(cov.get(x, y), 0.0);
+                    continue;
+                }
+                let (fx, fy) = (f64::from(x), f64::from(y));
+                let exact = area_in_pixel(&tri, fx, fy);
+                // Edges that cross the pixel: the segment has a part inside the square.
+                let k = (0..3)
+                    .filter(|&i| {
+                        let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                        let thin = [a, b, b + (b - a).perp() * 1e-9, a + (b - a).perp() * 1e-9];
+                        area_in_pixel(&thin, fx, fy) > 0.0
+                    })
+                    .count();
+                let c = f64::from(cov.get(x, y));
+                if k == 0 {
+                    assert_eq!(c, 1.0, "({x}, {y})");
+                    inside += 1;
+                } else {
+                    let bound = if k == 1 {
+                        5.0 / (8.0 * s)
+                    } else {
+                        k as f64 * (2.0 * s - 1.0) / (s * s)
+                    };
+                    assert!(
+                        (c - exact).abs() <= bound,
+                        "({x}, {y}): coverage {c}, exact {exact}, {k} edges"
+                    );
+                    edge += 1;
+                }
+            }
+        }
+        assert!(inside > 20 && edge > 20, "{inside} inside, {edge} at edges");
+    }
 }
