@@ -1,4 +1,5 @@
-//! The runner from the outside: outputs, errors, and that a failing render leaves an
+//! The runner from the outside: outputs (images compared pixel for pixel with the library's
+//! renders of the same scene and options), errors, and that a failing render leaves an
 //! existing output file untouched.
 
 use std::process::Command;
@@ -53,7 +54,51 @@ fn render_writes_the_png_id_map_and_depth() {
     let want = raster_core::HiddenSurface::render(&visibility_image::RayCast, &view).visible;
     assert_eq!(&id_map, want.ids());
     assert_eq!(&d, want.depth());
-    assert!(image_size(&png) == (64, 48));
+    assert_eq!(image_size(&png), (64, 48));
+    // The image is that visible set shaded with the default options.
+    let shader =
+        shading_local::Shader::new(&shot.scene, shading_local::ShadeOptions::default()).unwrap();
+    assert_png_is(&png, &shader.shade(&view, &want).image);
+}
+
+/// The PNG at `p`, decoded, against the library's linear image `want` encoded as the
+/// renderer writes it (8-bit sRGB, clamped): the same pixels, every one.
+fn assert_png_is(p: &std::path::Path, want: &raster_core::Buffer<[f32; 3]>) {
+    use raster_core::Framebuffer as _;
+    let got = image::open(p).unwrap().to_rgb8();
+    assert_eq!(
+        got.dimensions(),
+        (want.width(), want.height()),
+        "{}",
+        p.display()
+    );
+    let differ = got
+        .pixels()
+        .zip(want.as_slice())
+        .filter(|(g, w)| g.0 != w.map(raster_io::images::linear_to_srgb8))
+        .count();
+    assert_eq!(
+        differ,
+        0,
+        "{}: {differ} pixels differ from the library's",
+        p.display()
+    );
+}
+
+/// The row of `scene`, `method` against `reference` in a verify table: its equal, tie and
+/// mismatch counts.
+fn verify_row(stdout: &str, scene: &str, method: &str, reference: &str) -> (u64, u64, u64) {
+    let head = format!("| {scene} | {method} | {reference} |");
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with(&head))
+        .unwrap_or_else(|| panic!("no row {head} in {stdout}"));
+    let cells: Vec<u64> = line[head.len()..]
+        .split('|')
+        .take(3)
+        .map(|c| c.trim().parse().unwrap())
+        .collect();
+    (cells[0], cells[1], cells[2])
 }
 
 fn image_size(p: &std::path::Path) -> (u32, u32) {
@@ -128,15 +173,17 @@ fn verify_passes_on_an_embedded_scene() {
         "{stdout}\n{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    assert!(
-        stdout.contains("| cornell_box | zbuffer | raycast | 6144 | 0 | 0 |"),
-        "{stdout}"
-    );
-    // Ray casting is compared with brute force, not with itself.
-    assert!(
-        stdout.contains("| cornell_box | raycast | raycast-brute | 6144 | 0 | 0 |"),
-        "{stdout}"
-    );
+    // Every pixel of the 96 x 64 image is equal or a tie, none a mismatch (exact methods
+    // agree everywhere but at ties, CONVENTIONS.md); ray casting is compared with brute
+    // force, not with itself.
+    for (method, reference) in [("zbuffer", "raycast"), ("raycast", "raycast-brute")] {
+        let (equal, ties, mismatches) = verify_row(&stdout, "cornell_box", method, reference);
+        assert_eq!(
+            (equal + ties, mismatches),
+            (96 * 64, 0),
+            "{method} against {reference}"
+        );
+    }
     assert!(dir.path().join("report.md").exists());
 }
 
@@ -192,7 +239,21 @@ fn render_shades_three_ways_and_writes_exr_unclamped() {
             png.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        assert!(png.exists());
+        // The library's render: the default method's visible set, shaded so.
+        let shot = testkit::scenes::embedded("spot", 32, 32).unwrap();
+        let view = shot.view().unwrap();
+        let vis = raster_core::HiddenSurface::render(&visibility_image::ZBuffer::default(), &view)
+            .visible;
+        let options = shading_local::ShadeOptions {
+            shading: if shading == "flat" {
+                shading_local::Shading::Flat
+            } else {
+                shading_local::Shading::Gouraud
+            },
+            ..shading_local::ShadeOptions::default()
+        };
+        let shader = shading_local::Shader::new(&shot.scene, options).unwrap();
+        assert_png_is(&png, &shader.shade(&view, &vis).image);
     }
 }
 
@@ -295,6 +356,18 @@ fn render_ray_traces_with_counts_and_refuses_bad_options() {
     }
     assert!(stdout.contains("self_hits 0"), "{stdout}");
     assert_eq!(image_size(&png), (48, 48));
+    // The library's trace with the same options (the defaults, 4 samples, adaptive).
+    let shot = testkit::scenes::cornell_mirror_glass(48, 48);
+    let tracer = raytrace::Tracer::new(
+        &shot.scene,
+        raytrace::TraceOptions {
+            spp: 4,
+            adaptive: true,
+            ..raytrace::TraceOptions::default()
+        },
+    )
+    .unwrap();
+    assert_png_is(&png, &tracer.render(&shot.view().unwrap()).image);
     let bad = dir.path().join("bad.png");
     let o = xtask(&[
         "render",
@@ -345,6 +418,21 @@ fn radiosity_solves_saves_and_displays_from_another_view() {
         stdout.contains("residual") && stdout.contains("reciprocity"),
         "{stdout}"
     );
+    // The library's solution with the same options, displayed from the scene's camera.
+    let shot = testkit::scenes::cornell_box(32, 32);
+    let solution = radiosity::Solution::solve(
+        &shot.scene,
+        &radiosity::Options {
+            mesh: radiosity::MeshOptions {
+                max_area: 20000.0,
+                ..radiosity::MeshOptions::default()
+            },
+            form_factors: radiosity::FormFactors::Hemicube { resolution: 16 },
+            ..radiosity::Options::default()
+        },
+    )
+    .unwrap();
+    assert_png_is(&png, &solution.render(&shot.camera, 32, 32).unwrap());
     let rows = std::fs::read_to_string(&csv).unwrap();
     assert!(rows.starts_with("face,area,r,g,b\n"));
     assert_eq!(rows.lines().count(), 1 + 16, "{rows}");
@@ -370,6 +458,19 @@ fn radiosity_solves_saves_and_displays_from_another_view() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stdout).contains("without solving"));
     assert_eq!(image_size(&other), (32, 32));
+    // The saved solution is the solved one: displayed from the other view by the library,
+    // the same pixels.
+    let c = &shot.camera;
+    let moved = raster_core::Camera::new(
+        glam::DVec3::new(100.0, 400.0, -300.0),
+        glam::DVec3::new(300.0, 150.0, 400.0),
+        c.up(),
+        c.projection(),
+        c.near(),
+        c.far(),
+    )
+    .unwrap();
+    assert_png_is(&other, &solution.render(&moved, 32, 32).unwrap());
     // A broken solution file is refused with its line.
     let text = std::fs::read_to_string(&sol)
         .unwrap()
