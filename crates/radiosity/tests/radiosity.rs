@@ -591,6 +591,15 @@ fn the_solution_renders_from_any_view_and_does_not_depend_on_threads() {
     assert!(lit > 48 * 40, "{lit}");
 }
 
+/// What the oracle guarantees is per link (treating a linked pair as one element each
+/// misplaces at most about epsilon of the brightest radiosity); it bounds no per-face error,
+/// since a face gathers over many links, and a comparison with a dense solution on other
+/// patches also holds both meshes' own discretization (the point light's direct term is
+/// sampled at patch centroids: dense solutions on patches of 8000 and of 4000 differ on
+/// some face by tens of percent of its brightest channel). So the test states what holds:
+/// refining the same roots further (a smaller epsilon) comes closer to the finer dense
+/// reference, and the refinement is closer to it than a dense solution on the roots
+/// themselves, computed here with the same form factors as the reference.
 #[test]
 fn hierarchical_radiosity_approaches_the_dense_solution_as_epsilon_falls() {
     let shot = testkit::scenes::cornell_box(8, 8);
@@ -636,10 +645,30 @@ fn hierarchical_radiosity_approaches_the_dense_solution_as_epsilon_falls() {
         }
         worst
     };
+    let roots = Solution::solve(
+        &shot.scene,
+        &Options {
+            mesh: MeshOptions {
+                max_area: 8000.0,
+                ..MeshOptions::default()
+            },
+            form_factors: FormFactors::Hemicube { resolution: 64 },
+            ..Options::default()
+        },
+    )
+    .unwrap()
+    .face_means(faces);
+    let mut unrefined = 0.0f64;
+    for f in 0..faces {
+        let m = reference[f].1.iter().fold(0.0f64, |m, &v| m.max(v));
+        for c in 0..3 {
+            unrefined = unrefined.max((reference[f].1[c] - roots[f].1[c]).abs() / m);
+        }
+    }
     let (coarse, fine) = (worst(0.01), worst(0.005));
     assert!(
-        fine < coarse && fine < 0.25,
-        "per-face differences {coarse} then {fine}"
+        fine < coarse && coarse < unrefined,
+        "per-face differences {coarse} then {fine}; the roots alone {unrefined}"
     );
 }
 
