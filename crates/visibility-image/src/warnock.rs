@@ -422,10 +422,10 @@ mod tests {
     /// free end, at most half a centre spacing from its length at the column's middle,
     /// 1 / (2 s^2) of the pixel; and the column's exact area is that length times 1 / s
     /// unless the pixel's side bends the clipped edge inside the column, which moves its
-    /// mean by at most a slope of 1 times 1 / (8 s). So |coverage - exact| <= s (1 / (2 s^2)
-    /// + 1 / (8 s^2)) = 5 / (8 s). A pixel k edges cross (near a corner): only the finer
-    /// cells the edges pass through can be misjudged, at most 2 s - 1 per edge, each by its
-    /// area 1 / s^2: k (2 s - 1) / s^2.
+    /// mean by at most a slope of 1 times 1 / (8 s). So |coverage - exact| is at most s times
+    /// (1 / (2 s^2) + 1 / (8 s^2)), 5 / (8 s). A pixel k edges cross (near a corner): only
+    /// the finer cells the edges pass through can be misjudged, at most 2 s - 1 per edge,
+    /// each by its area 1 / s^2: k (2 s - 1) / s^2.
     #[test]
     fn coverage_is_the_exact_area_within_its_sampling_bound() {
         use glam::{DVec2, DVec3, Vec3};
