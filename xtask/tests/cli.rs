@@ -65,17 +65,18 @@ fn render_writes_the_png_id_map_and_depth() {
 /// renderer writes it (8-bit sRGB, clamped): the same pixels, every one.
 fn assert_png_is(p: &std::path::Path, want: &raster_core::Buffer<[f32; 3]>) {
     use raster_core::Framebuffer as _;
-    let got = image::open(p).unwrap().to_rgb8();
+    let got = raster_io::read_png_rgb8(p).unwrap();
     assert_eq!(
-        got.dimensions(),
+        (got.width(), got.height()),
         (want.width(), want.height()),
         "{}",
         p.display()
     );
     let differ = got
-        .pixels()
+        .as_slice()
+        .iter()
         .zip(want.as_slice())
-        .filter(|(g, w)| g.0 != w.map(raster_io::images::linear_to_srgb8))
+        .filter(|(g, w)| **g != w.map(raster_io::images::linear_to_srgb8))
         .count();
     assert_eq!(
         differ,

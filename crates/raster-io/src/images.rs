@@ -108,6 +108,33 @@ pub fn write_png_rgb8(path: &Path, img: &Buffer<[u8; 3]>) -> Result<(), IoError>
     )
 }
 
+/// Reads an 8-bit RGB PNG (a colour image as [`write_png_rgb8`] and [`write_png_linear`]
+/// write it), its values as stored (sRGB-encoded).
+///
+/// # Errors
+/// The operating system's kind when the file cannot be read, [`IoErrorKind::Syntax`] when
+/// it is not a valid PNG, [`IoErrorKind::Unsupported`] when it is not RGB 8-bit.
+///
+/// # Panics
+/// Never: the decoded buffer always has `width * height` pixels.
+pub fn read_png_rgb8(path: &Path) -> Result<Buffer<[u8; 3]>, IoError> {
+    let img = image::open(path).map_err(|e| IoError::image(path, "cannot read PNG", &e))?;
+    if img.color() != image::ColorType::Rgb8 {
+        return Err(IoError::file(
+            path,
+            format!(
+                "a colour image must be RGB 8-bit, this is {:?}",
+                img.color()
+            ),
+        )
+        .with_kind(IoErrorKind::Unsupported));
+    }
+    let img = img.to_rgb8();
+    let (w, h) = img.dimensions();
+    let px = img.pixels().map(|p| p.0).collect();
+    Ok(Buffer::from_vec(w, h, px).expect("size"))
+}
+
 /// Writes an id map: RGBA 8-bit, each pixel's id as little-endian u32 (BACKGROUND is white).
 ///
 /// # Errors
@@ -271,6 +298,17 @@ mod tests {
         write_depth(&p, &depth).unwrap();
         assert_eq!(read_depth(&p, 3, 2).unwrap(), depth);
         assert!(read_depth(&p, 2, 2).is_err());
+        let rgb =
+            Buffer::from_vec(2, 2, vec![[0, 1, 2], [255, 128, 7], [9, 9, 9], [3, 200, 0]]).unwrap();
+        let p = dir.path().join("c.png");
+        write_png_rgb8(&p, &rgb).unwrap();
+        assert_eq!(read_png_rgb8(&p).unwrap(), rgb);
+        // An id map is RGBA, not a colour image, and the other way round.
+        assert_eq!(
+            read_png_rgb8(&dir.path().join("ids.png")).unwrap_err().kind,
+            IoErrorKind::Unsupported
+        );
+        assert!(read_ids_png(&p).is_err());
         let hdr = Buffer::from_vec(2, 1, vec![[0.0, 0.5, 1.0], [2.0, 10.0, 0.125]]).unwrap();
         let p = dir.path().join("c.exr");
         if cfg!(feature = "exr") {
@@ -284,7 +322,7 @@ mod tests {
             assert_eq!(read_exr(&p).unwrap_err().kind, IoErrorKind::Unsupported);
         }
         // No temporary files left behind.
-        let files = if cfg!(feature = "exr") { 3 } else { 2 };
+        let files = if cfg!(feature = "exr") { 4 } else { 3 };
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), files);
     }
 
