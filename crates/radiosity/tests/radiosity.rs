@@ -1,5 +1,7 @@
-//! Radiosity against closed forms: published form factors, the furnace, energy bounds,
-//! reciprocity and row sums; solvers against one another; meshes that tile their faces.
+//! Radiosity against closed forms: published form factors, the furnace, bounds from the
+//! discrete system's own series, reciprocity at the quadrature's rate and row sums, colour
+//! bleeding against its first term; solvers against one another; meshes that tile their
+//! faces.
 
 use glam::{DVec3, Vec3};
 use radiosity::{FormFactors, Mesh, MeshOptions, Options, Solution, Solver, Stop, form_factor};
