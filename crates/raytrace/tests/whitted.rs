@@ -268,8 +268,9 @@ fn skipping_never_changes_the_image_and_the_counters_show_it() {
     // it returns, at most L_max = local_max (1 + r + ... + r^(D - 1)) for D bounces left,
     // local_max the largest local term (Ka I_a + Ke + sum of I_p (Kd + Ks): attenuation,
     // cosines and the specular power at most 1) and r the largest weight of one bounce
-    // (Ks + the transmitted 1 - d). So, summed over pixels, the largest channel differs by
-    // at most cut_by_weight * min_weight * L_max.
+    // (Ks + the transmitted 1 - d), taken as at least 1 so that the series is at most
+    // D r^D. So, summed over pixels, the largest channel differs by at most cut_by_weight
+    // * min_weight * L_max.
     let shot = testkit::scenes::cornell_mirror_glass(40, 32);
     let view = shot.view().unwrap();
     let defaults = TraceOptions::default();
