@@ -68,6 +68,23 @@ pub struct LineRow {
     pub pass: bool,
 }
 
+impl LineRow {
+    /// A row of `method` on `scene` at `size` that has not run yet (passing, no status).
+    fn new(scene: &str, method: &str, size: (u32, u32)) -> LineRow {
+        LineRow {
+            scene: scene.to_owned(),
+            method: method.to_owned(),
+            size,
+            check: None,
+            visible_px: 0.0,
+            hidden_px: 0.0,
+            ms: 0.0,
+            status: String::new(),
+            pass: true,
+        }
+    }
+}
+
 /// Runs `methods` on `view` at the check's resolution ([`raster_core::line_check_size`]:
 /// `view`'s camera, the image enlarged until the median face is
 /// [`raster_core::MIN_FACE_PX`] across), drawing every edge, and checks each against the
@@ -94,15 +111,9 @@ pub fn check(
                 return methods
                     .iter()
                     .map(|m| LineRow {
-                        scene: scene.to_owned(),
-                        method: m.name().to_owned(),
-                        size,
-                        check: None,
-                        visible_px: 0.0,
-                        hidden_px: 0.0,
-                        ms: 0.0,
                         status: format!("FAIL: no view at the check's size: {e}"),
                         pass: false,
+                        ..LineRow::new(scene, m.name(), size)
                     })
                     .collect();
             }
@@ -112,17 +123,7 @@ pub fn check(
     let mut lengths: Vec<(LineMethod, f64, f64)> = Vec::new();
     for &m in methods {
         let method = m.instance(EdgeSelection::All);
-        let mut row = LineRow {
-            scene: scene.to_owned(),
-            method: m.name().to_owned(),
-            size,
-            check: None,
-            visible_px: 0.0,
-            hidden_px: 0.0,
-            ms: 0.0,
-            status: String::new(),
-            pass: true,
-        };
+        let mut row = LineRow::new(scene, m.name(), size);
         if let Some(req) = method.domain().violation_in(view) {
             row.status = format!("skipped: outside domain ({req})");
             rows.push(row);
