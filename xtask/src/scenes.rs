@@ -91,6 +91,7 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
         // The generated cases of the verify suite, by name.
         if let Some(c) = testkit::scenes::generated(512, 512)
             .into_iter()
+            .chain(testkit::scenes::dense(512, 512))
             .find(|c| c.name == arg)
         {
             return Ok(NamedShot {
@@ -101,6 +102,7 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
         let names: Vec<&str> = testkit::embedded::MODELS.iter().map(|m| m.0).collect();
         let generated: Vec<String> = testkit::scenes::generated(1, 1)
             .into_iter()
+            .chain(testkit::scenes::dense(1, 1))
             .map(|c| c.name)
             .collect();
         anyhow::bail!(

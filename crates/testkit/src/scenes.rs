@@ -566,6 +566,126 @@ pub fn cyclic_overlap(width: u32, height: u32) -> Shot {
     )
 }
 
+/// `n` big triangles across the whole view, deeply overlapping (each covers a good part of
+/// the image, so a pixel sees tens of them), at random depths and tilts: many intersect.
+/// The dense polygon stack that a method whose cost follows the number of polygon pairs
+/// (rather than what is visible) takes minutes on.
+#[must_use]
+pub fn dense_triangles(seed: u64, n: usize, width: u32, height: u32) -> Shot {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut b = SceneBuilder::new();
+    let mats = materials(&mut b, 6, &mut rng);
+    for i in 0..n {
+        let c = Vec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.5..1.5),
+        );
+        let v: Vec<u32> = (0..3)
+            .map(|_| {
+                let d = Vec3::new(
+                    rng.random_range(-1.6..1.6),
+                    rng.random_range(-1.6..1.6),
+                    rng.random_range(-0.8..0.8),
+                );
+                b.position(c + d)
+            })
+            .collect();
+        b.face(&v, mats[i % mats.len()]);
+    }
+    lit(&mut b);
+    shot(
+        b,
+        persp([0.2, 0.3, 5.0], [0.0, 0.0, 0.0], 45.0, 1.0, 10.0),
+        width,
+        height,
+    )
+}
+
+/// [`dense_triangles`] with the scene and the camera translated by `offset` along (1, 1, 1):
+/// the same stack far from the origin (the positions rounded to f32 there).
+///
+/// # Panics
+/// Never for a finite offset: the scene is valid by construction.
+#[must_use]
+pub fn dense_triangles_far(seed: u64, n: usize, offset: f32, width: u32, height: u32) -> Shot {
+    let near = dense_triangles(seed, n, width, height);
+    let t = Vec3::splat(offset);
+    let scene = near.scene.map_positions(|p| p + t).expect("finite offset");
+    let c = &near.camera;
+    let td = DVec3::splat(f64::from(offset));
+    let camera = Camera::new(
+        c.eye() + td,
+        c.target() + td,
+        c.up(),
+        c.projection(),
+        c.near(),
+        c.far(),
+    )
+    .expect("valid camera");
+    Shot {
+        scene,
+        camera,
+        width,
+        height,
+    }
+}
+
+/// `n` overlapping quads parallel to the image plane, at distinct depths and random offsets
+/// and sizes, seen through an orthographic camera: a deep stack of parallel polygons.
+#[must_use]
+pub fn ortho_quad_stack(seed: u64, n: usize, width: u32, height: u32) -> Shot {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut b = SceneBuilder::new();
+    let mats = materials(&mut b, 6, &mut rng);
+    for i in 0..n {
+        // Distinct depths: evenly spaced, in a shuffled order of the file.
+        let z = -4.0 + 8.0 * ((i * 97) % n) as f32 / n as f32;
+        let c = Vec3::new(rng.random_range(-1.2..1.2), rng.random_range(-1.2..1.2), z);
+        let (hx, hy) = (rng.random_range(0.4..1.4), rng.random_range(0.4..1.4));
+        let v = [
+            c + Vec3::new(-hx, -hy, 0.0),
+            c + Vec3::new(hx, -hy, 0.0),
+            c + Vec3::new(hx, hy, 0.0),
+            c + Vec3::new(-hx, hy, 0.0),
+        ]
+        .map(|p| b.position(p));
+        b.face(&v, mats[i % mats.len()]);
+    }
+    lit(&mut b);
+    let camera = Camera::new(
+        DVec3::new(0.0, 0.0, 10.0),
+        DVec3::ZERO,
+        DVec3::Y,
+        Projection::Orthographic { height: 4.0 },
+        1.0,
+        20.0,
+    )
+    .expect("valid camera");
+    shot(b, camera, width, height)
+}
+
+/// The dense polygon stacks (200 big random triangles, 150 parallel quads in an orthographic
+/// view, the triangles translated to 1e6), at one size: the cost cases of polygon-clipping
+/// methods. Part of [`generated`].
+#[must_use]
+pub fn dense(width: u32, height: u32) -> Vec<Case> {
+    vec![
+        Case {
+            name: "dense-triangles".into(),
+            shot: dense_triangles(7, 200, width, height),
+        },
+        Case {
+            name: "ortho-quad-stack".into(),
+            shot: ortho_quad_stack(8, 150, width, height),
+        },
+        Case {
+            name: "dense-triangles-far".into(),
+            shot: dense_triangles_far(7, 200, 1e6, width, height),
+        },
+    ]
+}
+
 /// The generated part of the verify suite, at one size.
 #[must_use]
 pub fn generated(width: u32, height: u32) -> Vec<Case> {

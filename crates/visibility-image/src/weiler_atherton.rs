@@ -29,7 +29,6 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
 use glam::I64Vec2;
-use raster_core::raster::unsnap;
 use raster_core::{
     FillRule, HiddenSurface, RasterPolygon, Region, Rendered, Report, ScreenPlane, View,
 };
@@ -40,14 +39,27 @@ use raster_core::bands::{BAND, Bins, render_face_bands};
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct WeilerAtherton;
 
+/// Bits the clipping grid is finer than the rasterizer's ([`raster_core::SUBPIXEL_BITS`]):
+/// fragments are clipped on a grid of `2^(SUBPIXEL_BITS + FINE_BITS)` steps per pixel, so the
+/// rounding of crossing points leaves slivers far below 1e-9 of any image's area.
+pub const FINE_BITS: u32 = 22;
+
+/// The largest overlap of fragments, and the largest difference between their union and the
+/// covered region, that [`check_fragments`] allows: this fraction of the image area.
+pub const FRAGMENT_TOLERANCE: f64 = 1e-9;
+
 /// A visible fragment: a region of the image (fixed point), the face seen there and its
 /// nearness plane.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Fragment {
     /// Face id.
     pub face: u32,
-    /// The region, on the grid of [`raster_core::raster::snap`].
+    /// The region, on the grid of [`raster_core::raster::snap`] ([`Fragment::fine`] rounded
+    /// to it: what is rasterized).
     pub region: Region,
+    /// The region as clipped, on the grid [`FINE_BITS`] finer: fragments are pairwise
+    /// disjoint here, to the rounding of crossing points on this grid.
+    pub fine: Region,
     /// Nearness over the image (larger is nearer).
     pub nearness: ScreenPlane,
 }
@@ -56,10 +68,10 @@ impl Fragment {
     /// The contours in pixel coordinates.
     #[must_use]
     pub fn contours_px(&self) -> Vec<Vec<glam::DVec2>> {
-        self.region
+        self.fine
             .contours
             .iter()
-            .map(|c| c.iter().map(|&p| unsnap(p)).collect())
+            .map(|c| c.iter().map(|&p| unfine(p)).collect())
             .collect()
     }
 }
@@ -71,11 +83,16 @@ pub struct Counts {
     pub polygons: u64,
     /// Clip polygons taken from the list.
     pub clip_polygons: u64,
-    /// Polygons clipped against a clip polygon's outline.
+    /// Clip polygons hidden whole by the fragments already found.
+    pub hidden_whole: u64,
+    /// Polygons clipped against a clip polygon's visible part.
     pub clips: u64,
-    /// Inside parts removed as hidden.
+    /// Pairs found behind the clip polygon without clipping (its plane nearer at every
+    /// vertex of a box or polygon holding their overlap).
+    pub behind_unclipped: u64,
+    /// Inside parts behind their clip polygon (hidden).
     pub hidden: u64,
-    /// Inside parts in front of their clip polygon (cyclic overlap).
+    /// Inside parts in front of their clip polygon (cyclic overlap, interpenetration).
     pub in_front: u64,
     /// Parts split where two planes cross.
     pub plane_splits: u64,
@@ -83,9 +100,13 @@ pub struct Counts {
     pub fragments: u64,
     /// Back faces left out.
     pub backfaces_culled: u64,
+    /// Region operations that failed (a coordinate beyond the clipper's range): each one is
+    /// an error of the result (the piece concerned is missing or not clipped), never
+    /// skipped silently: [`Report::CLIP_FAILURES`].
+    pub clip_failures: u64,
 }
 
-/// A polygon (or a part of one) in the worklist.
+/// A polygon in the list: its region on the fine grid (normalised), box, plane and ids.
 #[derive(Debug, Clone)]
 struct Piece {
     region: Region,
@@ -99,50 +120,105 @@ struct Piece {
     nearest: f64,
 }
 
-impl Piece {
-    fn new(region: Region, nearness: ScreenPlane, face: u32, rank: u32) -> Option<Piece> {
-        if region.area2() == 0 {
-            return None;
+/// Steps of the fine grid per pixel.
+const FINE_ONE: i64 = 1 << (raster_core::SUBPIXEL_BITS + FINE_BITS);
+
+/// A fine-grid point in pixels.
+#[inline]
+fn unfine(p: I64Vec2) -> glam::DVec2 {
+    glam::DVec2::new(p.x as f64, p.y as f64) / FINE_ONE as f64
+}
+
+/// Nearness at a fine-grid point.
+#[inline]
+fn at(n: &ScreenPlane, p: I64Vec2) -> f64 {
+    let q = unfine(p);
+    n.a * q.x + n.b * q.y + n.c
+}
+
+/// The view's polygons as pieces on the fine grid, in scene order (back faces left out where
+/// that is exact), and the counters of that stage.
+fn input_pieces(view: &View<'_>, c: &mut Counts) -> Vec<Piece> {
+    let cull = view.backface_cullable();
+    let scene = view.scene();
+    let mut pieces = Vec::new();
+    let mut scratch = raster_core::ClipScratch::default();
+    for (rank, poly) in view.polygons().into_iter().enumerate() {
+        let obj = scene.faces()[poly.face as usize].object as usize;
+        // Back faces, where that is exact: by the polygon's own plane, as the z-buffer
+        // decides it for each triangle.
+        if cull.get(obj).copied().unwrap_or(false)
+            && poly
+                .plane()
+                .is_some_and(|pl| view.is_back_facing(&pl.anchor))
+        {
+            c.backfaces_culled += 1;
+            continue;
         }
-        let (lo, hi) = region.bounds()?;
+        let Some(sp) = view.screen_polygon(&poly, &mut scratch) else {
+            continue;
+        };
+        let contour: Vec<I64Vec2> = sp
+            .screen
+            .iter()
+            .map(|&p| raster_core::raster::snap_point(p))
+            .collect();
+        let region = match Region::from_contour(contour)
+            .scaled_up(FINE_BITS)
+            .wide_normalized()
+        {
+            Ok(r) => r,
+            Err(_) => {
+                c.clip_failures += 1;
+                continue;
+            }
+        };
+        if region.area2() == 0 {
+            continue; // zero area: nothing to see
+        }
+        let Some((lo, hi)) = region.bounds() else {
+            continue;
+        };
         let nearest = region
             .contours
             .iter()
             .flatten()
-            .map(|&p| at(&nearness, p))
+            .map(|&p| at(&sp.nearness, p))
             .fold(f64::NEG_INFINITY, f64::max);
-        Some(Piece {
+        pieces.push(Piece {
             region,
             lo,
             hi,
-            nearness,
-            face,
-            rank,
+            nearness: sp.nearness,
+            face: sp.face,
+            rank: rank as u32,
             nearest,
-        })
+        });
     }
+    c.polygons = pieces.len() as u64;
+    pieces
 }
 
-/// Nearness at a fixed-point point.
-#[inline]
-fn at(n: &ScreenPlane, p: I64Vec2) -> f64 {
-    let q = unsnap(p);
-    n.a * q.x + n.b * q.y + n.c
-}
-
-/// Where piece `q` stands against `p` over `q`'s region.
+/// Where region `r` of piece `q` stands against the plane of `p`.
 enum Standing {
     Behind,
     InFront,
     Crossing,
 }
 
-fn standing(q: &Piece, p: &Piece) -> Standing {
+/// The slack of comparing two nearness values `kq`, `kp` computed in f64.
+#[inline]
+fn slack(kq: f64, kp: f64) -> f64 {
+    raster_core::polygon::gamma(16) * (kq.abs() + kp.abs())
+}
+
+/// Where region `r` of `q` (its vertices) stands against `p`'s plane.
+fn standing(r: &Region, q: &Piece, p: &Piece) -> Standing {
     let (mut plus, mut minus) = (false, false);
-    for &v in q.region.contours.iter().flatten() {
+    for &v in r.contours.iter().flatten() {
         let (kq, kp) = (at(&q.nearness, v), at(&p.nearness, v));
         let d = kq - kp;
-        let eps = raster_core::polygon::gamma(16) * (kq.abs() + kp.abs());
+        let eps = slack(kq, kp);
         if d > eps {
             plus = true;
         } else if d < -eps {
@@ -164,6 +240,66 @@ fn standing(q: &Piece, p: &Piece) -> Standing {
     }
 }
 
+/// True when `q` is behind `p` wherever they can overlap inside the box `lo..hi`: nearness is
+/// affine, so it is enough that `p` is nearer, beyond rounding, at every vertex of a convex
+/// shape holding the overlap (`q`'s own convex hull: its vertices; or the box where `q`'s
+/// and the box meet). [`standing`] would find the same at the overlap's vertices.
+fn behind_everywhere(q: &Piece, p: &Piece, lo: I64Vec2, hi: I64Vec2) -> bool {
+    let behind_at = |pts: &mut dyn Iterator<Item = I64Vec2>| {
+        let mut d_max = f64::NEG_INFINITY;
+        let mut eps = 0.0f64;
+        for v in pts {
+            let (kq, kp) = (at(&q.nearness, v), at(&p.nearness, v));
+            d_max = d_max.max(kq - kp);
+            eps = eps.max(slack(kq, kp));
+        }
+        d_max < -eps
+    };
+    let (blo, bhi) = (lo.max(q.lo), hi.min(q.hi));
+    let corners = [
+        blo,
+        I64Vec2::new(bhi.x, blo.y),
+        bhi,
+        I64Vec2::new(blo.x, bhi.y),
+    ];
+    behind_at(&mut corners.into_iter())
+        || behind_at(&mut q.region.contours.iter().flatten().copied())
+}
+
+/// The part of the box `lo..hi` (fine grid) where `a x + b y + c >= 0`, `(x, y)` in pixels:
+/// the box cut by the line in f64, its crossings rounded to the fine grid.
+fn half_plane(a: f64, b: f64, c: f64, lo: I64Vec2, hi: I64Vec2) -> Region {
+    let f = |p: glam::DVec2| a * p.x + b * p.y + c;
+    let corners = [
+        I64Vec2::new(lo.x, lo.y),
+        I64Vec2::new(hi.x, lo.y),
+        I64Vec2::new(hi.x, hi.y),
+        I64Vec2::new(lo.x, hi.y),
+    ];
+    let mut out = Vec::with_capacity(6);
+    for i in 0..4 {
+        let (p, q) = (corners[i], corners[(i + 1) % 4]);
+        let (pp, qq) = (unfine(p), unfine(q));
+        let (fp, fq) = (f(pp), f(qq));
+        if fp >= 0.0 {
+            out.push(p);
+        }
+        if (fp >= 0.0) != (fq >= 0.0) {
+            let t = fp / (fp - fq);
+            let x = pp + (qq - pp) * t;
+            out.push(I64Vec2::new(
+                (x.x * FINE_ONE as f64).round() as i64,
+                (x.y * FINE_ONE as f64).round() as i64,
+            ));
+        }
+    }
+    out.dedup();
+    if out.len() >= 2 && out.first() == out.last() {
+        out.pop();
+    }
+    Region::from_contour(out)
+}
+
 /// Heap entry: nearest first, then the smaller rank, then the older piece.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Key(f64, u32, u32);
@@ -182,7 +318,8 @@ impl Ord for Key {
     }
 }
 
-/// A uniform grid over the image of piece boxes, for finding the pieces a box reaches.
+/// A uniform grid over the image of piece boxes (fine grid), for finding the pieces a box
+/// reaches.
 struct Grid {
     cell: i64,
     nx: i64,
@@ -192,8 +329,7 @@ struct Grid {
 
 impl Grid {
     fn new(width: u32, height: u32, cell_px: u32) -> Self {
-        let one = 1i64 << raster_core::SUBPIXEL_BITS;
-        let cell = i64::from(cell_px) * one;
+        let cell = i64::from(cell_px) * FINE_ONE;
         let nx = i64::from(width.div_ceil(cell_px)) + 1;
         let ny = i64::from(height.div_ceil(cell_px)) + 1;
         Self {
@@ -233,149 +369,227 @@ impl Grid {
     }
 }
 
+/// Counts a failed region operation and gives its value, if any.
+fn ok<T>(r: Result<T, raster_core::raster::RangeError>, c: &mut Counts) -> Option<T> {
+    match r {
+        Ok(v) => Some(v),
+        Err(_) => {
+            c.clip_failures += 1;
+            None
+        }
+    }
+}
+
 impl WeilerAtherton {
     /// The visible fragments of `view`, nearest clip polygon first, and the counters.
-    ///
-    /// # Panics
-    /// Never: every clip polygon comes from the view's own planar polygons (an internal
-    /// invariant).
+    /// Every failed region operation is counted in [`Counts::clip_failures`] (the result is
+    /// then wrong where that piece lies, and verify fails it).
     #[must_use]
     pub fn fragments(view: &View<'_>) -> (Vec<Fragment>, Counts) {
         let mut c = Counts::default();
-        let cull = view.backface_cullable();
-        let scene = view.scene();
-        let mut pieces: Vec<Option<Piece>> = Vec::new();
-        let mut scratch = raster_core::ClipScratch::default();
-        for (rank, poly) in view.polygons().into_iter().enumerate() {
-            let obj = scene.faces()[poly.face as usize].object as usize;
-            // Back faces, where that is exact: by the polygon's own plane, as the z-buffer
-            // decides it for each triangle.
-            if cull.get(obj).copied().unwrap_or(false)
-                && poly
-                    .plane()
-                    .is_some_and(|pl| view.is_back_facing(&pl.anchor))
-            {
-                c.backfaces_culled += 1;
-                continue;
-            }
-            let Some(sp) = view.screen_polygon(&poly, &mut scratch) else {
-                continue;
-            };
-            let contour: Vec<I64Vec2> = sp
-                .screen
-                .iter()
-                .map(|&p| raster_core::raster::snap_point(p))
-                .collect();
-            if let Some(p) = Piece::new(
-                Region::from_contour(contour),
-                sp.nearness,
-                sp.face,
-                rank as u32,
-            ) {
-                pieces.push(Some(p));
-            }
-        }
-        c.polygons = pieces.len() as u64;
+        let pieces = input_pieces(view, &mut c);
         let mut grid = Grid::new(view.width(), view.height(), 16);
-        let mut heap = BinaryHeap::new();
+        let mut heap = BinaryHeap::with_capacity(pieces.len());
         for (i, p) in pieces.iter().enumerate() {
-            let p = p.as_ref().expect("new");
             grid.insert(i as u32, p.lo, p.hi);
             heap.push(Key(p.nearest, p.rank, i as u32));
         }
-        let one = 1i64 << raster_core::SUBPIXEL_BITS;
-        let (blo, bhi) = (
-            I64Vec2::splat(-one),
-            I64Vec2::new(i64::from(view.width()) + 1, i64::from(view.height()) + 1) * one,
-        );
+        // The union of the fragments found so far: whatever of a later clip polygon lies
+        // under it is hidden (every piece under a fragment was clipped against its clip
+        // polygon when that was taken, and what of it was in front was cut from the fragment).
+        let mut mask = Region::default();
+        let mut taken = vec![false; pieces.len()];
         let mut out = Vec::new();
         let mut near = Vec::new();
-        let add = |piece: Piece,
-                   pieces: &mut Vec<Option<Piece>>,
-                   grid: &mut Grid,
-                   heap: &mut BinaryHeap<Key>| {
-            let id = pieces.len() as u32;
-            grid.insert(id, piece.lo, piece.hi);
-            heap.push(Key(piece.nearest, piece.rank, id));
-            pieces.push(Some(piece));
-        };
         while let Some(Key(_, _, id)) = heap.pop() {
-            let Some(p) = pieces[id as usize].take() else {
-                continue; // replaced by its parts
-            };
+            taken[id as usize] = true;
+            let p = &pieces[id as usize];
             c.clip_polygons += 1;
-            let mut visible = p.region.clone();
-            grid.query(p.lo, p.hi, &mut near);
+            // Hidden by what is already visible.
+            let Some(rest) = ok(
+                p.region.wide_difference(std::slice::from_ref(&mask)),
+                &mut c,
+            ) else {
+                continue;
+            };
+            let Some((lo, hi)) = rest.bounds().filter(|_| rest.area2() > 0) else {
+                c.hidden_whole += 1;
+                continue;
+            };
+            // Every piece still in the list that reaches it: its part inside, in front of
+            // the clip polygon's plane, is not the clip polygon's to show.
+            let mut fronts: Vec<Region> = Vec::new();
+            grid.query(lo, hi, &mut near);
             for &j in &near {
-                let Some(q) = pieces[j as usize].as_ref() else {
-                    continue;
-                };
-                if q.hi.x < p.lo.x || q.lo.x > p.hi.x || q.hi.y < p.lo.y || q.lo.y > p.hi.y {
+                if taken[j as usize] {
                     continue;
                 }
+                let q = &pieces[j as usize];
+                if q.hi.x < lo.x || q.lo.x > hi.x || q.hi.y < lo.y || q.lo.y > hi.y {
+                    continue;
+                }
+                if behind_everywhere(q, p, lo, hi) {
+                    c.behind_unclipped += 1;
+                    continue;
+                }
+                // Where q is nearer than p: all of q, none of it, or the part beyond the
+                // line where their planes meet. Only its part over `rest` matters, and the
+                // one difference below takes that: q's own exact outline is cut from
+                // `rest`, never a clipped copy of it (whose rounded crossings would run
+                // along `rest`'s edges).
                 c.clips += 1;
-                let Ok((inside, outside)) = q.region.split_by(&p.region) else {
-                    continue;
-                };
-                if inside.area2() == 0 {
-                    continue; // only touching
-                }
-                let q = pieces[j as usize].take().expect("present");
-                if let Some(o) = Piece::new(outside, q.nearness, q.face, q.rank) {
-                    add(o, &mut pieces, &mut grid, &mut heap);
-                }
-                let Some(qi) = Piece::new(inside, q.nearness, q.face, q.rank) else {
-                    continue;
-                };
-                let parts: Vec<(Piece, bool)> = match standing(&qi, &p) {
-                    Standing::Behind => {
-                        c.hidden += 1;
-                        Vec::new()
+                match standing(&q.region, q, p) {
+                    Standing::Behind => c.hidden += 1,
+                    Standing::InFront => {
+                        c.in_front += 1;
+                        fronts.push(q.region.clone());
                     }
-                    Standing::InFront => vec![(qi, true)],
                     Standing::Crossing => {
-                        // Split along the line where the planes meet: q nearer where
-                        // (q - p) . (x, y, 1) > 0.
+                        // q nearer where (q - p) . (x, y, 1) > 0.
                         c.plane_splits += 1;
                         let (a, b, cc) = (
-                            qi.nearness.a - p.nearness.a,
-                            qi.nearness.b - p.nearness.b,
-                            qi.nearness.c - p.nearness.c,
+                            q.nearness.a - p.nearness.a,
+                            q.nearness.b - p.nearness.b,
+                            q.nearness.c - p.nearness.c,
                         );
-                        let h = Region::half_plane(a, b, cc, blo, bhi);
-                        let mut v = Vec::new();
-                        if let Ok((front, back)) = qi.region.split_by(&h) {
-                            for (r, is_front) in [(front, true), (back, false)] {
-                                if let Some(part) = Piece::new(r, qi.nearness, qi.face, qi.rank) {
-                                    v.push((part, is_front));
-                                }
-                            }
+                        let h = half_plane(a, b, cc, q.lo, q.hi);
+                        if let Some(front) = ok(q.region.wide_intersection(&h), &mut c)
+                            && front.area2() > 0
+                        {
+                            c.in_front += 1;
+                            fronts.push(front);
                         }
-                        v
-                    }
-                };
-                for (part, front) in parts {
-                    if front {
-                        c.in_front += 1;
-                        if let Ok(rest) = visible.difference(&part.region) {
-                            visible = rest;
-                        }
-                        add(part, &mut pieces, &mut grid, &mut heap);
-                    } else {
-                        c.hidden += 1;
                     }
                 }
             }
-            if visible.area2() > 0 {
-                c.fragments += 1;
-                out.push(Fragment {
-                    face: p.face,
-                    region: visible,
-                    nearness: p.nearness,
-                });
+            // What the clip polygon shows: `rest` less the fronts. The mask grows by the
+            // polygon less the fronts (the same union, as sets, since `rest` is the polygon
+            // less the mask), so that the mask is built from the polygons' own edges only,
+            // never from a difference's crossings rounded along its own edges.
+            let (fine, shown) = if fronts.is_empty() {
+                (rest, p.region.clone())
+            } else {
+                let Some(f) = ok(rest.wide_difference(&fronts), &mut c) else {
+                    continue;
+                };
+                let Some(g) = ok(p.region.wide_difference(&fronts), &mut c) else {
+                    continue;
+                };
+                (f, g)
+            };
+            let parts = [std::mem::take(&mut mask), shown];
+            mask = match ok(Region::wide_union_all(&parts), &mut c) {
+                Some(grown) => grown,
+                None => parts[0].clone(),
+            };
+            if fine.area2() == 0 {
+                continue;
             }
+            c.fragments += 1;
+            out.push(Fragment {
+                face: p.face,
+                region: fine.rounded_down(FINE_BITS),
+                fine,
+                nearness: p.nearness,
+            });
         }
         (out, c)
+    }
+}
+
+/// What [`check_fragments`] measured, in square pixels: the fragments of a view against the
+/// region the view's polygons cover, in exact region arithmetic on the fine grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FragmentCheck {
+    /// The image's area.
+    pub image_area: f64,
+    /// The sum of the fragments' areas.
+    pub fragments_area: f64,
+    /// The area of their union.
+    pub union_area: f64,
+    /// The area the view's polygons cover (their union, clipped to the image).
+    pub covered_area: f64,
+    /// The sum of the areas less the area of the union: where fragments overlap.
+    pub overlap: f64,
+    /// The area of the points in exactly one of the union and the covered region.
+    pub coverage_error: f64,
+    /// Region operations of the check that failed (a coordinate beyond the clipper's range).
+    pub failures: u64,
+}
+
+impl FragmentCheck {
+    /// True when no operation failed and both the overlap and the coverage error are at most
+    /// [`FRAGMENT_TOLERANCE`] of the image area.
+    #[must_use]
+    pub fn passes(&self) -> bool {
+        self.why().is_none()
+    }
+
+    /// Why the check fails, if it does.
+    #[must_use]
+    pub fn why(&self) -> Option<String> {
+        let tol = FRAGMENT_TOLERANCE * self.image_area;
+        if self.failures > 0 {
+            Some(format!("{} region operations failed", self.failures))
+        } else if self.overlap.abs() > tol {
+            Some(format!(
+                "fragments overlap by {:.3e} px^2 ({:.1e} of the image, at most {FRAGMENT_TOLERANCE:e})",
+                self.overlap,
+                self.overlap / self.image_area
+            ))
+        } else if self.coverage_error > tol {
+            Some(format!(
+                "the fragments' union differs from the covered region by {:.3e} px^2 ({:.1e} of the image, at most {FRAGMENT_TOLERANCE:e})",
+                self.coverage_error,
+                self.coverage_error / self.image_area
+            ))
+        } else {
+            None
+        }
+    }
+}
+
+/// Checks Weiler–Atherton's fragments of `view` at object precision: they must be pairwise
+/// disjoint (the sum of their areas is the area of their union) and their union must be the
+/// region the view's polygons cover (the union of every polygon the method takes, back faces
+/// left out where that is exact, clipped to the image), both to [`FRAGMENT_TOLERANCE`] of the
+/// image area, in exact region arithmetic on the fine grid ([`Fragment::fine`]).
+#[must_use]
+pub fn check_fragments(view: &View<'_>, frags: &[Fragment]) -> FragmentCheck {
+    let mut c = Counts::default();
+    let pieces: Vec<Region> = input_pieces(view, &mut c)
+        .into_iter()
+        .map(|p| p.region)
+        .collect();
+    let mut failures = c.clip_failures;
+    let px2 = |a2: i128| a2 as f64 / 2.0 / (FINE_ONE as f64 * FINE_ONE as f64);
+    let (w, h) = (i64::from(view.width()), i64::from(view.height()));
+    let image = Region::from_contour(vec![
+        I64Vec2::ZERO,
+        I64Vec2::new(w * FINE_ONE, 0),
+        I64Vec2::new(w * FINE_ONE, h * FINE_ONE),
+        I64Vec2::new(0, h * FINE_ONE),
+    ]);
+    let mut op = |r: Result<Region, raster_core::raster::RangeError>| {
+        r.unwrap_or_else(|_| {
+            failures += 1;
+            Region::default()
+        })
+    };
+    let covered = op(Region::wide_union_all(&pieces));
+    let covered = op(covered.wide_intersection(&image));
+    let fine: Vec<Region> = frags.iter().map(|f| f.fine.clone()).collect();
+    let union = op(Region::wide_union_all(&fine));
+    let xor = op(union.wide_xor(&covered));
+    let sum: i128 = fine.iter().map(Region::area2).sum();
+    FragmentCheck {
+        image_area: (w * h) as f64,
+        fragments_area: px2(sum),
+        union_area: px2(union.area2()),
+        covered_area: px2(covered.area2()),
+        overlap: px2(sum - union.area2()),
+        coverage_error: px2(xor.area2()),
+        failures,
     }
 }
 
@@ -387,10 +601,9 @@ impl HiddenSurface for WeilerAtherton {
     fn render(&self, view: &View<'_>) -> Rendered {
         let (frags, c) = Self::fragments(view);
         let (w, h) = (view.width(), view.height());
-        let fills: Vec<(RasterPolygon, u32)> = frags
+        let fills: Vec<RasterPolygon> = frags
             .iter()
-            .enumerate()
-            .filter_map(|(i, f)| {
+            .filter_map(|f| {
                 RasterPolygon::new(
                     f.region.contours.iter().map(|c| &c[..]),
                     FillRule::EvenOdd,
@@ -399,41 +612,46 @@ impl HiddenSurface for WeilerAtherton {
                     w,
                     h,
                 )
-                .map(|r| (r, i as u32))
             })
             .collect();
-        let bins = Bins::from_rows(fills.iter().map(|(r, _)| (r.bbox[1], r.bbox[3])), h);
+        let bins = Bins::from_rows(fills.iter().map(|r| (r.bbox[1], r.bbox[3])), h);
         let (kmin, kmax) = view.nearness_range();
-        let (visible, _px) = render_face_bands(view, |b, out| {
-            let mut n = 0u64;
+        let (visible, shared) = render_face_bands(view, |b, out| {
+            let mut shared = 0u64;
             let y_lo = out.y0;
             let y_hi = (y_lo + BAND).min(h);
-            let mut best = vec![f64::NEG_INFINITY; out.triangle.len()];
+            let mut painted = vec![false; out.triangle.len()];
             for &i in bins.band(b) {
-                let (r, _) = &fills[i as usize];
+                let r = &fills[i as usize];
                 r.for_each_pixel(y_lo, y_hi, |x, y| {
-                    let k = r.nearness.at_centre(x, y);
                     let p = ((y - y_lo) * out.width + x) as usize;
-                    // Fragments are disjoint but for the rounding of crossing points: where
-                    // two meet, the nearer.
-                    if k >= kmin && k <= kmax && k > best[p] {
-                        best[p] = k;
-                        out.put(x, y, r.face, k);
-                        n += 1;
+                    // Fragments are disjoint; a centre two of them reach (their edges
+                    // rounded to the raster grid pass within a grid step of it: a tie) goes
+                    // to the first in fragment order. No depth is compared.
+                    if painted[p] {
+                        shared += 1;
+                        return;
                     }
+                    painted[p] = true;
+                    let k = r.nearness.at_centre(x, y).clamp(kmin, kmax);
+                    out.put(x, y, r.face, k);
                 });
             }
-            n
+            shared
         });
         let mut report = Report::default();
         report.add("polygons", c.polygons);
         report.add("backfaces_culled", c.backfaces_culled);
         report.add("clip_polygons", c.clip_polygons);
+        report.add("hidden_whole", c.hidden_whole);
         report.add("clips", c.clips);
+        report.add("behind_unclipped", c.behind_unclipped);
         report.add("hidden_parts", c.hidden);
         report.add("in_front_parts", c.in_front);
         report.add("plane_splits", c.plane_splits);
         report.add("fragments", c.fragments);
+        report.add("shared_centres", shared);
+        report.add(Report::CLIP_FAILURES, c.clip_failures);
         Rendered { visible, report }
     }
 }
@@ -442,22 +660,41 @@ impl HiddenSurface for WeilerAtherton {
 mod tests {
     use super::*;
     use crate::zbuffer::ZBuffer;
+    use raster_core::Framebuffer;
+
+    /// Fragments, the fragment check and agreement with the z-buffer outside ties on `view`.
+    fn check(name: &str, view: &View<'_>) -> Counts {
+        let (frags, c) = WeilerAtherton::fragments(view);
+        assert_eq!(c.clip_failures, 0, "{name}: {c:?}");
+        let fc = check_fragments(view, &frags);
+        assert!(fc.passes(), "{name}: {:?} {fc:?}", fc.why());
+        let z = ZBuffer::default().render(view).visible;
+        let r = WeilerAtherton.render(view);
+        assert_eq!(r.report.get(Report::CLIP_FAILURES), Some(0));
+        let cmp = r.visible.compare(&z, view);
+        let at: Vec<_> = cmp
+            .mismatch_positions
+            .iter()
+            .take(4)
+            .map(|&(x, y)| (x, y, r.visible.ids().get(x, y), z.ids().get(x, y)))
+            .collect();
+        assert_eq!(cmp.mismatches, 0, "{name}: {at:?} ({})", r.report);
+        c
+    }
 
     #[test]
-    fn agrees_with_the_zbuffer_outside_ties() {
+    fn every_suite_scene_passes_the_fragment_check_and_agrees_with_the_zbuffer() {
         for case in testkit::scenes::suite(80, 64) {
-            let view = case.shot.view().unwrap();
-            let z = ZBuffer::default().render(&view).visible;
-            let r = WeilerAtherton.render(&view);
-            let cmp = r.visible.compare(&z, &view);
-            assert_eq!(
-                cmp.mismatches,
-                0,
-                "{}: {:?} ({})",
-                case.name,
-                &cmp.mismatch_positions[..cmp.mismatch_positions.len().min(8)],
-                r.report
-            );
+            check(&case.name, &case.shot.view().unwrap());
+        }
+    }
+
+    /// The dense stacks: 200 big triangles (at the origin and at 1e6) and 150 parallel quads.
+    #[test]
+    fn dense_stacks_pass_the_fragment_check_and_agree_with_the_zbuffer() {
+        for case in testkit::scenes::dense(96, 96) {
+            let c = check(&case.name, &case.shot.view().unwrap());
+            assert!(c.hidden_whole > 0, "{}: {c:?}", case.name);
         }
     }
 
@@ -473,18 +710,29 @@ mod tests {
         assert_eq!(r.visible.compare(&z, &view).mismatches, 0);
     }
 
+    /// The check fails fragments that overlap (every polygon shown whole: a Weiler–Atherton
+    /// that clips nothing) and fragments that miss part of the covered region.
     #[test]
-    fn fragments_are_disjoint_and_cover_what_is_visible() {
+    fn the_fragment_check_fails_overlaps_and_gaps() {
         let shot = testkit::scenes::interpenetrating_boxes(2, 96, 96);
         let view = shot.view().unwrap();
         let (frags, c) = WeilerAtherton::fragments(&view);
         assert!(c.plane_splits > 0, "{c:?}");
-        // The visible area: the sum of fragment areas is the area of their union.
-        let union = frags
-            .iter()
-            .fold(Region::default(), |u, f| u.union(&f.region).unwrap());
-        let sum: i128 = frags.iter().map(|f| f.region.area2()).sum();
-        let rel = (sum - union.area2()) as f64 / union.area2() as f64;
-        assert!(rel.abs() < 1e-6, "overlap {rel}");
+        assert!(check_fragments(&view, &frags).passes());
+        let mut n = Counts::default();
+        let whole: Vec<Fragment> = input_pieces(&view, &mut n)
+            .into_iter()
+            .map(|p| Fragment {
+                face: p.face,
+                region: p.region.rounded_down(FINE_BITS),
+                fine: p.region,
+                nearness: p.nearness,
+            })
+            .collect();
+        let fc = check_fragments(&view, &whole);
+        assert!(fc.overlap > 1.0 && !fc.passes(), "{fc:?}");
+        let fewer = &frags[1..];
+        let fc = check_fragments(&view, fewer);
+        assert!(fc.coverage_error > 1.0 && !fc.passes(), "{fc:?}");
     }
 }

@@ -135,6 +135,17 @@ impl Report {
     /// (Newell past its split cap, Schumacker without separable clusters, a CSG method on a
     /// scene without a boolean operation).
     pub const FALLBACK: &'static str = "fallback";
+    /// True when an exact geometric operation of the method failed: its counter
+    /// [`Report::CLIP_FAILURES`] is above zero. Such a result is wrong where the failure
+    /// lies, whatever it matches, and verify and stress fail its row.
+    #[must_use]
+    pub fn clip_failed(&self) -> bool {
+        self.get(Self::CLIP_FAILURES).is_some_and(|n| n > 0)
+    }
+    /// The counter a method adds, above zero, for every clip, split or difference that failed
+    /// (Weiler–Atherton's region operations on a coordinate beyond the clipper's range):
+    /// never a silent skip.
+    pub const CLIP_FAILURES: &'static str = "clip_failures";
 }
 
 impl fmt::Display for Report {

@@ -18,5 +18,5 @@ pub(crate) mod triangle;
 pub use fixed::{MAX_FIXED, SUBPIXEL_BITS, ScreenPlane, snap, snap_point, unsnap};
 pub use framebuffer::{Buffer, Framebuffer, MaskBuffer};
 pub use polygon::{FillRule, RasterPolygon, ScreenPolygon};
-pub use region::{RangeError, Region};
+pub use region::{RangeError, Region, WIDE_LIMIT};
 pub use triangle::{NoCentres, RasterTriangle, RectCover, SnappedTriangle, setup_triangle};

@@ -14,6 +14,12 @@
 //! crossings. Inputs are read by the even-odd rule; outputs are normalised (no
 //! self-intersections, outer contours one way round and holes the other, collinear vertices
 //! removed). Coordinates are limited to [`crate::raster::MAX_FIXED`] - 1.
+//!
+//! The `wide_` operations run the same engine on 64-bit integers, for regions on a grid finer
+//! than the rasterizer's ([`Region::scaled_up`]: `bits` more bits per coordinate, up to
+//! [`WIDE_LIMIT`]), where the rounding of crossing points must stay far below any area that
+//! matters (Weiler–Atherton's fragments, checked to 1e-9 of the image area); they take both
+//! parts of a split from one overlay graph, so the parts share their crossing points exactly.
 
 use glam::I64Vec2;
 use i_overlay::core::fill_rule::FillRule;
@@ -22,6 +28,9 @@ use i_overlay::core::overlay_rule::OverlayRule;
 use i_overlay::i_float::int::point::IntPoint;
 
 use crate::raster::fixed::{MAX_FIXED, SUBPIXEL_BITS, snap_point, unsnap};
+
+/// The largest coordinate magnitude (exclusive) of the `wide_` operations (64-bit engine).
+pub const WIDE_LIMIT: i64 = 1 << 60;
 
 /// A region of the image plane: closed contours of fixed-point vertices, inside by the
 /// even-odd rule.
@@ -153,6 +162,117 @@ impl Region {
         overlay(self, other, OverlayRule::Union)
     }
 
+    /// This region on a grid `bits` finer (every coordinate times `2^bits`, exactly).
+    #[must_use]
+    pub fn scaled_up(&self, bits: u32) -> Region {
+        Region {
+            contours: self
+                .contours
+                .iter()
+                .map(|c| c.iter().map(|&p| p << bits as i64).collect())
+                .collect(),
+        }
+    }
+
+    /// This region on a grid `bits` coarser: every coordinate divided by `2^bits`, rounded to
+    /// the nearest (halves upward), repeated vertices dropped and contours of fewer than
+    /// three vertices removed. Rounding moves every edge by at most half a step of the
+    /// coarse grid in each coordinate; it may leave the result not normalised (a sliver may
+    /// fold), which an even-odd fill reads as before.
+    #[must_use]
+    pub fn rounded_down(&self, bits: u32) -> Region {
+        let half = if bits == 0 { 0 } else { 1i64 << (bits - 1) };
+        let r = |v: i64| (v + half) >> bits as i64;
+        Region {
+            contours: self
+                .contours
+                .iter()
+                .filter_map(|c| {
+                    let mut v: Vec<I64Vec2> =
+                        c.iter().map(|p| I64Vec2::new(r(p.x), r(p.y))).collect();
+                    v.dedup();
+                    while v.len() > 1 && v.first() == v.last() {
+                        v.pop();
+                    }
+                    (v.len() >= 3).then_some(v)
+                })
+                .collect(),
+        }
+    }
+
+    /// The part of `self` inside `other`, on the 64-bit engine.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_intersection(&self, other: &Region) -> Result<Region, RangeError> {
+        wide_overlay(self, std::slice::from_ref(other), OverlayRule::Intersect)
+    }
+
+    /// The part of `self` outside every region of `others` (each normalised, as every
+    /// result here is: they may overlap), on the 64-bit engine.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_difference(&self, others: &[Region]) -> Result<Region, RangeError> {
+        wide_overlay(self, others, OverlayRule::Difference)
+    }
+
+    /// The union of `regions` (each normalised: outer contours and holes wound opposite
+    /// ways, as every result here is), in one overlay on the 64-bit engine.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_union_all(regions: &[Region]) -> Result<Region, RangeError> {
+        wide_overlay(&Region::default(), regions, OverlayRule::Union)
+    }
+
+    /// The points in exactly one of `self` and `other`, on the 64-bit engine.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_xor(&self, other: &Region) -> Result<Region, RangeError> {
+        wide_overlay(self, std::slice::from_ref(other), OverlayRule::Xor)
+    }
+
+    /// This region normalised, on the 64-bit engine (by the even-odd rule; a normalised
+    /// region is its own normal form).
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_normalized(&self) -> Result<Region, RangeError> {
+        let (sa, _) = wide_int(self, &[])?;
+        if sa.is_empty() {
+            return Ok(Region::default());
+        }
+        let shapes = Overlay::from_subj_and_clip(&sa, &Vec::<Vec<IntPoint<i64>>>::new())
+            .overlay(OverlayRule::Subject, FillRule::EvenOdd);
+        Ok(from_wide(shapes))
+    }
+
+    /// `self` minus `other` and `self` together with `other` (difference and union), taken
+    /// from one overlay graph of the two on the 64-bit engine, so the two results share
+    /// every crossing point: `other` grows by exactly the difference. Both normalised
+    /// inputs.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_difference_and_union(
+        &self,
+        other: &Region,
+    ) -> Result<(Region, Region), RangeError> {
+        wide_pair(self, other, OverlayRule::Difference, OverlayRule::Union)
+    }
+
+    /// The inside and outside parts of `self` against `other` (Weiler and Atherton's two
+    /// lists) from one overlay graph on the 64-bit engine: the two share every crossing
+    /// point exactly. Both normalised inputs.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_split_by(&self, other: &Region) -> Result<(Region, Region), RangeError> {
+        wide_pair(self, other, OverlayRule::Intersect, OverlayRule::Difference)
+    }
+
     /// The inside and outside parts of `self` against `other` (Weiler and Atherton's two
     /// lists), in one call.
     ///
@@ -200,6 +320,78 @@ fn overlay(a: &Region, b: &Region, rule: OverlayRule) -> Result<Region, RangeErr
             })
             .collect(),
     })
+}
+
+type WideContours = Vec<Vec<IntPoint<i64>>>;
+
+fn wide_contours(r: &Region, out: &mut WideContours) -> Result<(), RangeError> {
+    for c in r.contours.iter().filter(|c| c.len() >= 3) {
+        let mut v = Vec::with_capacity(c.len());
+        for p in c {
+            for x in [p.x, p.y] {
+                if x.unsigned_abs() >= WIDE_LIMIT as u64 {
+                    return Err(RangeError {
+                        value: x,
+                        limit: WIDE_LIMIT - 1,
+                    });
+                }
+            }
+            v.push(IntPoint::new(p.x, p.y));
+        }
+        out.push(v);
+    }
+    Ok(())
+}
+
+fn wide_int(a: &Region, b: &[Region]) -> Result<(WideContours, WideContours), RangeError> {
+    let mut sa = Vec::new();
+    wide_contours(a, &mut sa)?;
+    let mut sb = Vec::new();
+    for r in b {
+        wide_contours(r, &mut sb)?;
+    }
+    Ok((sa, sb))
+}
+
+fn from_wide(shapes: Vec<Vec<Vec<IntPoint<i64>>>>) -> Region {
+    Region {
+        contours: shapes
+            .into_iter()
+            .flatten()
+            .map(|c| c.into_iter().map(|p| I64Vec2::new(p.x, p.y)).collect())
+            .collect(),
+    }
+}
+
+// Several clip regions, normalised, may overlap: the non-zero rule reads their union (outer
+// contours one way round and holes the other, as the engine writes them).
+fn wide_overlay(a: &Region, b: &[Region], rule: OverlayRule) -> Result<Region, RangeError> {
+    let (sa, sb) = wide_int(a, b)?;
+    if sa.is_empty() && !matches!(rule, OverlayRule::Union | OverlayRule::Xor) {
+        return Ok(Region::default());
+    }
+    if sb.is_empty() && matches!(rule, OverlayRule::Difference) {
+        return Ok(a.clone());
+    }
+    let shapes = Overlay::from_subj_and_clip(&sa, &sb).overlay(rule, FillRule::NonZero);
+    Ok(from_wide(shapes))
+}
+
+fn wide_pair(
+    a: &Region,
+    b: &Region,
+    first: OverlayRule,
+    second: OverlayRule,
+) -> Result<(Region, Region), RangeError> {
+    let (sa, sb) = wide_int(a, std::slice::from_ref(b))?;
+    let mut overlay = Overlay::from_subj_and_clip(&sa, &sb);
+    let Some(graph) = overlay.build_graph_view(FillRule::NonZero) else {
+        return Ok((Region::default(), Region::default()));
+    };
+    let mut buffer = i_overlay::core::extract::BooleanExtractionBuffer::default();
+    let x = from_wide(graph.extract_shapes(first, &mut buffer));
+    let y = from_wide(graph.extract_shapes(second, &mut buffer));
+    Ok((x, y))
 }
 
 #[cfg(test)]
