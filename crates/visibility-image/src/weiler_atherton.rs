@@ -369,6 +369,65 @@ impl Grid {
     }
 }
 
+/// Counters of the pixel stage: centres two fragments reach, centres none reaches.
+#[derive(Debug, Default)]
+struct PixelCounts {
+    shared: u64,
+    gaps: u64,
+}
+
+impl std::ops::AddAssign for PixelCounts {
+    fn add_assign(&mut self, o: Self) {
+        self.shared += o.shared;
+        self.gaps += o.gaps;
+    }
+}
+
+/// The distance in pixels from `p` (pixels) to region `r` (fine grid): 0 inside.
+fn distance(r: &Region, p: glam::DVec2) -> f64 {
+    let mut inside = false;
+    let mut d2 = f64::INFINITY;
+    for c in &r.contours {
+        for i in 0..c.len() {
+            let (a, b) = (unfine(c[i]), unfine(c[(i + 1) % c.len()]));
+            if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+            let ab = b - a;
+            let t = ((p - a).dot(ab) / ab.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+            d2 = d2.min((a + ab * t - p).length_squared());
+        }
+    }
+    if inside { 0.0 } else { d2.sqrt() }
+}
+
+/// `r` less every region of `cuts`, one at a time, largest first, until nothing is left: the
+/// cuts overlap one another (they are whole polygons in front), and one overlay of them all
+/// would pay for every crossing among them, most of them outside `r`.
+fn subtract_each(
+    mut r: Region,
+    cuts: &[Region],
+) -> Result<Region, raster_core::raster::RangeError> {
+    let mut order: Vec<(i128, usize)> = cuts.iter().map(Region::area2).zip(0..).collect();
+    order.sort_unstable_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+    for (_, i) in order {
+        let Some((lo, hi)) = r.bounds() else {
+            break;
+        };
+        let Some((clo, chi)) = cuts[i].bounds() else {
+            continue;
+        };
+        if chi.x < lo.x || clo.x > hi.x || chi.y < lo.y || clo.y > hi.y {
+            continue;
+        }
+        r = r.wide_difference(std::slice::from_ref(&cuts[i]))?;
+        if r.area2() == 0 {
+            return Ok(Region::default());
+        }
+    }
+    Ok(r)
+}
+
 /// Counts a failed region operation and gives its value, if any.
 fn ok<T>(r: Result<T, raster_core::raster::RangeError>, c: &mut Counts) -> Option<T> {
     match r {
@@ -386,6 +445,13 @@ impl WeilerAtherton {
     /// then wrong where that piece lies, and verify fails it).
     #[must_use]
     pub fn fragments(view: &View<'_>) -> (Vec<Fragment>, Counts) {
+        let (out, _, c) = Self::fragments_and_cover(view);
+        (out, c)
+    }
+
+    /// [`WeilerAtherton::fragments`] and the region they cover (the union of every clip
+    /// polygon less its fronts: the covered region, on the fine grid).
+    fn fragments_and_cover(view: &View<'_>) -> (Vec<Fragment>, Region, Counts) {
         let mut c = Counts::default();
         let pieces = input_pieces(view, &mut c);
         let mut grid = Grid::new(view.width(), view.height(), 16);
@@ -469,10 +535,10 @@ impl WeilerAtherton {
             let (fine, shown) = if fronts.is_empty() {
                 (rest, p.region.clone())
             } else {
-                let Some(f) = ok(rest.wide_difference(&fronts), &mut c) else {
+                let Some(f) = ok(subtract_each(rest, &fronts), &mut c) else {
                     continue;
                 };
-                let Some(g) = ok(p.region.wide_difference(&fronts), &mut c) else {
+                let Some(g) = ok(subtract_each(p.region.clone(), &fronts), &mut c) else {
                     continue;
                 };
                 (f, g)
@@ -493,7 +559,7 @@ impl WeilerAtherton {
                 nearness: p.nearness,
             });
         }
-        (out, c)
+        (out, mask, c)
     }
 }
 
@@ -599,30 +665,42 @@ impl HiddenSurface for WeilerAtherton {
     }
 
     fn render(&self, view: &View<'_>) -> Rendered {
-        let (frags, c) = Self::fragments(view);
+        let (frags, cover, c) = Self::fragments_and_cover(view);
         let (w, h) = (view.width(), view.height());
-        let fills: Vec<RasterPolygon> = frags
+        let raster = |r: &Region, face: u32, n: ScreenPlane| {
+            RasterPolygon::new(
+                r.contours.iter().map(|c| &c[..]),
+                FillRule::EvenOdd,
+                face,
+                n,
+                w,
+                h,
+            )
+        };
+        let fills: Vec<(RasterPolygon, u32)> = frags
             .iter()
-            .filter_map(|f| {
-                RasterPolygon::new(
-                    f.region.contours.iter().map(|c| &c[..]),
-                    FillRule::EvenOdd,
-                    f.face,
-                    f.nearness,
-                    w,
-                    h,
-                )
-            })
+            .enumerate()
+            .filter_map(|(i, f)| raster(&f.region, f.face, f.nearness).map(|r| (r, i as u32)))
             .collect();
-        let bins = Bins::from_rows(fills.iter().map(|r| (r.bbox[1], r.bbox[3])), h);
+        let flat = ScreenPlane {
+            a: 0.0,
+            b: 0.0,
+            c: 0.0,
+        };
+        let cover = raster(&cover.rounded_down(FINE_BITS), 0, flat);
+        let bins = Bins::from_rows(fills.iter().map(|(r, _)| (r.bbox[1], r.bbox[3])), h);
         let (kmin, kmax) = view.nearness_range();
-        let (visible, shared) = render_face_bands(view, |b, out| {
-            let mut shared = 0u64;
+        let (visible, PixelCounts { shared, gaps }) = render_face_bands(view, |b, out| {
+            let (mut shared, mut gaps) = (0u64, 0u64);
             let y_lo = out.y0;
             let y_hi = (y_lo + BAND).min(h);
             let mut painted = vec![false; out.triangle.len()];
+            let put = |out: &mut raster_core::bands::BandOut<'_>, f: &Fragment, x, y| {
+                let k = f.nearness.at_centre(x, y).clamp(kmin, kmax);
+                out.put(x, y, f.face, k);
+            };
             for &i in bins.band(b) {
-                let r = &fills[i as usize];
+                let (r, fi) = &fills[i as usize];
                 r.for_each_pixel(y_lo, y_hi, |x, y| {
                     let p = ((y - y_lo) * out.width + x) as usize;
                     // Fragments are disjoint; a centre two of them reach (their edges
@@ -633,11 +711,34 @@ impl HiddenSurface for WeilerAtherton {
                         return;
                     }
                     painted[p] = true;
-                    let k = r.nearness.at_centre(x, y).clamp(kmin, kmax);
-                    out.put(x, y, r.face, k);
+                    put(out, &frags[*fi as usize], x, y);
                 });
             }
-            shared
+            // A covered centre no rounded fragment reaches lies within a grid step of the
+            // edge between two fragments: it goes to the first fragment within `GAP` of
+            // it (a tie, by the edge of one of the two or the line where their planes
+            // cross).
+            if let Some(cover) = &cover {
+                cover.for_each_pixel(y_lo, y_hi, |x, y| {
+                    let p = ((y - y_lo) * out.width + x) as usize;
+                    if painted[p] {
+                        return;
+                    }
+                    gaps += 1;
+                    let centre = glam::DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                    let best = bins
+                        .band(b)
+                        .iter()
+                        .map(|&i| fills[i as usize].1 as usize)
+                        .map(|fi| (distance(&frags[fi].fine, centre), fi))
+                        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                    if let Some((_, fi)) = best {
+                        painted[p] = true;
+                        put(out, &frags[fi], x, y);
+                    }
+                });
+            }
+            PixelCounts { shared, gaps }
         });
         let mut report = Report::default();
         report.add("polygons", c.polygons);
@@ -651,6 +752,7 @@ impl HiddenSurface for WeilerAtherton {
         report.add("plane_splits", c.plane_splits);
         report.add("fragments", c.fragments);
         report.add("shared_centres", shared);
+        report.add("gap_centres", gaps);
         report.add(Report::CLIP_FAILURES, c.clip_failures);
         Rendered { visible, report }
     }

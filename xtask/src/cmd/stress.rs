@@ -469,11 +469,14 @@ fn method_row(
                 // Approximate methods are measured, never failed (as in verify); a method
                 // that handed the view to another method fails whatever it matched.
                 let fell_back = r.report.fell_back();
-                row.pass = (mm == 0 || !method.exact()) && !fell_back;
+                let clip_failed = r.report.clip_failed();
+                row.pass = (mm == 0 || !method.exact()) && !fell_back && !clip_failed;
                 let skipped =
                     r.report.get("degenerate").unwrap_or(0) + r.report.get("empty").unwrap_or(0);
                 row.status = if fell_back {
                     "FAIL: fell back to another method".into()
+                } else if clip_failed {
+                    "FAIL: region operations failed (clip_failures)".into()
                 } else if mm == 0 {
                     "ok".into()
                 } else if row.pass {

@@ -341,8 +341,17 @@ fn verify_method(
         row.ties = cmp.ties();
         row.mismatches = cmp.mismatches;
         let report = &renders.done[i].3;
-        row.status = status(cmp.mismatches, method.exact(), report.fell_back()).into();
+        row.status = status(
+            cmp.mismatches,
+            method.exact(),
+            report.fell_back(),
+            report.clip_failed(),
+        )
+        .into();
         if let Some(why) = shallow_octree(m, report) {
+            row.status = why;
+        }
+        if let Some(why) = fragment_check(m, view) {
             row.status = why;
         }
         if cmp.mismatches > 0 {
@@ -356,11 +365,14 @@ fn verify_method(
 }
 
 /// The status of a row: a method that fell back to another method fails whatever it
-/// matched (its result is not that method's), an exact method fails on any mismatch, an
-/// approximate one is reported.
-fn status(mismatches: u64, exact: bool, fell_back: bool) -> &'static str {
+/// matched (its result is not that method's), and so does one whose exact geometric
+/// operations failed ([`Report::CLIP_FAILURES`]: its result is wrong where they failed); an
+/// exact method fails on any mismatch, an approximate one is reported.
+fn status(mismatches: u64, exact: bool, fell_back: bool, clip_failed: bool) -> &'static str {
     if fell_back {
         FELL_BACK
+    } else if clip_failed {
+        CLIP_FAILED
     } else if mismatches == 0 {
         "ok"
     } else if !exact {
@@ -377,6 +389,26 @@ fn shallow_octree(m: Method, report: &Report) -> Option<String> {
     (m == Method::Octree && (depth < 2 || leaves < 8))
         .then(|| format!("{SHALLOW}: depth {depth}, {leaves} leaves"))
 }
+
+/// Why a Weiler–Atherton row fails its object-precision check
+/// (`visibility_image::weiler_atherton::check_fragments`: fragments pairwise disjoint, their
+/// union the covered region, to 1e-9 of the image area), if it does; None for other methods.
+fn fragment_check(m: Method, view: &View<'_>) -> Option<String> {
+    use visibility_image::weiler_atherton::{WeilerAtherton, check_fragments};
+    if m != Method::WeilerAtherton {
+        return None;
+    }
+    let (frags, _) = WeilerAtherton::fragments(view);
+    check_fragments(view, &frags)
+        .why()
+        .map(|why| format!("{FRAGMENTS}: {why}"))
+}
+
+/// The status prefix of a Weiler–Atherton row whose fragments fail the object-precision check.
+const FRAGMENTS: &str = "FRAGMENT CHECK FAILED";
+
+/// The status of a row whose method reported failed region operations.
+const CLIP_FAILED: &str = "CLIP FAILED (region operations failed)";
 
 /// The status prefix of an octree row of fewer than three levels.
 const SHALLOW: &str = "SHALLOW octree (not tested as an octree)";
@@ -441,6 +473,17 @@ fn summary(results: &Results) -> ExitCode {
         .iter()
         .filter(|r| r.status.starts_with(SHALLOW))
         .count();
+    let clip_failed = rows.iter().filter(|r| r.status == CLIP_FAILED).count();
+    let fragments = rows
+        .iter()
+        .filter(|r| r.status.starts_with(FRAGMENTS))
+        .count();
+    if clip_failed > 0 {
+        out!("{clip_failed} runs with failed region operations (failed)");
+    }
+    if fragments > 0 {
+        out!("{fragments} Weiler-Atherton runs failed the fragment check (failed)");
+    }
     if shallow > 0 {
         out!("{shallow} octree runs of fewer than three levels (failed)");
     }
@@ -471,7 +514,14 @@ fn summary(results: &Results) -> ExitCode {
             line_rows.len() - line_ran
         );
     }
-    if bad == 0 && line_failed == 0 && fell_back == 0 && shallow == 0 && too_few.is_empty() {
+    if bad == 0
+        && line_failed == 0
+        && fell_back == 0
+        && shallow == 0
+        && clip_failed == 0
+        && fragments == 0
+        && too_few.is_empty()
+    {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
@@ -480,7 +530,7 @@ fn summary(results: &Results) -> ExitCode {
 
 #[cfg(test)]
 mod tests {
-    use super::{FELL_BACK, Method, Report, shallow_octree, status};
+    use super::{CLIP_FAILED, FELL_BACK, FRAGMENTS, Method, Report, shallow_octree, status};
 
     /// An octree row of fewer than three levels or eight leaves fails; other methods'
     /// counters of the same names do not matter.
@@ -499,13 +549,38 @@ mod tests {
     /// for Schumacker equals ray casting, and is still not Schumacker's method).
     #[test]
     fn a_fallback_fails_even_a_matching_row() {
-        assert_eq!(status(0, true, true), FELL_BACK);
-        assert_eq!(status(0, false, true), FELL_BACK);
-        assert_eq!(status(0, true, false), "ok");
-        assert_eq!(status(3, true, false), "MISMATCH");
+        assert_eq!(status(0, true, true, false), FELL_BACK);
+        assert_eq!(status(0, false, true, false), FELL_BACK);
+        assert_eq!(status(0, true, false, false), "ok");
+        assert_eq!(status(3, true, false, false), "MISMATCH");
         assert_eq!(
-            status(3, false, false),
+            status(3, false, false, false),
             "approximate (reported, not failed)"
         );
+    }
+
+    /// A failed region operation fails the row even where the visible set matches: the
+    /// report's `clip_failures` counter above zero is the rule, zero or absent is not.
+    #[test]
+    fn a_clip_failure_fails_even_a_matching_row() {
+        let report = |n| Report {
+            counters: vec![("fragments", 4), (Report::CLIP_FAILURES, n)],
+        };
+        assert!(report(1).clip_failed());
+        assert!(!report(0).clip_failed());
+        assert!(!Report::default().clip_failed());
+        assert_eq!(status(0, true, false, report(1).clip_failed()), CLIP_FAILED);
+        assert_eq!(status(0, false, false, true), CLIP_FAILED);
+        assert_eq!(status(0, true, false, report(0).clip_failed()), "ok");
+    }
+
+    /// The Weiler–Atherton row runs the fragment check; other methods' rows do not.
+    #[test]
+    fn the_weiler_atherton_row_runs_the_fragment_check() {
+        let shot = testkit::scenes::cyclic_overlap(48, 48);
+        let view = shot.view().unwrap();
+        assert_eq!(super::fragment_check(Method::WeilerAtherton, &view), None);
+        assert_eq!(super::fragment_check(Method::ZBuffer, &view), None);
+        assert!(FRAGMENTS.contains("FAILED"));
     }
 }
