@@ -633,6 +633,9 @@ pub fn dense_triangles_far(seed: u64, n: usize, offset: f32, width: u32, height:
 
 /// `n` overlapping quads parallel to the image plane, at distinct depths and random offsets
 /// and sizes, seen through an orthographic camera: a deep stack of parallel polygons.
+///
+/// # Panics
+/// Never: the camera is valid by construction (a failure is a bug in testkit).
 #[must_use]
 pub fn ortho_quad_stack(seed: u64, n: usize, width: u32, height: u32) -> Shot {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

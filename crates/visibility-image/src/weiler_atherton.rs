@@ -1,29 +1,50 @@
 //! Weiler–Atherton hidden-surface removal (Weiler and Atherton 1977, "Hidden surface
 //! removal using polygon area sorting"): object precision, by polygon clipping.
 //!
-//! The polygons are the view's clipped screen polygons ([`View::screen_polygons`]: planar
+//! The polygons are the view's clipped screen polygons ([`View::screen_polygon`]: planar
 //! convex faces whole, other faces as their triangles), each with its nearness plane and face
-//! id, on the rasterizer's fixed-point grid. They are sorted by nearest depth; the front one
-//! is the clip polygon, and every other polygon its box reaches is clipped against its
-//! outline into an inside and an outside part ([`raster_core::Region::split_by`], exact
-//! integer clipping of concave polygons with holes). An inside part behind the clip polygon
-//! is removed; an inside part in front of it (the clip polygon was not in front after all:
-//! cyclic overlap or interpenetration) stays in the list, and the clip polygon loses that
-//! part of itself; an inside part whose plane crosses the clip polygon's is first split along
-//! the line where the two planes meet. What is left of the clip polygon is visible: a
-//! fragment. The next clip polygon is the nearest of what remains, until nothing remains (the
-//! seed's recursion on the polygon in front, written as a worklist). Nearness is affine over
-//! the image, so "behind over the whole part" is decided at the part's vertices, with the
-//! rounding of the two evaluations to spare; closer than that is coplanar, and the smaller
-//! source triangle wins, as in the z-buffer. The visible fragments, each with its face id, are
-//! rasterized at pixel centres ([`raster_core::RasterPolygon`]) for the visible set, or
-//! written as SVG (`cargo xtask render --svg`). Back faces are left out where that is exact
-//! (closed, outward objects beyond the near plane, as the z-buffer does). Cost: O(n log n)
-//! for the sort plus one clipping per pair of polygons whose boxes overlap, each O((m + k)
-//! log m) for m edges and k crossings; a uniform grid of boxes finds the pairs. Ties and
-//! degenerate input: fragments of zero area are dropped; crossing points are rounded to the
-//! grid (a few 1/16384 pixel), so pixels whose centres lie that close to a fragment's edge are
-//! ties.
+//! id, on the rasterizer's fixed-point grid and then on a grid [`FINE_BITS`] bits finer, where
+//! every clip runs ([`raster_core::Region`]'s `wide_` operations: iOverlay's exact integer
+//! overlay on 64-bit coordinates). They are sorted by nearest depth; the front one is the clip
+//! polygon. What of it lies under the fragments already found is hidden (the mask: every
+//! polygon there was compared with their clip polygons when they were taken, and what of it
+//! was in front was cut from those fragments), and a clip polygon hidden whole costs that one
+//! difference. Against what is left, every polygon still in the list whose box reaches it is
+//! compared, plane against plane: one behind over the whole overlap (decided at the vertices
+//! of its own outline or of the boxes' overlap, nearness being affine over the image, with the
+//! rounding of the two evaluations to spare) is left alone, to be hidden by the mask when its
+//! turn comes; one in front over its whole outline, or the part of it beyond the line where
+//! the two planes cross, is cut from the clip polygon (closer than rounding is coplanar, and
+//! the smaller source triangle wins, as in the z-buffer). What is left is a visible fragment;
+//! the mask grows by the clip polygon less those fronts. The polygons in front stay in the
+//! list, each compared again when it is taken (cyclic overlap and interpenetration need no
+//! other case). So the cost follows the output: a polygon hidden by what is visible costs one
+//! difference, a visible one a comparison per polygon its box reaches (most settled by the
+//! plane test, unclipped) and a clip per polygon in front of it.
+//!
+//! Cost: O(n log n) for the sort, a difference against the mask per polygon (O((m + k) log m)
+//! for m edges of mask and polygon and k crossings; the mask's edges are the visible region's
+//! outline), a plane test per pair of boxes that overlap around a visible polygon (a uniform
+//! grid finds them) and a clip per polygon in front. On the dense stacks of
+//! `testkit::scenes::dense` (200 big overlapping triangles, 150
+//! parallel quads) it runs within about 10x of the z-buffer.
+//!
+//! Results: [`WeilerAtherton::fragments`] gives the fragments ([`Fragment::fine`] on the
+//! fine grid; [`Fragment::region`] rounded to the raster grid) and [`check_fragments`] checks
+//! them at object precision: pairwise disjoint and their union the covered region, to
+//! [`FRAGMENT_TOLERANCE`] of the image area. The pixel stage paints each fragment's pixel
+//! centres with its face id ([`raster_core::RasterPolygon`], top-left rule) and compares no
+//! depth; `cargo xtask render --svg` writes the fragments.
+//!
+//! Ties and degenerate input: polygons of zero area are dropped. Crossing points are rounded
+//! to the fine grid (2^-36 pixel) and fragments to the raster grid (2^-15 pixel) for painting,
+//! so a centre that lies that close to an edge between two fragments is a tie (the edge is one
+//! of theirs, or the line where their planes cross): a centre two rounded fragments reach goes
+//! to the first in fragment order (report counter `shared_centres`), a covered centre none
+//! reaches to the fragment nearest it (`gap_centres`). A region operation that fails (a
+//! coordinate beyond the clipper's range, [`raster_core::raster::WIDE_LIMIT`]) is counted in
+//! the report's [`Report::CLIP_FAILURES`], and verify and stress fail such a row; it is never
+//! skipped silently.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;

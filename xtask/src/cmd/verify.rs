@@ -112,6 +112,25 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             &mut results,
         )?;
     }
+    // The dense polygon stacks, on a full run: the methods they were made for.
+    if results.full {
+        let dense: Vec<Method> = methods
+            .iter()
+            .copied()
+            .filter(|m| DENSE_METHODS.contains(m))
+            .collect();
+        if !dense.is_empty() {
+            for c in testkit::scenes::dense(a.size, a.size) {
+                let s = NamedShot {
+                    name: c.name,
+                    shot: c.shot,
+                }
+                .sized(width, height);
+                bar.inc_length(dense.len() as u64);
+                verify_scene(&s, false, &dense, &[], &out, &bar, &mut results)?;
+            }
+        }
+    }
     bar.finish_and_clear();
     let per_method = per_method(&methods, &results);
     let table = format!(
@@ -140,6 +159,14 @@ fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>, usize)> {
     }
     let core_scenes = core_suite(a.size);
     let core = core_scenes.len();
+    notes.push(format!(
+        "the dense polygon stacks (testkit::scenes::dense) are verified for {} only",
+        DENSE_METHODS
+            .iter()
+            .map(|m| m.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
     pending.extend(core_scenes.into_iter().map(|s| Pending::Ready(Box::new(s))));
     match shared_models() {
         Some(dir) => {
@@ -389,6 +416,13 @@ fn shallow_octree(m: Method, report: &Report) -> Option<String> {
     (m == Method::Octree && (depth < 2 || leaves < 8))
         .then(|| format!("{SHALLOW}: depth {depth}, {leaves} leaves"))
 }
+
+/// The methods verify runs on the dense polygon stacks (`testkit::scenes::dense`: 200 big
+/// overlapping triangles, at the origin and at 1e6, and 150 parallel quads in an orthographic
+/// view): the polygon-clipping method whose cost and fragments they test. (Other methods are
+/// left out on purpose: Newell passes its split cap on them and falls back, and Appel's
+/// quantitative invisibility is inconsistent on the far copy, defects of their own.)
+const DENSE_METHODS: &[Method] = &[Method::WeilerAtherton];
 
 /// Why a Weiler–Atherton row fails its object-precision check
 /// (`visibility_image::weiler_atherton::check_fragments`: fragments pairwise disjoint, their
