@@ -821,6 +821,25 @@ mod tests {
         }
     }
 
+    /// A region operation that fails is counted, never skipped: the counter the report
+    /// carries as `clip_failures`, which verify and stress fail.
+    #[test]
+    fn a_failed_region_operation_is_counted() {
+        let mut c = Counts::default();
+        let far = Region::from_contour(vec![
+            I64Vec2::ZERO,
+            I64Vec2::new(raster_core::raster::WIDE_LIMIT, 0),
+            I64Vec2::new(0, 5),
+        ]);
+        assert!(ok(far.wide_intersection(&far), &mut c).is_none());
+        assert!(ok(subtract_each(far.clone(), &[far]), &mut c).is_none());
+        assert_eq!(c.clip_failures, 2);
+        let shot = testkit::scenes::cyclic_overlap(32, 32);
+        let r = WeilerAtherton.render(&shot.view().unwrap());
+        assert_eq!(r.report.get(Report::CLIP_FAILURES), Some(0));
+        assert!(!r.report.clip_failed());
+    }
+
     /// Regression: back faces of a closed mesh of non-planar quads are culled per triangle
     /// (the quads are split into their triangles), never by the face's own plane.
     #[test]

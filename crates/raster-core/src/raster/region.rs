@@ -476,6 +476,45 @@ mod tests {
         assert!(far.intersection(&a).is_err());
     }
 
+    /// The 64-bit operations agree with the 32-bit ones on the raster grid, scale exactly to
+    /// a finer grid and back, take both parts of a split from one graph (their areas add up
+    /// exactly here), and refuse coordinates at the limit.
+    #[test]
+    fn wide_operations_agree_scale_and_refuse_out_of_range() {
+        let l = Region::from_contour(
+            [(1, 1), (15, 1), (15, 6), (6, 6), (6, 15), (1, 15)]
+                .map(|(x, y)| I64Vec2::new(x * ONE, y * ONE))
+                .to_vec(),
+        );
+        let frame = rect(3, 3, 12, 12);
+        let narrow = l.intersection(&frame).unwrap().area2();
+        assert_eq!(l.wide_intersection(&frame).unwrap().area2(), narrow);
+        let (fine_l, fine_f) = (
+            l.wide_normalized().unwrap().scaled_up(20),
+            frame.scaled_up(20),
+        );
+        let (inside, outside) = fine_l.wide_split_by(&fine_f).unwrap();
+        assert_eq!(inside.area2(), narrow << 40);
+        assert_eq!(inside.area2() + outside.area2(), fine_l.area2());
+        assert_eq!(
+            inside.rounded_down(20).area2(),
+            l.intersection(&frame).unwrap().area2()
+        );
+        let both = Region::wide_union_all(&[fine_l.clone(), fine_f.clone()]).unwrap();
+        let (d, u) = fine_l.wide_difference_and_union(&fine_f).unwrap();
+        assert_eq!(u.area2(), both.area2());
+        assert_eq!(d.area2(), outside.area2());
+        assert_eq!(both.wide_xor(&fine_f).unwrap().area2(), outside.area2());
+        let far = Region::from_contour(vec![
+            I64Vec2::ZERO,
+            I64Vec2::new(WIDE_LIMIT, 0),
+            I64Vec2::new(0, 5),
+        ]);
+        assert!(far.wide_intersection(&frame).is_err());
+        assert!(frame.wide_difference(&[far.clone()]).is_err());
+        assert!(Region::wide_union_all(&[far]).is_err());
+    }
+
     #[test]
     fn crossings_round_to_the_grid() {
         // Two triangles crossing at points off the grid: the pieces' areas add up to within
