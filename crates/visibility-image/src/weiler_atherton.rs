@@ -111,6 +111,8 @@ pub struct Counts {
     /// Pairs found behind the clip polygon without clipping (its plane nearer at every
     /// vertex of a box or polygon holding their overlap).
     pub behind_unclipped: u64,
+    /// Pairs whose boxes overlap but whose convex outlines do not (a separating edge, exact).
+    pub apart: u64,
     /// Inside parts behind their clip polygon (hidden).
     pub hidden: u64,
     /// Inside parts in front of their clip polygon (cyclic overlap, interpenetration).
@@ -139,6 +141,58 @@ struct Piece {
     rank: u32,
     // Largest nearness over the vertices: the sort key.
     nearest: f64,
+    // One convex contour (exactly: no turn of the other sense), for the separating-edge test.
+    convex: bool,
+}
+
+/// True when `r` is one contour that turns one way only (collinear vertices allowed), by
+/// exact integer cross products.
+fn is_convex(r: &Region) -> bool {
+    let [c] = &r.contours[..] else {
+        return false;
+    };
+    let n = c.len();
+    let (mut pos, mut neg) = (false, false);
+    for i in 0..n {
+        let (a, b, d) = (c[i], c[(i + 1) % n], c[(i + 2) % n]);
+        let cross = i128::from(b.x - a.x) * i128::from(d.y - b.y)
+            - i128::from(b.y - a.y) * i128::from(d.x - b.x);
+        pos |= cross > 0;
+        neg |= cross < 0;
+    }
+    n >= 3 && !(pos && neg)
+}
+
+/// True when an edge of convex contour `a` has every vertex of `b` on or beyond its line
+/// (outside `a`): the two regions share no area (exact; touching counts as apart).
+fn separated_by_an_edge_of(a: &[I64Vec2], b: &[I64Vec2]) -> bool {
+    let n = a.len();
+    // The sense `a` turns: its interior is on this side of each edge.
+    let area: i128 = (0..n)
+        .map(|i| {
+            let (p, q) = (a[i], a[(i + 1) % n]);
+            i128::from(p.x) * i128::from(q.y) - i128::from(q.x) * i128::from(p.y)
+        })
+        .sum();
+    let sense = area.signum();
+    (0..n).any(|i| {
+        let (p, q) = (a[i], a[(i + 1) % n]);
+        b.iter().all(|v| {
+            let cross = i128::from(q.x - p.x) * i128::from(v.y - p.y)
+                - i128::from(q.y - p.y) * i128::from(v.x - p.x);
+            cross * sense <= 0
+        })
+    })
+}
+
+/// True when convex pieces `p` and `q` share no area (the separating axis theorem: for two
+/// convex polygons some edge of one separates them when they do not overlap).
+fn apart(p: &Piece, q: &Piece) -> bool {
+    if !(p.convex && q.convex) {
+        return false;
+    }
+    let (a, b) = (&p.region.contours[0], &q.region.contours[0]);
+    separated_by_an_edge_of(a, b) || separated_by_an_edge_of(b, a)
 }
 
 /// Steps of the fine grid per pixel.
@@ -207,6 +261,7 @@ fn input_pieces(view: &View<'_>, c: &mut Counts) -> Vec<Piece> {
             .map(|&p| at(&sp.nearness, p))
             .fold(f64::NEG_INFINITY, f64::max);
         pieces.push(Piece {
+            convex: is_convex(&region),
             region,
             lo,
             hi,
@@ -471,8 +526,9 @@ impl WeilerAtherton {
     }
 
     /// [`WeilerAtherton::fragments`] and the region they cover (the union of every clip
-    /// polygon less its fronts: the covered region, on the fine grid).
-    fn fragments_and_cover(view: &View<'_>) -> (Vec<Fragment>, Region, Counts) {
+    /// polygon less its fronts: the covered region, on the fine grid, in the tiles of
+    /// [`Mask`]).
+    fn fragments_and_cover(view: &View<'_>) -> (Vec<Fragment>, Vec<Region>, Counts) {
         let mut c = Counts::default();
         let pieces = input_pieces(view, &mut c);
         let mut grid = Grid::new(view.width(), view.height(), 16);
@@ -484,7 +540,7 @@ impl WeilerAtherton {
         // The union of the fragments found so far: whatever of a later clip polygon lies
         // under it is hidden (every piece under a fragment was clipped against its clip
         // polygon when that was taken, and what of it was in front was cut from the fragment).
-        let mut mask = Region::default();
+        let mut mask = Mask::new(view.width(), view.height());
         let mut taken = vec![false; pieces.len()];
         let mut out = Vec::new();
         let mut near = Vec::new();
@@ -493,10 +549,7 @@ impl WeilerAtherton {
             let p = &pieces[id as usize];
             c.clip_polygons += 1;
             // Hidden by what is already visible.
-            let Some(rest) = ok(
-                p.region.wide_difference(std::slice::from_ref(&mask)),
-                &mut c,
-            ) else {
+            let Some(rest) = ok(mask.hide(&p.region, p.lo, p.hi), &mut c) else {
                 continue;
             };
             let Some((lo, hi)) = rest.bounds().filter(|_| rest.area2() > 0) else {
@@ -517,6 +570,10 @@ impl WeilerAtherton {
                 }
                 if behind_everywhere(q, p, lo, hi) {
                     c.behind_unclipped += 1;
+                    continue;
+                }
+                if apart(p, q) {
+                    c.apart += 1;
                     continue;
                 }
                 // Where q is nearer than p: all of q, none of it, or the part beyond the
@@ -564,11 +621,9 @@ impl WeilerAtherton {
                 };
                 (f, g)
             };
-            let parts = [std::mem::take(&mut mask), shown];
-            mask = match ok(Region::wide_union_all(&parts), &mut c) {
-                Some(grown) => grown,
-                None => parts[0].clone(),
-            };
+            if let Some((slo, shi)) = shown.bounds() {
+                c.clip_failures += mask.add(&shown, slo, shi);
+            }
             if fine.area2() == 0 {
                 continue;
             }
@@ -580,7 +635,107 @@ impl WeilerAtherton {
                 nearness: p.nearness,
             });
         }
-        (out, mask, c)
+        (out, mask.tiles, c)
+    }
+}
+
+/// The union of the fragments found so far, kept per tile of an 8 x 8 grid over the image
+/// (each tile's part clipped to it), so that a polygon is compared with the mask near it
+/// only, and a tile covered whole hides what falls in it without any clip.
+struct Mask {
+    // Tile size in fine-grid steps.
+    tw: i64,
+    th: i64,
+    tiles: Vec<Region>,
+    full: Vec<bool>,
+}
+
+/// Tiles of the mask per side.
+const MASK_TILES: i64 = 8;
+
+impl Mask {
+    fn new(width: u32, height: u32) -> Self {
+        let side = |n: u32| ((i64::from(n) * FINE_ONE + MASK_TILES - 1) / MASK_TILES).max(1);
+        let n = (MASK_TILES * MASK_TILES) as usize;
+        Self {
+            tw: side(width),
+            th: side(height),
+            tiles: vec![Region::default(); n],
+            full: vec![false; n],
+        }
+    }
+
+    /// The tiles the box `lo..hi` reaches.
+    fn range(&self, lo: I64Vec2, hi: I64Vec2) -> impl Iterator<Item = usize> {
+        let t = |v: i64, s: i64| v.div_euclid(s).clamp(0, MASK_TILES - 1);
+        let (x0, x1, y0, y1) = (
+            t(lo.x, self.tw),
+            t(hi.x, self.tw),
+            t(lo.y, self.th),
+            t(hi.y, self.th),
+        );
+        (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| (y * MASK_TILES + x) as usize))
+    }
+
+    fn rect(&self, i: usize) -> Region {
+        let (x, y) = (i as i64 % MASK_TILES, i as i64 / MASK_TILES);
+        let (x0, y0) = (x * self.tw, y * self.th);
+        Region::from_contour(vec![
+            I64Vec2::new(x0, y0),
+            I64Vec2::new(x0 + self.tw, y0),
+            I64Vec2::new(x0 + self.tw, y0 + self.th),
+            I64Vec2::new(x0, y0 + self.th),
+        ])
+    }
+
+    /// `r` (box `lo..hi`) less the mask.
+    fn hide(
+        &self,
+        r: &Region,
+        lo: I64Vec2,
+        hi: I64Vec2,
+    ) -> Result<Region, raster_core::raster::RangeError> {
+        let mut parts = Vec::new();
+        let mut all_full = true;
+        for i in self.range(lo, hi) {
+            all_full &= self.full[i];
+            if !self.tiles[i].is_empty() {
+                parts.push(self.tiles[i].clone());
+            }
+        }
+        if all_full {
+            return Ok(Region::default());
+        }
+        if parts.is_empty() {
+            return Ok(r.clone());
+        }
+        r.wide_difference(&parts)
+    }
+
+    /// Adds `r` (box `lo..hi`) to the mask; the number of region operations that failed.
+    fn add(&mut self, r: &Region, lo: I64Vec2, hi: I64Vec2) -> u64 {
+        let mut failed = 0;
+        for i in self.range(lo, hi).collect::<Vec<_>>() {
+            if self.full[i] {
+                continue;
+            }
+            let rect = self.rect(i);
+            let Ok(part) = r.wide_intersection(&rect) else {
+                failed += 1;
+                continue;
+            };
+            if part.area2() == 0 {
+                continue;
+            }
+            match Region::wide_union_all(&[std::mem::take(&mut self.tiles[i]), part]) {
+                Ok(m) => {
+                    self.full[i] = m.area2() == rect.area2();
+                    self.tiles[i] = m;
+                }
+                Err(_) => failed += 1,
+            }
+        }
+        failed
     }
 }
 
@@ -708,7 +863,11 @@ impl HiddenSurface for WeilerAtherton {
             b: 0.0,
             c: 0.0,
         };
-        let cover = raster(&cover.rounded_down(FINE_BITS), 0, flat);
+        let cover: Vec<RasterPolygon> = cover
+            .iter()
+            .filter(|t| !t.is_empty())
+            .filter_map(|t| raster(&t.rounded_down(FINE_BITS), 0, flat))
+            .collect();
         let bins = Bins::from_rows(fills.iter().map(|(r, _)| (r.bbox[1], r.bbox[3])), h);
         let (kmin, kmax) = view.nearness_range();
         let (visible, PixelCounts { shared, gaps }) = render_face_bands(view, |b, out| {
@@ -739,7 +898,7 @@ impl HiddenSurface for WeilerAtherton {
             // edge between two fragments: it goes to the first fragment within `GAP` of
             // it (a tie, by the edge of one of the two or the line where their planes
             // cross).
-            if let Some(cover) = &cover {
+            for cover in &cover {
                 cover.for_each_pixel(y_lo, y_hi, |x, y| {
                     let p = ((y - y_lo) * out.width + x) as usize;
                     if painted[p] {
@@ -768,6 +927,7 @@ impl HiddenSurface for WeilerAtherton {
         report.add("hidden_whole", c.hidden_whole);
         report.add("clips", c.clips);
         report.add("behind_unclipped", c.behind_unclipped);
+        report.add("apart", c.apart);
         report.add("hidden_parts", c.hidden);
         report.add("in_front_parts", c.in_front);
         report.add("plane_splits", c.plane_splits);
