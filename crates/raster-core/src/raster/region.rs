@@ -511,7 +511,7 @@ mod tests {
             I64Vec2::new(0, 5),
         ]);
         assert!(far.wide_intersection(&frame).is_err());
-        assert!(frame.wide_difference(&[far.clone()]).is_err());
+        assert!(frame.wide_difference(std::slice::from_ref(&far)).is_err());
         assert!(Region::wide_union_all(&[far]).is_err());
     }
 
