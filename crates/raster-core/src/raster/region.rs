@@ -244,8 +244,13 @@ impl Region {
         if sa.is_empty() {
             return Ok(Region::default());
         }
-        let shapes = Overlay::from_subj_and_clip(&sa, &Vec::<Vec<IntPoint<i64>>>::new())
-            .overlay(OverlayRule::Subject, FillRule::EvenOdd);
+        let shapes = Overlay::from_subj_and_clip_custom(
+            &sa,
+            &Vec::<Vec<IntPoint<i64>>>::new(),
+            Default::default(),
+            wide_solver(),
+        )
+        .overlay(OverlayRule::Subject, FillRule::EvenOdd);
         Ok(from_wide(shapes))
     }
 
@@ -373,8 +378,24 @@ fn wide_overlay(a: &Region, b: &[Region], rule: OverlayRule) -> Result<Region, R
     if sb.is_empty() && matches!(rule, OverlayRule::Difference) {
         return Ok(a.clone());
     }
-    let shapes = Overlay::from_subj_and_clip(&sa, &sb).overlay(rule, FillRule::NonZero);
+    let shapes = Overlay::from_subj_and_clip_custom(&sa, &sb, Default::default(), wide_solver())
+        .overlay(rule, FillRule::NonZero);
     Ok(from_wide(shapes))
+}
+
+// The 64-bit engine's solver: crossings are snapped to the grid with a radius that starts at
+// one grid step and grows eightfold each round the splitting has not settled (the engine's
+// default grows it by the square root of two). Nearly parallel edges (the seams between
+// regions cut from one another on a grid 2^22 finer than the raster's) otherwise take tens of
+// rounds, each splitting again what the last one snapped: a check of Weiler–Atherton's
+// fragments on a 2k-face model took minutes, and takes 85 ms so.
+fn wide_solver() -> i_overlay::core::solver::Solver {
+    let mut s = i_overlay::core::solver::Solver::default();
+    s.precision = i_overlay::core::solver::Precision {
+        start: 0,
+        progression: 6,
+    };
+    s
 }
 
 fn wide_pair(
@@ -384,7 +405,8 @@ fn wide_pair(
     second: OverlayRule,
 ) -> Result<(Region, Region), RangeError> {
     let (sa, sb) = wide_int(a, std::slice::from_ref(b))?;
-    let mut overlay = Overlay::from_subj_and_clip(&sa, &sb);
+    let mut overlay =
+        Overlay::from_subj_and_clip_custom(&sa, &sb, Default::default(), wide_solver());
     let Some(graph) = overlay.build_graph_view(FillRule::NonZero) else {
         return Ok((Region::default(), Region::default()));
     };
