@@ -6,28 +6,31 @@
 //! id, on the rasterizer's fixed-point grid and then on a grid [`FINE_BITS`] bits finer, where
 //! every clip runs ([`raster_core::Region`]'s `wide_` operations: iOverlay's exact integer
 //! overlay on 64-bit coordinates). They are sorted by nearest depth; the front one is the clip
-//! polygon. What of it lies under the fragments already found is hidden (the mask: every
-//! polygon there was compared with their clip polygons when they were taken, and what of it
-//! was in front was cut from those fragments), and a clip polygon hidden whole costs that one
-//! difference. Against what is left, every polygon still in the list whose box reaches it is
-//! compared, plane against plane: one behind over the whole overlap (decided at the vertices
-//! of its own outline or of the boxes' overlap, nearness being affine over the image, with the
+//! polygon. What of it lies under the fragments already found is hidden (the mask, kept per
+//! tile of an 8 x 8 grid over the image: every polygon there was compared with their clip
+//! polygons when they were taken, and what of it was in front was cut from those fragments),
+//! and a clip polygon hidden whole costs that one difference, or none where its tiles are
+//! covered whole. Against what is left, every polygon still in the list whose box reaches it
+//! is compared: one behind its plane over the whole overlap (decided at the vertices of its
+//! own outline or of the boxes' overlap, nearness being affine over the image, with the
 //! rounding of the two evaluations to spare) is left alone, to be hidden by the mask when its
-//! turn comes; one in front over its whole outline, or the part of it beyond the line where
-//! the two planes cross, is cut from the clip polygon (closer than rounding is coplanar, and
-//! the smaller source triangle wins, as in the z-buffer). What is left is a visible fragment;
-//! the mask grows by the clip polygon less those fronts. The polygons in front stay in the
-//! list, each compared again when it is taken (cyclic overlap and interpenetration need no
-//! other case). So the cost follows the output: a polygon hidden by what is visible costs one
-//! difference, a visible one a comparison per polygon its box reaches (most settled by the
-//! plane test, unclipped) and a clip per polygon in front of it.
+//! turn comes; one whose convex outline an edge of either separates from it (exact integer
+//! test) is apart; one in front over its whole outline, or the part of it beyond the line
+//! where the two planes cross, is cut from the clip polygon (closer than rounding is
+//! coplanar, and the smaller source triangle wins, as in the z-buffer), the exact outline of
+//! the polygon itself, one cut at a time, never a clipped copy whose rounded crossings would
+//! run along the clip polygon's edges. What is left is a visible fragment; the mask grows by
+//! the clip polygon less those fronts. The polygons in front stay in the list, each compared
+//! again when it is taken (cyclic overlap and interpenetration need no other case). So the
+//! cost follows the output: a polygon hidden by what is visible costs one difference, a
+//! visible one a cheap test per polygon its box reaches and a clip per polygon in front of it.
 //!
-//! Cost: O(n log n) for the sort, a difference against the mask per polygon (O((m + k) log m)
-//! for m edges of mask and polygon and k crossings; the mask's edges are the visible region's
-//! outline), a plane test per pair of boxes that overlap around a visible polygon (a uniform
-//! grid finds them) and a clip per polygon in front. On the dense stacks of
-//! `testkit::scenes::dense` (200 big overlapping triangles, 150
-//! parallel quads) it runs within about 10x of the z-buffer.
+//! Cost: O(n log n) for the sort, a difference against the mask's tiles per polygon
+//! (O((m + k) log m) for m edges of mask and polygon and k crossings; the mask's edges are the
+//! visible region's outline), O(1) tests per pair of boxes that overlap around a visible
+//! polygon (a uniform grid finds them) and a clip per polygon in front. On the dense stacks of
+//! `testkit::scenes::dense` (200 big overlapping triangles, 150 parallel quads) it runs within
+//! about 10x of the z-buffer; the full bunny (69k triangles) takes 0.8 s at 512 x 512.
 //!
 //! Results: [`WeilerAtherton::fragments`] gives the fragments ([`Fragment::fine`] on the
 //! fine grid; [`Fragment::region`] rounded to the raster grid) and [`check_fragments`] checks
@@ -37,7 +40,9 @@
 //! depth; `cargo xtask render --svg` writes the fragments.
 //!
 //! Ties and degenerate input: polygons of zero area are dropped. Crossing points are rounded
-//! to the fine grid (2^-36 pixel) and fragments to the raster grid (2^-15 pixel) for painting,
+//! to the fine grid (2^-36 pixel; a few steps more where nearly parallel edges meet, as the
+//! engine widens its snapping radius round by round) and fragments to the raster grid (2^-15
+//! pixel) for painting,
 //! so a centre that lies that close to an edge between two fragments is a tie (the edge is one
 //! of theirs, or the line where their planes cross): a centre two rounded fragments reach goes
 //! to the first in fragment order (report counter `shared_centres`), a covered centre none
@@ -972,12 +977,17 @@ mod tests {
         }
     }
 
-    /// The dense stacks: 200 big triangles (at the origin and at 1e6) and 150 parallel quads.
+    /// The dense stacks: 200 big triangles (at the origin and at 1e6) and 150 parallel quads,
+    /// at a cost that follows what is visible.
     #[test]
     fn dense_stacks_pass_the_fragment_check_and_agree_with_the_zbuffer() {
         for case in testkit::scenes::dense(96, 96) {
             let c = check(&case.name, &case.shot.view().unwrap());
-            assert!(c.hidden_whole > 0, "{}: {c:?}", case.name);
+            // The cost follows the output: most polygons are hidden whole by the mask, and
+            // the pairs clipped stay a small multiple of the polygons (not of the pairs of
+            // overlapping boxes: about 3000 here).
+            assert!(2 * c.hidden_whole > c.polygons, "{}: {c:?}", case.name);
+            assert!(c.clips <= 4 * c.polygons, "{}: {c:?}", case.name);
         }
     }
 
