@@ -390,12 +390,13 @@ fn wide_overlay(a: &Region, b: &[Region], rule: OverlayRule) -> Result<Region, R
 // rounds, each splitting again what the last one snapped: a check of Weiler–Atherton's
 // fragments on a 2k-face model took minutes, and takes 85 ms so.
 fn wide_solver() -> i_overlay::core::solver::Solver {
-    let mut s = i_overlay::core::solver::Solver::default();
-    s.precision = i_overlay::core::solver::Precision {
-        start: 0,
-        progression: 6,
-    };
-    s
+    i_overlay::core::solver::Solver {
+        precision: i_overlay::core::solver::Precision {
+            start: 0,
+            progression: 6,
+        },
+        ..Default::default()
+    }
 }
 
 fn wide_pair(
