@@ -1010,6 +1010,28 @@ mod tests {
         assert!(!r.report.clip_failed());
     }
 
+    /// Same fragments and visible set for any thread count.
+    #[test]
+    fn results_do_not_depend_on_the_thread_count() {
+        let shot = testkit::scenes::dense_triangles(7, 200, 64, 64);
+        let view = shot.view().unwrap();
+        let run = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+                .install(|| {
+                    (
+                        WeilerAtherton::fragments(&view).0,
+                        WeilerAtherton.render(&view),
+                    )
+                })
+        };
+        let (a, b) = (run(1), run(3));
+        assert_eq!(a.0, b.0);
+        assert_eq!(a.1, b.1);
+    }
+
     /// Regression: back faces of a closed mesh of non-planar quads are culled per triangle
     /// (the quads are split into their triangles), never by the face's own plane.
     #[test]

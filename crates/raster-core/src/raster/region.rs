@@ -395,6 +395,8 @@ fn wide_solver() -> i_overlay::core::solver::Solver {
             start: 0,
             progression: 6,
         },
+        // One thread: the same sort, whatever the machine.
+        multithreading: None,
         ..Default::default()
     }
 }
