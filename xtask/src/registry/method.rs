@@ -209,7 +209,8 @@ impl Method {
             }
             Method::WeilerAtherton => {
                 let n = shot.scene.triangles().len();
-                (n > 100_000).then(|| format!("{n} triangles: about 40 us of clipping each"))
+                (n > 100_000)
+                    .then(|| format!("{n} triangles, above 100000: about 11 us of clipping each"))
             }
             _ => None,
         }
