@@ -18,8 +18,7 @@
 //! The `wide_` operations run the same engine on 64-bit integers, for regions on a grid finer
 //! than the rasterizer's ([`Region::scaled_up`]: `bits` more bits per coordinate, up to
 //! [`WIDE_LIMIT`]), where the rounding of crossing points must stay far below any area that
-//! matters (Weiler–Atherton's fragments, checked to 1e-9 of the image area); they take both
-//! parts of a split from one overlay graph, so the parts share their crossing points exactly.
+//! matters (Weiler–Atherton's fragments, checked to 1e-9 of the image area).
 
 use glam::I64Vec2;
 use i_overlay::core::fill_rule::FillRule;
@@ -254,30 +253,6 @@ impl Region {
         Ok(from_wide(shapes))
     }
 
-    /// `self` minus `other` and `self` together with `other` (difference and union), taken
-    /// from one overlay graph of the two on the 64-bit engine, so the two results share
-    /// every crossing point: `other` grows by exactly the difference. Both normalised
-    /// inputs.
-    ///
-    /// # Errors
-    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
-    pub fn wide_difference_and_union(
-        &self,
-        other: &Region,
-    ) -> Result<(Region, Region), RangeError> {
-        wide_pair(self, other, OverlayRule::Difference, OverlayRule::Union)
-    }
-
-    /// The inside and outside parts of `self` against `other` (Weiler and Atherton's two
-    /// lists) from one overlay graph on the 64-bit engine: the two share every crossing
-    /// point exactly. Both normalised inputs.
-    ///
-    /// # Errors
-    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
-    pub fn wide_split_by(&self, other: &Region) -> Result<(Region, Region), RangeError> {
-        wide_pair(self, other, OverlayRule::Intersect, OverlayRule::Difference)
-    }
-
     /// The inside and outside parts of `self` against `other` (Weiler and Atherton's two
     /// lists), in one call.
     ///
@@ -401,24 +376,6 @@ fn wide_solver() -> i_overlay::core::solver::Solver {
     }
 }
 
-fn wide_pair(
-    a: &Region,
-    b: &Region,
-    first: OverlayRule,
-    second: OverlayRule,
-) -> Result<(Region, Region), RangeError> {
-    let (sa, sb) = wide_int(a, std::slice::from_ref(b))?;
-    let mut overlay =
-        Overlay::from_subj_and_clip_custom(&sa, &sb, Default::default(), wide_solver());
-    let Some(graph) = overlay.build_graph_view(FillRule::NonZero) else {
-        return Ok((Region::default(), Region::default()));
-    };
-    let mut buffer = i_overlay::core::extract::BooleanExtractionBuffer::default();
-    let x = from_wide(graph.extract_shapes(first, &mut buffer));
-    let y = from_wide(graph.extract_shapes(second, &mut buffer));
-    Ok((x, y))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -502,8 +459,8 @@ mod tests {
     }
 
     /// The 64-bit operations agree with the 32-bit ones on the raster grid, scale exactly to
-    /// a finer grid and back, take both parts of a split from one graph (their areas add up
-    /// exactly here), and refuse coordinates at the limit.
+    /// a finer grid and back (inside and outside areas add up exactly here), and refuse
+    /// coordinates at the limit.
     #[test]
     fn wide_operations_agree_scale_and_refuse_out_of_range() {
         let l = Region::from_contour(
@@ -518,7 +475,10 @@ mod tests {
             l.wide_normalized().unwrap().scaled_up(20),
             frame.scaled_up(20),
         );
-        let (inside, outside) = fine_l.wide_split_by(&fine_f).unwrap();
+        let inside = fine_l.wide_intersection(&fine_f).unwrap();
+        let outside = fine_l
+            .wide_difference(std::slice::from_ref(&fine_f))
+            .unwrap();
         assert_eq!(inside.area2(), narrow << 40);
         assert_eq!(inside.area2() + outside.area2(), fine_l.area2());
         assert_eq!(
@@ -526,9 +486,6 @@ mod tests {
             l.intersection(&frame).unwrap().area2()
         );
         let both = Region::wide_union_all(&[fine_l.clone(), fine_f.clone()]).unwrap();
-        let (d, u) = fine_l.wide_difference_and_union(&fine_f).unwrap();
-        assert_eq!(u.area2(), both.area2());
-        assert_eq!(d.area2(), outside.area2());
         assert_eq!(both.wide_xor(&fine_f).unwrap().area2(), outside.area2());
         let far = Region::from_contour(vec![
             I64Vec2::ZERO,
