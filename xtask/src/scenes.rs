@@ -93,6 +93,7 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
         if let Some(c) = testkit::scenes::generated(512, 512)
             .into_iter()
             .chain(testkit::scenes::csg_cases(512, 512))
+            .chain(testkit::scenes::dense(512, 512))
             .find(|c| c.name == arg)
         {
             return Ok(NamedShot {
@@ -104,6 +105,7 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
         let generated: Vec<String> = testkit::scenes::generated(1, 1)
             .into_iter()
             .chain(testkit::scenes::csg_cases(1, 1))
+            .chain(testkit::scenes::dense(1, 1))
             .map(|c| c.name)
             .collect();
         anyhow::bail!(

@@ -113,6 +113,25 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             &mut results,
         )?;
     }
+    // The dense polygon stacks, on a full run: the methods they were made for.
+    if results.full {
+        let dense: Vec<Method> = methods
+            .iter()
+            .copied()
+            .filter(|m| DENSE_METHODS.contains(m))
+            .collect();
+        if !dense.is_empty() {
+            for c in testkit::scenes::dense(a.size, a.size) {
+                let s = NamedShot {
+                    name: c.name,
+                    shot: c.shot,
+                }
+                .sized(width, height);
+                bar.inc_length(dense.len() as u64);
+                verify_scene(&s, false, &dense, &[], &out, &bar, &mut results)?;
+            }
+        }
+    }
     bar.finish_and_clear();
     let per_method = per_method(&methods, &results);
     let table = format!(
@@ -141,6 +160,14 @@ fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>, usize)> {
     }
     let core_scenes = core_suite(a.size);
     let core = core_scenes.len();
+    notes.push(format!(
+        "the dense polygon stacks (testkit::scenes::dense) are verified for {} only",
+        DENSE_METHODS
+            .iter()
+            .map(|m| m.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
     pending.extend(core_scenes.into_iter().map(|s| Pending::Ready(Box::new(s))));
     match shared_models() {
         Some(dir) => {
@@ -346,8 +373,17 @@ fn verify_method(
         row.ties = cmp.ties();
         row.mismatches = cmp.mismatches;
         let report = &renders.done[i].3;
-        row.status = status(cmp.mismatches, method.exact(), report.fell_back()).into();
+        row.status = status(
+            cmp.mismatches,
+            method.exact(),
+            report.fell_back(),
+            report.clip_failed(),
+        )
+        .into();
         if let Some(why) = shallow_octree(m, report) {
+            row.status = why;
+        }
+        if let Some(why) = fragment_check(m, view) {
             row.status = why;
         }
         if cmp.mismatches > 0 {
@@ -392,7 +428,13 @@ fn against_oracle(
         scene: s.name.clone(),
         method: m.name(),
         reference: ORACLE,
-        status: status(cmp.mismatches, true, report.fell_back()).into(),
+        status: status(
+            cmp.mismatches,
+            true,
+            report.fell_back(),
+            report.clip_failed(),
+        )
+        .into(),
         equal: cmp.equal,
         ties: cmp.ties(),
         mismatches: cmp.mismatches,
@@ -402,11 +444,14 @@ fn against_oracle(
 }
 
 /// The status of a row: a method that fell back to another method fails whatever it
-/// matched (its result is not that method's), an exact method fails on any mismatch, an
-/// approximate one is reported.
-fn status(mismatches: u64, exact: bool, fell_back: bool) -> &'static str {
+/// matched (its result is not that method's), and so does one whose exact geometric
+/// operations failed ([`Report::CLIP_FAILURES`]: its result is wrong where they failed); an
+/// exact method fails on any mismatch, an approximate one is reported.
+fn status(mismatches: u64, exact: bool, fell_back: bool, clip_failed: bool) -> &'static str {
     if fell_back {
         FELL_BACK
+    } else if clip_failed {
+        CLIP_FAILED
     } else if mismatches == 0 {
         "ok"
     } else if !exact {
@@ -423,6 +468,33 @@ fn shallow_octree(m: Method, report: &Report) -> Option<String> {
     (m == Method::Octree && (depth < 2 || leaves < 8))
         .then(|| format!("{SHALLOW}: depth {depth}, {leaves} leaves"))
 }
+
+/// The methods verify runs on the dense polygon stacks (`testkit::scenes::dense`: 200 big
+/// overlapping triangles, at the origin and at 1e6, and 150 parallel quads in an orthographic
+/// view): the polygon-clipping method whose cost and fragments they test. (Other methods are
+/// left out on purpose: Newell passes its split cap on them and falls back, and Appel's
+/// quantitative invisibility is inconsistent on the far copy, defects of their own.)
+const DENSE_METHODS: &[Method] = &[Method::WeilerAtherton];
+
+/// Why a Weiler–Atherton row fails its object-precision check
+/// (`visibility_image::weiler_atherton::check_fragments`: fragments pairwise disjoint, their
+/// union the covered region, to 1e-9 of the image area), if it does; None for other methods.
+fn fragment_check(m: Method, view: &View<'_>) -> Option<String> {
+    use visibility_image::weiler_atherton::{WeilerAtherton, check_fragments};
+    if m != Method::WeilerAtherton {
+        return None;
+    }
+    let (frags, _) = WeilerAtherton::fragments(view);
+    check_fragments(view, &frags)
+        .why()
+        .map(|why| format!("{FRAGMENTS}: {why}"))
+}
+
+/// The status prefix of a Weiler–Atherton row whose fragments fail the object-precision check.
+const FRAGMENTS: &str = "FRAGMENT CHECK FAILED";
+
+/// The status of a row whose method reported failed region operations.
+const CLIP_FAILED: &str = "CLIP FAILED (region operations failed)";
 
 /// The status prefix of an octree row of fewer than three levels.
 const SHALLOW: &str = "SHALLOW octree (not tested as an octree)";
@@ -487,6 +559,17 @@ fn summary(results: &Results) -> ExitCode {
         .iter()
         .filter(|r| r.status.starts_with(SHALLOW))
         .count();
+    let clip_failed = rows.iter().filter(|r| r.status == CLIP_FAILED).count();
+    let fragments = rows
+        .iter()
+        .filter(|r| r.status.starts_with(FRAGMENTS))
+        .count();
+    if clip_failed > 0 {
+        out!("{clip_failed} runs with failed region operations (failed)");
+    }
+    if fragments > 0 {
+        out!("{fragments} Weiler-Atherton runs failed the fragment check (failed)");
+    }
     if shallow > 0 {
         out!("{shallow} octree runs of fewer than three levels (failed)");
     }
@@ -517,7 +600,14 @@ fn summary(results: &Results) -> ExitCode {
             line_rows.len() - line_ran
         );
     }
-    if bad == 0 && line_failed == 0 && fell_back == 0 && shallow == 0 && too_few.is_empty() {
+    if bad == 0
+        && line_failed == 0
+        && fell_back == 0
+        && shallow == 0
+        && clip_failed == 0
+        && fragments == 0
+        && too_few.is_empty()
+    {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
@@ -527,7 +617,8 @@ fn summary(results: &Results) -> ExitCode {
 #[cfg(test)]
 mod tests {
     use super::{
-        FELL_BACK, Method, ORACLE, Renders, Report, against_oracle, shallow_octree, status,
+        CLIP_FAILED, FELL_BACK, FRAGMENTS, Method, ORACLE, Renders, Report, against_oracle,
+        shallow_octree, status,
     };
     use crate::scenes::NamedShot;
 
@@ -585,13 +676,38 @@ mod tests {
     /// for Schumacker equals ray casting, and is still not Schumacker's method).
     #[test]
     fn a_fallback_fails_even_a_matching_row() {
-        assert_eq!(status(0, true, true), FELL_BACK);
-        assert_eq!(status(0, false, true), FELL_BACK);
-        assert_eq!(status(0, true, false), "ok");
-        assert_eq!(status(3, true, false), "MISMATCH");
+        assert_eq!(status(0, true, true, false), FELL_BACK);
+        assert_eq!(status(0, false, true, false), FELL_BACK);
+        assert_eq!(status(0, true, false, false), "ok");
+        assert_eq!(status(3, true, false, false), "MISMATCH");
         assert_eq!(
-            status(3, false, false),
+            status(3, false, false, false),
             "approximate (reported, not failed)"
         );
+    }
+
+    /// A failed region operation fails the row even where the visible set matches: the
+    /// report's `clip_failures` counter above zero is the rule, zero or absent is not.
+    #[test]
+    fn a_clip_failure_fails_even_a_matching_row() {
+        let report = |n| Report {
+            counters: vec![("fragments", 4), (Report::CLIP_FAILURES, n)],
+        };
+        assert!(report(1).clip_failed());
+        assert!(!report(0).clip_failed());
+        assert!(!Report::default().clip_failed());
+        assert_eq!(status(0, true, false, report(1).clip_failed()), CLIP_FAILED);
+        assert_eq!(status(0, false, false, true), CLIP_FAILED);
+        assert_eq!(status(0, true, false, report(0).clip_failed()), "ok");
+    }
+
+    /// The Weiler–Atherton row runs the fragment check; other methods' rows do not.
+    #[test]
+    fn the_weiler_atherton_row_runs_the_fragment_check() {
+        let shot = testkit::scenes::cyclic_overlap(48, 48);
+        let view = shot.view().unwrap();
+        assert_eq!(super::fragment_check(Method::WeilerAtherton, &view), None);
+        assert_eq!(super::fragment_check(Method::ZBuffer, &view), None);
+        assert!(FRAGMENTS.contains("FAILED"));
     }
 }

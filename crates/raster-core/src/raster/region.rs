@@ -14,6 +14,11 @@
 //! crossings. Inputs are read by the even-odd rule; outputs are normalised (no
 //! self-intersections, outer contours one way round and holes the other, collinear vertices
 //! removed). Coordinates are limited to [`crate::raster::MAX_FIXED`] - 1.
+//!
+//! The `wide_` operations run the same engine on 64-bit integers, for regions on a grid finer
+//! than the rasterizer's ([`Region::scaled_up`]: `bits` more bits per coordinate, up to
+//! [`WIDE_LIMIT`]), where the rounding of crossing points must stay far below any area that
+//! matters (Weiler–Atherton's fragments, checked to 1e-9 of the image area).
 
 use glam::I64Vec2;
 use i_overlay::core::fill_rule::FillRule;
@@ -22,6 +27,9 @@ use i_overlay::core::overlay_rule::OverlayRule;
 use i_overlay::i_float::int::point::IntPoint;
 
 use crate::raster::fixed::{MAX_FIXED, SUBPIXEL_BITS, snap_point, unsnap};
+
+/// The largest coordinate magnitude (exclusive) of the `wide_` operations (64-bit engine).
+pub const WIDE_LIMIT: i64 = 1 << 60;
 
 /// A region of the image plane: closed contours of fixed-point vertices, inside by the
 /// even-odd rule.
@@ -153,6 +161,98 @@ impl Region {
         overlay(self, other, OverlayRule::Union)
     }
 
+    /// This region on a grid `bits` finer (every coordinate times `2^bits`, exactly).
+    #[must_use]
+    pub fn scaled_up(&self, bits: u32) -> Region {
+        Region {
+            contours: self
+                .contours
+                .iter()
+                .map(|c| c.iter().map(|&p| p << bits as i64).collect())
+                .collect(),
+        }
+    }
+
+    /// This region on a grid `bits` coarser: every coordinate divided by `2^bits`, rounded to
+    /// the nearest (halves upward), repeated vertices dropped and contours of fewer than
+    /// three vertices removed. Rounding moves every edge by at most half a step of the
+    /// coarse grid in each coordinate; it may leave the result not normalised (a sliver may
+    /// fold), which an even-odd fill reads as before.
+    #[must_use]
+    pub fn rounded_down(&self, bits: u32) -> Region {
+        let half = if bits == 0 { 0 } else { 1i64 << (bits - 1) };
+        let r = |v: i64| (v + half) >> bits as i64;
+        Region {
+            contours: self
+                .contours
+                .iter()
+                .filter_map(|c| {
+                    let mut v: Vec<I64Vec2> =
+                        c.iter().map(|p| I64Vec2::new(r(p.x), r(p.y))).collect();
+                    v.dedup();
+                    while v.len() > 1 && v.first() == v.last() {
+                        v.pop();
+                    }
+                    (v.len() >= 3).then_some(v)
+                })
+                .collect(),
+        }
+    }
+
+    /// The part of `self` inside `other`, on the 64-bit engine.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_intersection(&self, other: &Region) -> Result<Region, RangeError> {
+        wide_overlay(self, std::slice::from_ref(other), OverlayRule::Intersect)
+    }
+
+    /// The part of `self` outside every region of `others` (each normalised, as every
+    /// result here is: they may overlap), on the 64-bit engine.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_difference(&self, others: &[Region]) -> Result<Region, RangeError> {
+        wide_overlay(self, others, OverlayRule::Difference)
+    }
+
+    /// The union of `regions` (each normalised: outer contours and holes wound opposite
+    /// ways, as every result here is), in one overlay on the 64-bit engine.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_union_all(regions: &[Region]) -> Result<Region, RangeError> {
+        wide_overlay(&Region::default(), regions, OverlayRule::Union)
+    }
+
+    /// The points in exactly one of `self` and `other`, on the 64-bit engine.
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_xor(&self, other: &Region) -> Result<Region, RangeError> {
+        wide_overlay(self, std::slice::from_ref(other), OverlayRule::Xor)
+    }
+
+    /// This region normalised, on the 64-bit engine (by the even-odd rule; a normalised
+    /// region is its own normal form).
+    ///
+    /// # Errors
+    /// [`RangeError`] when a coordinate's magnitude reaches [`WIDE_LIMIT`].
+    pub fn wide_normalized(&self) -> Result<Region, RangeError> {
+        let (sa, _) = wide_int(self, &[])?;
+        if sa.is_empty() {
+            return Ok(Region::default());
+        }
+        let shapes = Overlay::from_subj_and_clip_custom(
+            &sa,
+            &Vec::<Vec<IntPoint<i64>>>::new(),
+            Default::default(),
+            wide_solver(),
+        )
+        .overlay(OverlayRule::Subject, FillRule::EvenOdd);
+        Ok(from_wide(shapes))
+    }
+
     /// The inside and outside parts of `self` against `other` (Weiler and Atherton's two
     /// lists), in one call.
     ///
@@ -200,6 +300,80 @@ fn overlay(a: &Region, b: &Region, rule: OverlayRule) -> Result<Region, RangeErr
             })
             .collect(),
     })
+}
+
+type WideContours = Vec<Vec<IntPoint<i64>>>;
+
+fn wide_contours(r: &Region, out: &mut WideContours) -> Result<(), RangeError> {
+    for c in r.contours.iter().filter(|c| c.len() >= 3) {
+        let mut v = Vec::with_capacity(c.len());
+        for p in c {
+            for x in [p.x, p.y] {
+                if x.unsigned_abs() >= WIDE_LIMIT as u64 {
+                    return Err(RangeError {
+                        value: x,
+                        limit: WIDE_LIMIT - 1,
+                    });
+                }
+            }
+            v.push(IntPoint::new(p.x, p.y));
+        }
+        out.push(v);
+    }
+    Ok(())
+}
+
+fn wide_int(a: &Region, b: &[Region]) -> Result<(WideContours, WideContours), RangeError> {
+    let mut sa = Vec::new();
+    wide_contours(a, &mut sa)?;
+    let mut sb = Vec::new();
+    for r in b {
+        wide_contours(r, &mut sb)?;
+    }
+    Ok((sa, sb))
+}
+
+fn from_wide(shapes: Vec<Vec<Vec<IntPoint<i64>>>>) -> Region {
+    Region {
+        contours: shapes
+            .into_iter()
+            .flatten()
+            .map(|c| c.into_iter().map(|p| I64Vec2::new(p.x, p.y)).collect())
+            .collect(),
+    }
+}
+
+// Several clip regions, normalised, may overlap: the non-zero rule reads their union (outer
+// contours one way round and holes the other, as the engine writes them).
+fn wide_overlay(a: &Region, b: &[Region], rule: OverlayRule) -> Result<Region, RangeError> {
+    let (sa, sb) = wide_int(a, b)?;
+    if sa.is_empty() && !matches!(rule, OverlayRule::Union | OverlayRule::Xor) {
+        return Ok(Region::default());
+    }
+    if sb.is_empty() && matches!(rule, OverlayRule::Difference) {
+        return Ok(a.clone());
+    }
+    let shapes = Overlay::from_subj_and_clip_custom(&sa, &sb, Default::default(), wide_solver())
+        .overlay(rule, FillRule::NonZero);
+    Ok(from_wide(shapes))
+}
+
+// The 64-bit engine's solver: crossings are snapped to the grid with a radius that starts at
+// one grid step and grows eightfold each round the splitting has not settled (the engine's
+// default grows it by the square root of two). Nearly parallel edges (the seams between
+// regions cut from one another on a grid 2^22 finer than the raster's) otherwise take tens of
+// rounds, each splitting again what the last one snapped: a check of Weiler–Atherton's
+// fragments on a 2k-face model took minutes, and takes 85 ms so.
+fn wide_solver() -> i_overlay::core::solver::Solver {
+    i_overlay::core::solver::Solver {
+        precision: i_overlay::core::solver::Precision {
+            start: 0,
+            progression: 6,
+        },
+        // One thread: the same sort, whatever the machine.
+        multithreading: None,
+        ..Default::default()
+    }
 }
 
 #[cfg(test)]
@@ -282,6 +456,45 @@ mod tests {
             I64Vec2::new(0, 5),
         ]);
         assert!(far.intersection(&a).is_err());
+    }
+
+    /// The 64-bit operations agree with the 32-bit ones on the raster grid, scale exactly to
+    /// a finer grid and back (inside and outside areas add up exactly here), and refuse
+    /// coordinates at the limit.
+    #[test]
+    fn wide_operations_agree_scale_and_refuse_out_of_range() {
+        let l = Region::from_contour(
+            [(1, 1), (15, 1), (15, 6), (6, 6), (6, 15), (1, 15)]
+                .map(|(x, y)| I64Vec2::new(x * ONE, y * ONE))
+                .to_vec(),
+        );
+        let frame = rect(3, 3, 12, 12);
+        let narrow = l.intersection(&frame).unwrap().area2();
+        assert_eq!(l.wide_intersection(&frame).unwrap().area2(), narrow);
+        let (fine_l, fine_f) = (
+            l.wide_normalized().unwrap().scaled_up(20),
+            frame.scaled_up(20),
+        );
+        let inside = fine_l.wide_intersection(&fine_f).unwrap();
+        let outside = fine_l
+            .wide_difference(std::slice::from_ref(&fine_f))
+            .unwrap();
+        assert_eq!(inside.area2(), narrow << 40);
+        assert_eq!(inside.area2() + outside.area2(), fine_l.area2());
+        assert_eq!(
+            inside.rounded_down(20).area2(),
+            l.intersection(&frame).unwrap().area2()
+        );
+        let both = Region::wide_union_all(&[fine_l.clone(), fine_f.clone()]).unwrap();
+        assert_eq!(both.wide_xor(&fine_f).unwrap().area2(), outside.area2());
+        let far = Region::from_contour(vec![
+            I64Vec2::ZERO,
+            I64Vec2::new(WIDE_LIMIT, 0),
+            I64Vec2::new(0, 5),
+        ]);
+        assert!(far.wide_intersection(&frame).is_err());
+        assert!(frame.wide_difference(std::slice::from_ref(&far)).is_err());
+        assert!(Region::wide_union_all(&[far]).is_err());
     }
 
     #[test]
