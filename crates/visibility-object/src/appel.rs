@@ -27,7 +27,12 @@
 //! rounding (a flat fold of the beetle's mesh, crossed within 2e-20 of its depth, once gave
 //! a QI inconsistency with depths compared in f64); only an exact tie falls back to
 //! comparing the f64 depths of the crossing points, whose errors move a cut along the line
-//! by rounding. Where two paths reach a vertex with different QI the counter
+//! by rounding. Whether a line pierces a face is exact as well (`Prep::pierce`: the ends'
+//! sides of its plane and the segment's side of each of its edges, `orient3d`), ends
+//! included, with an end lying on the plane counted on the eye's side (a vertex 1e-15 off a
+//! face inside its image, at 1e6 from the origin, once gave an inconsistency when piercings
+//! within 1e-9 of a line's ends were left out); only a segment meeting an edge of the face
+//! exactly is left to the watertight test, which gives it to one face of that edge. Where two paths reach a vertex with different QI the counter
 //! `qi_inconsistencies` says so, and verify and stress fail where it is not zero: it is zero
 //! on every scene of the suite and of ../shared/models.
 //!
@@ -221,18 +226,19 @@ impl TriGrid {
         ((c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]) as usize
     }
 
-    /// Calls `f(triangle, t)` for every triangle (but those `skip` names) that the watertight
-    /// test of the ray `a + t (b - a)` hits with `t` in `[tmin, tmax]`, once each, in no
-    /// particular order: the hits of [`raster_core::Bvh::all_hits`] with the same ray.
-    /// Returns false, having called nothing, when the segment's box spans more than
-    /// [`TriGrid::MAX_CELLS`] cells (a long diagonal line: the BVH is the better search).
+    /// Calls `f(triangle, hit)` for every triangle (but those `skip` names) whose padded box
+    /// meets the segment's, once each, in no particular order, with `hit` the parameter `t`
+    /// where the watertight test of the ray `a + t (b - a)` hits it in `[tmin, tmax]`, if it
+    /// does (the hits of [`raster_core::Bvh::all_hits`] with the same ray). Returns false,
+    /// having called nothing, when the segment's box spans more than [`TriGrid::MAX_CELLS`]
+    /// cells (a long diagonal line: the BVH is the better search).
     fn hits(
         &self,
         [a, b]: [DVec3; 2],
         (tmin, tmax): (f64, f64),
         vertices: impl Fn(u32) -> [DVec3; 3],
         skip: impl Fn(u32) -> bool,
-        mut f: impl FnMut(u32, f64),
+        mut f: impl FnMut(u32, Option<f64>),
     ) -> bool {
         let slo = a.min(b) - DVec3::splat(self.pad);
         let shi = a.max(b) + DVec3::splat(self.pad);
@@ -254,9 +260,7 @@ impl TriGrid {
                             continue;
                         }
                         let [p, q, r] = vertices(t);
-                        if let Some(h) = ray.intersect(p, q, r, tmin, tmax) {
-                            f(t, h.t);
-                        }
+                        f(t, ray.intersect(p, q, r, tmin, tmax).map(|h| h.t));
                     }
                 }
             }
@@ -758,35 +762,82 @@ impl<'v> Prep<'v> {
             let t = tris[t as usize];
             t.contains(&line.ends[0]) || t.contains(&line.ends[1])
         };
-        let margin = 1e-9;
         let vertices = |t: u32| tris[t as usize].map(|i| self.vp[i as usize]);
-        let mut pierced = |t: u32, h: f64| {
+        let mut pierced = |t: u32, hit: Option<f64>| {
             let tri = vertices(t);
             // Which way the triangle faces the eye (`View::anchor_facing`), from its image
             // orientation as in `cover_at`.
             let s = self.tri_side[t as usize];
             let eye = if self.perspective { s.flip() } else { s };
             debug_assert_eq!(eye, self.view.anchor_facing(tri));
-            let sa = Side::of(orient3d(tri[0], tri[1], tri[2], a));
-            if eye == Side::On || sa == Side::On {
+            if eye == Side::On {
                 return;
             }
-            c.piercings += 1;
-            ev.push((h, if sa == eye { 1 } else { -1 }));
+            if let Some(e) = Self::pierce(a, b, tri, eye, hit) {
+                c.piercings += 1;
+                ev.push(e);
+            }
         };
-        let range = (margin, 1.0 - margin);
+        // Candidates a little beyond the ends: whether a triangle is pierced there is the
+        // exact test's to say.
+        let range = (-1e-9, 1.0 + 1e-9);
         if !self
             .pierce
             .hits([a, b], range, vertices, skip, &mut pierced)
         {
             self.view.bvh().all_hits(a, b - a, range.0, range.1, |h| {
                 if !skip(h.triangle) {
-                    pierced(h.triangle, h.t);
+                    pierced(h.triangle, Some(h.t));
                 }
             });
         }
         ev.sort_by(|x, y| x.0.total_cmp(&y.0));
         ev
+    }
+
+    /// Where segment `a`-`b` passes through triangle `tri` (facing the eye on side `eye` of
+    /// its plane) and the QI change there, decided exactly: the ends on opposite sides of the
+    /// plane (`orient3d`), an end on the plane counted on the eye's side (a vertex lying on
+    /// a face is in front of it, for every line that meets there: the same rule as the ray
+    /// counts, which leave out a face at the point itself), and the crossing inside the
+    /// triangle (the segment's side of each of its edges, `orient3d(a, b, p, q)`, the same
+    /// for all three). Where the segment meets an edge of the triangle exactly, the watertight
+    /// test's `hit` decides (it gives such a crossing to one triangle of the edge). +1 from the
+    /// eye's side to behind, -1 the other way.
+    fn pierce(
+        a: DVec3,
+        b: DVec3,
+        tri: [DVec3; 3],
+        eye: Side,
+        hit: Option<f64>,
+    ) -> Option<(f64, i64)> {
+        let [p, q, r] = tri;
+        let side = |x: DVec3| match Side::of(orient3d(p, q, r, x)) {
+            Side::On => eye,
+            s => s,
+        };
+        let (sa, sb) = (side(a), side(b));
+        if sa == sb {
+            return None;
+        }
+        let e = [
+            Side::of(orient3d(a, b, p, q)),
+            Side::of(orient3d(a, b, q, r)),
+            Side::of(orient3d(a, b, r, p)),
+        ];
+        let inside = if e.contains(&Side::On) {
+            hit.is_some()
+        } else {
+            e[0] == e[1] && e[1] == e[2]
+        };
+        if !inside {
+            return None;
+        }
+        let t = hit.unwrap_or_else(|| {
+            let (da, db) = (orient3d(p, q, r, a), orient3d(p, q, r, b));
+            if da == db { 0.5 } else { da / (da - db) }
+        });
+        Some((t.clamp(0.0, 1.0), if sa == eye { 1 } else { -1 }))
     }
 
     /// The hidden intervals of `line` for QI `q0` at its start and `events` along it, and

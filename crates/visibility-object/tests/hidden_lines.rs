@@ -334,3 +334,25 @@ fn a_crossing_at_a_flat_fold_is_decided_exactly() {
         r.report
     );
 }
+
+/// Regression (the dense stacks of testkit, 200 big random triangles, here at 1e6 from the
+/// origin, where the f32 grid puts a vertex 1e-15 off another triangle's plane inside its
+/// image): whether a line pierces a face is decided exactly, ends included, so the QI
+/// carried to that vertex along two of its edges agrees. With piercings within 1e-9 of a
+/// line's ends left out, one edge carried a QI one too high (one inconsistency).
+#[test]
+fn piercings_at_a_line_end_are_decided_exactly() {
+    for case in testkit::scenes::dense(96, 96) {
+        let view = case.shot.view().unwrap();
+        let r = Appel { edges: ALL }.render(&view);
+        assert_eq!(
+            r.report.get("qi_inconsistencies"),
+            Some(0),
+            "{}: {}",
+            case.name,
+            r.report
+        );
+        assert_eq!(r.report.get("negative_qi"), Some(0), "{}", case.name);
+        assert_checks(&Appel { edges: ALL }, &case.shot, &case.name);
+    }
+}
