@@ -113,14 +113,14 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             &mut results,
         )?;
     }
-    // The dense polygon stacks, on a full run: the methods they were made for.
+    // The dense polygon stacks, on a full run: every method but those left out of them.
     if results.full {
         let dense: Vec<Method> = methods
             .iter()
             .copied()
-            .filter(|m| DENSE_METHODS.contains(m))
+            .filter(|m| !NOT_ON_DENSE.contains(m))
             .collect();
-        if !dense.is_empty() {
+        if !dense.is_empty() || !line_methods.is_empty() {
             for c in testkit::scenes::dense(a.size, a.size) {
                 let s = NamedShot {
                     name: c.name,
@@ -128,7 +128,7 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                 }
                 .sized(width, height);
                 bar.inc_length(dense.len() as u64);
-                verify_scene(&s, false, &dense, &[], &out, &bar, &mut results)?;
+                verify_scene(&s, false, &dense, &line_methods, &out, &bar, &mut results)?;
             }
         }
     }
@@ -161,8 +161,8 @@ fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>, usize)> {
     let core_scenes = core_suite(a.size);
     let core = core_scenes.len();
     notes.push(format!(
-        "the dense polygon stacks (testkit::scenes::dense) are verified for {} only",
-        DENSE_METHODS
+        "the dense polygon stacks (testkit::scenes::dense) are verified for every method but {}",
+        NOT_ON_DENSE
             .iter()
             .map(|m| m.name())
             .collect::<Vec<_>>()
@@ -469,12 +469,12 @@ fn shallow_octree(m: Method, report: &Report) -> Option<String> {
         .then(|| format!("{SHALLOW}: depth {depth}, {leaves} leaves"))
 }
 
-/// The methods verify runs on the dense polygon stacks (`testkit::scenes::dense`: 200 big
-/// overlapping triangles, at the origin and at 1e6, and 150 parallel quads in an orthographic
-/// view): the polygon-clipping method whose cost and fragments they test. (Other methods are
-/// left out on purpose: Newell passes its split cap on them and falls back, and Appel's
-/// quantitative invisibility is inconsistent on the far copy, defects of their own.)
-const DENSE_METHODS: &[Method] = &[Method::WeilerAtherton];
+/// The methods verify leaves out of the dense polygon stacks (`testkit::scenes::dense`: 200
+/// big overlapping triangles, at the origin and at 1e6, and 150 parallel quads in an
+/// orthographic view), which every other method and every line method runs on: Newell, which
+/// passes its split cap on the two stacks of triangles and falls back to a BSP order (a
+/// fallback fails a row; a limit of Newell's method on cyclic, interpenetrating input).
+const NOT_ON_DENSE: &[Method] = &[Method::Newell];
 
 /// Why a Weiler–Atherton row fails its object-precision check
 /// (`visibility_image::weiler_atherton::check_fragments`: fragments pairwise disjoint, their
