@@ -94,6 +94,10 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
             .into_iter()
             .chain(testkit::scenes::csg_cases(512, 512))
             .chain(testkit::scenes::dense(512, 512))
+            .chain([testkit::scenes::Case {
+                name: "wide-angle-box".into(),
+                shot: testkit::scenes::wide_angle_box(512, 512),
+            }])
             .find(|c| c.name == arg)
         {
             return Ok(NamedShot {
@@ -106,6 +110,10 @@ pub fn resolve(arg: &str) -> Result<NamedShot> {
             .into_iter()
             .chain(testkit::scenes::csg_cases(1, 1))
             .chain(testkit::scenes::dense(1, 1))
+            .chain([testkit::scenes::Case {
+                name: "wide-angle-box".into(),
+                shot: testkit::scenes::wide_angle_box(1, 1),
+            }])
             .map(|c| c.name)
             .collect();
         anyhow::bail!(

@@ -492,3 +492,47 @@ fn radiosity_solves_saves_and_displays_from_another_view() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+/// `--facing angle`: back-face removal by the lecture's angle test, whose id map differs from
+/// the plane test's on the wide view of a slanted box (the faces it misjudges, warned of), and
+/// refused for any other method.
+#[test]
+fn facing_angle_misjudges_the_edge_of_a_wide_view_and_belongs_to_backface_removal() {
+    let dir = tempfile::tempdir().unwrap();
+    let ids = |facing: &str| {
+        let p = dir.path().join(format!("{facing}.ids.png"));
+        let o = xtask(&[
+            "render",
+            "wide-angle-box",
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "--method",
+            "convex-backface",
+            "--facing",
+            facing,
+            "-o",
+            dir.path().join(format!("{facing}.png")).to_str().unwrap(),
+            "--ids",
+            p.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (
+            std::fs::read(&p).unwrap(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    let (plane, plane_err) = ids("plane");
+    let (angle, angle_err) = ids("angle");
+    assert_ne!(plane, angle, "the two tests gave the same id map");
+    assert!(!plane_err.contains("misjudged"), "{plane_err}");
+    assert!(angle_err.contains("misjudged 4 faces"), "{angle_err}");
+    let o = xtask(&["render", "wide-angle-box", "--facing", "angle"]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("use --method convex-backface"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -904,6 +904,35 @@ pub fn dense(width: u32, height: u32) -> Vec<Case> {
     ]
 }
 
+/// A box turned 25 degrees about the vertical, at the left edge of a wide view (120 degrees,
+/// the eye at the origin looking down `-z`): its right-hand face points a little away from
+/// the view direction but still towards the eye, so the lecture's angle test with one view
+/// direction calls it a back face where the plane test sees its front (the case of
+/// `visibility_object::Facing`). One closed, convex, outward object: back-face removal's
+/// domain.
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
+#[must_use]
+pub fn wide_angle_box(width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let m = materials(&mut b, 1, &mut rng);
+    b.object("box");
+    let q = Quat::from_rotation_y(25f32.to_radians());
+    let centre = Vec3::new(-3.4, 0.0, -2.8);
+    crate::meshes::add_transformed_box(&mut b, Vec3::splat(-0.6), Vec3::splat(0.6), m[0], |p| {
+        q * p + centre
+    });
+    lit(&mut b);
+    shot(
+        b,
+        persp([0.0, 0.0, 0.0], [0.0, 0.0, -1.0], 120.0, 0.5, 20.0),
+        width,
+        height,
+    )
+}
+
 /// The generated part of the verify suite, at one size.
 #[must_use]
 pub fn generated(width: u32, height: u32) -> Vec<Case> {

@@ -67,9 +67,9 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| pool.install(|| black_box(m.render(&view))))
             });
         }
-        if ConvexBackface.violation(&view).is_none() {
+        if ConvexBackface::default().violation(&view).is_none() {
             g.bench_function(format!("convex-backface/{name}"), |b| {
-                b.iter(|| black_box(ConvexBackface.render(&view)))
+                b.iter(|| black_box(ConvexBackface::default().render(&view)))
             });
         }
     }

@@ -20,7 +20,9 @@ pub mod lines;
 pub mod roberts;
 
 pub use appel::Appel;
-pub use facing::{ConvexBackface, angle_test, plane_test};
+pub use facing::{
+    ConvexBackface, Facing, angle_test, plane_test, view_direction_facing, view_direction_test,
+};
 pub use roberts::Roberts;
 
 /// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),

@@ -60,6 +60,12 @@ pub struct RenderArgs {
     /// (`--method obuffer` only: its lists hold every surface along each ray).
     #[arg(long)]
     transparency: bool,
+    /// Back-face removal's test (`--method convex-backface` only): the plane test at the eye
+    /// (exact), or the lecture's angle test with the camera's one view direction (wrong for
+    /// slanted faces near the edges of a wide perspective view; the report counts the faces
+    /// on which the two disagree, `facing_disagreements`).
+    #[arg(long, value_enum, default_value = "plane")]
+    facing: FacingArg,
     /// Also write the visible fragments as SVG, one element per fragment with its face id
     /// (`--method weiler-atherton` only).
     #[arg(long, value_name = "FILE")]
@@ -183,6 +189,15 @@ pub enum FormFactorsArg {
     Raycast,
     /// The exact point-to-polygon form factor, unoccluded (`--ff-samples`).
     Analytic,
+}
+
+/// `--facing`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FacingArg {
+    /// The plane test at the eye.
+    Plane,
+    /// The angle test with one view direction.
+    Angle,
 }
 
 /// `--edges`.
@@ -749,7 +764,12 @@ fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
     let shader = shading_local::Shader::new(&s.shot.scene, a.shade_options())
         .map_err(|e| anyhow::anyhow!("--spectral: {e}"))?;
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
-    let method = a.method.instance();
+    let method: Box<dyn raster_core::HiddenSurface> = match (a.method, a.facing) {
+        (Method::ConvexBackface, FacingArg::Angle) => Box::new(visibility_object::ConvexBackface {
+            facing: visibility_object::Facing::Angle,
+        }),
+        _ => a.method.instance(),
+    };
     if let Some(why) = a.method.too_costly(&s.shot) {
         eprintln!(
             "warning: {} on {} means {why}; this will take a while",
@@ -792,6 +812,17 @@ fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
         shaded.report
     );
     out!("wrote {}", out.display());
+    if a.facing == FacingArg::Angle
+        && let Some(n) = rendered
+            .report
+            .get("facing_disagreements")
+            .filter(|&n| n > 0)
+    {
+        eprintln!(
+            "warning: the angle test with one view direction misjudged {n} faces the plane test \
+             decides otherwise; the image is wrong there"
+        );
+    }
     write_maps(a, &view, &rendered.visible)?;
     Ok(ExitCode::SUCCESS)
 }
@@ -804,6 +835,12 @@ fn check_surface_args(a: &RenderArgs) -> Result<()> {
         anyhow::ensure!(
             a.method == Method::OBuffer,
             "--transparency composites the O-buffer's lists: use --method obuffer"
+        );
+    }
+    if a.facing == FacingArg::Angle {
+        anyhow::ensure!(
+            a.method == Method::ConvexBackface,
+            "--facing decides back-face removal's test: use --method convex-backface"
         );
     }
     if a.svg.is_some() {

@@ -166,7 +166,7 @@ pub fn backface_curve(ctx: &Ctx) -> Result<Curve> {
         let methods: [(&str, Box<dyn HiddenSurface>); 2] = [
             (
                 "convex-backface",
-                Box::new(visibility_object::ConvexBackface),
+                Box::new(visibility_object::ConvexBackface::default()),
             ),
             ("zbuffer", Box::new(ZBuffer::default())),
         ];

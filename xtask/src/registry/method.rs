@@ -110,7 +110,7 @@ impl Method {
             Method::Octree => Box::new(visibility_list_priority::Octree::default()),
             Method::Schumacker => Box::new(visibility_list_priority::Schumacker::default()),
             Method::DepthSort => Box::new(visibility_list_priority::DepthSort::default()),
-            Method::ConvexBackface => Box::new(visibility_object::ConvexBackface),
+            Method::ConvexBackface => Box::new(visibility_object::ConvexBackface::default()),
             Method::Raytrace => Box::new(raytrace::PrimaryRays),
         }
     }
