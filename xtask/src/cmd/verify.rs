@@ -131,6 +131,25 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
                 verify_scene(&s, false, &dense, &line_methods, &out, &bar, &mut results)?;
             }
         }
+        // The boolean operations of testkit's oracle scenes (union, intersection and
+        // difference of boxes, of a slab and a sphere, a bore, the eye inside an operand),
+        // for the CSG methods, each also against the closed-form oracle.
+        let csg: Vec<Method> = methods
+            .iter()
+            .copied()
+            .filter(|m| matches!(m, Method::OBufferCsg | Method::RayCastCsg))
+            .collect();
+        if !csg.is_empty() {
+            for c in testkit::scenes::csg_cases(a.size, a.size) {
+                let s = NamedShot {
+                    name: c.name,
+                    shot: c.shot,
+                }
+                .sized(width, height);
+                bar.inc_length(csg.len() as u64);
+                verify_scene(&s, false, &csg, &[], &out, &bar, &mut results)?;
+            }
+        }
     }
     bar.finish_and_clear();
     let per_method = per_method(&methods, &results);
@@ -161,7 +180,7 @@ fn suite(a: &VerifyArgs) -> Result<(Vec<Pending>, Vec<String>, usize)> {
     let core_scenes = core_suite(a.size);
     let core = core_scenes.len();
     notes.push(format!(
-        "the dense polygon stacks (testkit::scenes::dense) are verified for every method but {}",
+        "the dense polygon stacks (testkit::scenes::dense) are verified for every method but {}; the boolean operations of testkit::scenes::csg_cases for the CSG methods, against each other and the closed-form oracle",
         NOT_ON_DENSE
             .iter()
             .map(|m| m.name())
