@@ -1,27 +1,56 @@
 //! The scanline algorithm (Wylie, Romney, Evans and Erdahl 1967; Bouknight 1970; Watkins
 //! 1970): the seed's extension of the Y-X algorithm to hidden surfaces, one scanline at a
-//! time.
+//! time, with its three tables.
 //!
-//! The polygon table is the view's clipped, set-up screen triangles ([`View::raster_triangles`],
-//! the z-buffer's own), each with its nearness plane; the edge table is their rows, binned
-//! into bands of rows; for each scanline the active triangles give their exact runs of
-//! covered pixel centres ([`raster_core::RasterTriangle::row_span`], the same pixel-centre,
-//! top-left and snapping rules as the z-buffer, edge coherence from row to row in the edge
-//! functions), and the run ends are sorted into spans over which the active polygon set is
-//! constant. Depth is compared only where that set changes, at a span's first pixel, and
-//! where two polygons interpenetrate inside a span: the nearness of each plane is affine
-//! along the scanline, so the pixel where another plane overtakes the nearest is found from
-//! the two lines' crossing and then settled by evaluating both at the pixel centres there,
-//! exactly as the z-buffer compares them (a penetration split). Ties: equal nearness keeps the
-//! smaller triangle index, as the z-buffer does, so the two give the same visible set bit for
-//! bit; a nearness outside `[near, far]` (a rounding at the clip edges) is rejected per pixel.
-//! Degenerate input: triangles with no centre inside never enter a span. Cost O(e log e)
-//! per scanline for e active runs, plus O(p) per span for p polygons in it; in parallel over
-//! bands of scanlines.
+//! - The polygon table: the view's screen polygons on the rasterizer's fixed-point grid, each
+//!   with its nearness plane, its face id and an in/out flag (its winding number on the
+//!   current span, non-zero rule). A face is one polygon, scanned whole — concave or not,
+//!   never triangulated — when the z-buffer would give it one plane: it is unclipped, every
+//!   triangle of it with snapped area has the same nearness plane bit for bit and the same
+//!   orientation on screen, and its triangles' edges cancel to its outline. Its coverage is
+//!   then exactly the union of its triangles' (the winding number of the outline is the sum
+//!   of theirs, and the top-left rule is the winding number at the centre moved by an
+//!   infinitesimal `(e, e^2)`, see [`raster_core::RasterPolygon`]), and its depth is theirs.
+//!   Any other face (non-planar to the last bit, such as Spot's quads, or clipped by the view
+//!   volume) is entered as its triangles, a clipped triangle as its clipped polygon (the
+//!   z-buffer's fan, under the same conditions, else the fan's pieces).
+//! - The edge table: every non-horizontal polygon edge, with its rows (centres with `top.y <=
+//!   Y < bottom.y`), its x at its first row as a fixed-point numerator over a denominator, and
+//!   the exact numerator step per row; each band of [`BAND`] rows buckets the edges that reach
+//!   it by their first row in it.
+//! - The active edge list: the edges crossing the current scanline, each as the first pixel
+//!   whose centre is on or right of the crossing, kept as an exact integer quotient and
+//!   remainder and stepped from row to row by adding the step's quotient and remainder
+//!   (edge coherence, no division after the first row), kept sorted by x by insertion (it is
+//!   nearly sorted from row to row).
+//!
+//! Between consecutive crossings the span's polygon set (flags on) is constant. Depth is
+//! compared only where that set changes, at a span's first pixel, and where two planes cross
+//! inside a span: nearness is affine along the scanline, so the pixel where another plane
+//! overtakes the nearest is found from the two lines' crossing and then settled by evaluating
+//! both at the pixel centres there, exactly as the z-buffer compares them (a penetration
+//! split). Scanline coherence: when the previous scanline had a span with the same polygon
+//! set over an overlapping x range, its winner is tried first; it is reused without the search
+//! when it is nearer than every other polygon of the set at both ends of the span by more
+//! than the rounding of the evaluations (16 ulp of the terms' magnitudes), which by the
+//! planes' affinity proves it nearer at every centre between (a coherent reuse); otherwise the
+//! span is resolved afresh. Ties: equal nearness keeps the polygon of the smaller scene
+//! triangle index, as the z-buffer does (triangles are in face order, so across faces this is
+//! the z-buffer's own winner), so the two give the same face ids and depths bit for bit; a
+//! nearness outside `[near, far]` (a rounding at the clip edges) is rejected per pixel.
+//! Degenerate input: zero-area triangles and edge-on planes are left out as the z-buffer
+//! leaves them out, horizontal edges cross no scanline, and polygons with no centre inside
+//! never enter a span. Cost: O(n) to build the tables for n polygon edges, O(e) per scanline
+//! to step e active edges plus the insertion sort (O(e) when the order holds, O(e^2) at
+//! worst), O(p) per span for p polygons in it plus the splits; in parallel over bands of
+//! scanlines, the same result for any thread count.
 
-use raster_core::{HiddenSurface, RasterTriangle, Rendered, Report, View};
+use glam::DVec3;
+use raster_core::raster::snap;
+use raster_core::{ClipScratch, HiddenSurface, Rendered, Report, ScreenPlane, View};
+use rayon::prelude::*;
 
-use raster_core::bands::{BAND, BandOut, Bins, render_bands};
+use raster_core::bands::{BAND, BandOut, Bins, render_face_bands};
 
 /// The scanline method.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -34,8 +63,391 @@ raster_core::counters! {
         spans: u64,
         comparisons: u64,
         splits: u64,
-        runs: u64,
+        updates: u64,
+        reuses: u64,
+        many_edge_rows: u64,
     }
+}
+
+/// One entry of the polygon table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Poly {
+    face: u32,
+    /// The smallest scene triangle index of the polygon (the z-buffer's tie order).
+    key: u32,
+    plane: ScreenPlane,
+    /// Inclusive rows of its edges.
+    rows: (u32, u32),
+    /// Its edges in the edge table, `first..first + count`.
+    first: u32,
+    count: u32,
+}
+
+/// One entry of the edge table: a non-horizontal edge for rows `y0..=y1`, whose crossing at
+/// row `y` has the first pixel with its centre on or right of it at `ceil(m / den)`, `m = m0
+/// + (y - y0) step`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Edge {
+    y0: u32,
+    y1: u32,
+    m0: i64,
+    step: i64,
+    den: i64,
+    wind: i32,
+}
+
+/// Largest fixed-point coordinate magnitude accepted (as [`raster_core::raster::MAX_FIXED`]),
+/// so that the numerators stay inside i64.
+const MAX_FIXED: i64 = raster_core::raster::MAX_FIXED;
+const ONE: i64 = 1 << raster_core::SUBPIXEL_BITS;
+const HALF: i64 = ONE / 2;
+
+impl Edge {
+    /// The edge from `a` to `b` (snapped), for an image `height` rows high; None when
+    /// horizontal or crossing no row centre of the image.
+    fn new(a: [i64; 2], b: [i64; 2], height: u32) -> Option<Self> {
+        if a[1] == b[1] {
+            return None;
+        }
+        let (top, bot, wind) = if a[1] < b[1] { (a, b, 1) } else { (b, a, -1) };
+        // Rows whose centre Y = y ONE + HALF has top.y <= Y < bot.y.
+        let first = (top[1] - HALF + ONE - 1).div_euclid(ONE).max(0);
+        let last = ((bot[1] - HALF + ONE - 1).div_euclid(ONE) - 1).min(i64::from(height) - 1);
+        if first > last {
+            return None;
+        }
+        let (dx, dy) = (bot[0] - top[0], bot[1] - top[1]);
+        let y_centre = first * ONE + HALF;
+        Some(Self {
+            y0: first as u32,
+            y1: last as u32,
+            m0: top[0] * dy + (y_centre - top[1]) * dx - HALF * dy,
+            step: ONE * dx,
+            den: ONE * dy,
+            wind,
+        })
+    }
+}
+
+/// An entry of the active edge list: the edge's crossing pixel at the current row, as an
+/// exact quotient and remainder of its numerator, and the step's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Active {
+    /// First pixel whose centre is on or right of the crossing: `q + (r != 0)`.
+    x: i64,
+    q: i64,
+    r: i64,
+    sq: i64,
+    sr: i64,
+    den: i64,
+    y1: u32,
+    wind: i32,
+    /// The polygon, as an index into the band's polygons.
+    poly: u32,
+}
+
+impl Active {
+    /// Edge `e` entering the active list at row `y` (`e.y0 <= y <= e.y1`).
+    #[inline]
+    fn enter(e: &Edge, y: u32, poly: u32) -> Self {
+        let m = e.m0 + i64::from(y - e.y0) * e.step;
+        let (q, r) = (m.div_euclid(e.den), m.rem_euclid(e.den));
+        Self {
+            x: q + i64::from(r != 0),
+            q,
+            r,
+            sq: e.step.div_euclid(e.den),
+            sr: e.step.rem_euclid(e.den),
+            den: e.den,
+            y1: e.y1,
+            wind: e.wind,
+            poly,
+        }
+    }
+
+    /// To the next row: exact integer stepping (no division).
+    #[inline]
+    fn step(&mut self) {
+        self.q += self.sq;
+        self.r += self.sr;
+        if self.r >= self.den {
+            self.r -= self.den;
+            self.q += 1;
+        }
+        self.x = self.q + i64::from(self.r != 0);
+    }
+}
+
+/// The polygon table and the edge table of a view, and what building them found.
+#[derive(Debug, Default)]
+struct Tables {
+    polys: Vec<Poly>,
+    edges: Vec<Edge>,
+    /// Faces of more than one triangle scanned whole.
+    whole_faces: u64,
+}
+
+impl Tables {
+    /// Appends the polygon of snapped contour `pts` (any orientation).
+    fn push(&mut self, pts: &[[i64; 2]], face: u32, key: u32, plane: ScreenPlane, height: u32) {
+        let far = |p: &[i64; 2]| p[0].abs() > MAX_FIXED || p[1].abs() > MAX_FIXED;
+        if pts.len() < 3 || pts.iter().any(far) {
+            return;
+        }
+        let first = self.edges.len();
+        for (i, &a) in pts.iter().enumerate() {
+            let b = pts[(i + 1) % pts.len()];
+            if let Some(e) = Edge::new(a, b, height) {
+                self.edges.push(e);
+            }
+        }
+        let new = &self.edges[first..];
+        if new.is_empty() {
+            return;
+        }
+        let rows = (
+            new.iter().map(|e| e.y0).min().unwrap_or(0),
+            new.iter().map(|e| e.y1).max().unwrap_or(0),
+        );
+        self.polys.push(Poly {
+            face,
+            key,
+            plane,
+            rows,
+            first: first as u32,
+            count: new.len() as u32,
+        });
+    }
+
+    fn append(&mut self, mut other: Tables) {
+        let shift = self.edges.len() as u32;
+        for p in &mut other.polys {
+            p.first += shift;
+        }
+        self.polys.append(&mut other.polys);
+        self.edges.append(&mut other.edges);
+        self.whole_faces += other.whole_faces;
+    }
+}
+
+/// Twice the signed area of snapped triangle `p`.
+#[inline]
+fn area2(p: [[i64; 2]; 3]) -> i64 {
+    (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0])
+}
+
+/// Faces per unit of parallel work when building the tables.
+const FACE_CHUNK: usize = 4096;
+
+/// Builds the polygon and edge tables of `view` (see the module doc), in face order.
+fn build_tables(view: &View<'_>) -> Tables {
+    let scene = view.scene();
+    let tf = scene.triangle_faces();
+    let tris = scene.triangles();
+    let n_faces = scene.face_count();
+    // Each face's triangles, as a range (triangles are in face order).
+    let mut start = vec![0u32; n_faces + 1];
+    for &f in tf {
+        if let Some(s) = start.get_mut(f as usize + 1) {
+            *s += 1;
+        }
+    }
+    for f in 0..n_faces {
+        start[f + 1] += start[f];
+    }
+    let sv = view.screen_vertices();
+    let h = view.height();
+    let chunks: Vec<Tables> = (0..n_faces.div_ceil(FACE_CHUNK))
+        .into_par_iter()
+        .map(|ci| {
+            let mut out = Tables::default();
+            let mut scratch = ClipScratch::default();
+            let mut pts: Vec<[i64; 2]> = Vec::new();
+            for f in ci * FACE_CHUNK..((ci + 1) * FACE_CHUNK).min(n_faces) {
+                let range = start[f]..start[f + 1];
+                if range.is_empty() {
+                    continue;
+                }
+                if range.len() > 1 && whole_face(view, f as u32, range.clone(), &sv, &mut pts) {
+                    let t0 = range.start;
+                    let plane = whole_plane(view, range.clone(), &sv);
+                    if let Some(plane) = plane {
+                        out.push(&pts, f as u32, t0, plane, h);
+                        out.whole_faces += 1;
+                        continue;
+                    }
+                }
+                for t in range {
+                    let idx = tris[t as usize];
+                    triangle_polygons(view, t, idx, &sv, &mut scratch, &mut pts, &mut out);
+                }
+            }
+            out
+        })
+        .collect();
+    let mut all = Tables::default();
+    for c in chunks {
+        all.append(c);
+    }
+    all
+}
+
+/// The common plane of the triangles in `range` with snapped area (None when none has one).
+fn whole_plane(
+    view: &View<'_>,
+    range: std::ops::Range<u32>,
+    sv: &[raster_core::ScreenVertex],
+) -> Option<ScreenPlane> {
+    let tris = view.scene().triangles();
+    range
+        .filter(|&t| area2(tris[t as usize].map(|i| sv[i as usize].fixed)) != 0)
+        .find_map(|t| view.nearness_plane(view.triangle(t)))
+}
+
+/// Can face `f` (triangles `range`, at least two) be scanned whole with the z-buffer's
+/// coverage and depths? Then `pts` is its snapped outline. See the module doc.
+fn whole_face(
+    view: &View<'_>,
+    f: u32,
+    range: std::ops::Range<u32>,
+    sv: &[raster_core::ScreenVertex],
+    pts: &mut Vec<[i64; 2]>,
+) -> bool {
+    let scene = view.scene();
+    let verts = scene.face_vertices(f);
+    if verts.iter().any(|&i| sv[i as usize].code != 0) {
+        return false;
+    }
+    // Same orientation and the same plane, bit for bit, for every triangle with area.
+    let tris = scene.triangles();
+    let mut sign = 0i64;
+    let mut plane: Option<ScreenPlane> = None;
+    for t in range.clone() {
+        let idx = tris[t as usize];
+        let a = area2(idx.map(|i| sv[i as usize].fixed));
+        if a == 0 {
+            continue;
+        }
+        if sign != 0 && sign != a.signum() {
+            return false;
+        }
+        sign = a.signum();
+        let Some(p) = view.nearness_plane(view.triangle(t)) else {
+            return false;
+        };
+        // Equal as numbers: a zero's sign (the plane of a face parallel to the image) changes
+        // an evaluation only where it is zero, which no view volume's nearness is.
+        if plane.is_some_and(|q: ScreenPlane| q.a != p.a || q.b != p.b || q.c != p.c) {
+            return false;
+        }
+        plane = Some(p);
+    }
+    if plane.is_none() {
+        return false;
+    }
+    // The triangles' edges, as chains, cancel to the outline.
+    let mut count: Vec<(u32, u32, i32)> = Vec::with_capacity(3 * range.len() + verts.len());
+    let mut add = |a: u32, b: u32, s: i32| {
+        if a == b {
+            return;
+        }
+        let (k, s) = if a < b { ((a, b), s) } else { ((b, a), -s) };
+        match count.iter_mut().find(|c| (c.0, c.1) == k) {
+            Some(c) => c.2 += s,
+            None => count.push((k.0, k.1, s)),
+        }
+    };
+    for t in range {
+        let idx = tris[t as usize];
+        for k in 0..3 {
+            add(idx[k], idx[(k + 1) % 3], 1);
+        }
+    }
+    for k in 0..verts.len() {
+        add(verts[k], verts[(k + 1) % verts.len()], -1);
+    }
+    if count.iter().any(|c| c.2 != 0) {
+        return false;
+    }
+    pts.clear();
+    pts.extend(verts.iter().map(|&i| sv[i as usize].fixed));
+    true
+}
+
+/// The polygon table entries of scene triangle `t` (vertices `idx`): itself when unclipped,
+/// its clipped polygon (or the pieces of the z-buffer's fan of it) when clipped.
+fn triangle_polygons(
+    view: &View<'_>,
+    t: u32,
+    idx: [u32; 3],
+    sv: &[raster_core::ScreenVertex],
+    scratch: &mut ClipScratch,
+    pts: &mut Vec<[i64; 2]>,
+    out: &mut Tables,
+) {
+    let face = view.scene().triangle_faces()[t as usize];
+    let h = view.height();
+    let s = idx.map(|i| sv[i as usize]);
+    if s[0].code & s[1].code & s[2].code != 0 {
+        return;
+    }
+    let vv: [DVec3; 3] = view.triangle(t);
+    if s[0].code | s[1].code | s[2].code == 0 {
+        let p = s.map(|v| v.fixed);
+        if area2(p) == 0 {
+            return;
+        }
+        if let Some(plane) = view.nearness_plane(vv) {
+            out.push(&p, face, t, plane, h);
+        }
+        return;
+    }
+    let Some(plane) = view.nearness_plane(vv) else {
+        return;
+    };
+    let Some(poly) = view.clip_polygon(vv, true, scratch) else {
+        return;
+    };
+    pts.clear();
+    pts.extend(poly.iter().map(|&c| {
+        let q = view.clip_to_screen(c);
+        [snap(q.x), snap(q.y)]
+    }));
+    // The fan's pieces with area all wound alike: the polygon covers what they cover.
+    let fan = |i: usize| [pts[0], pts[i], pts[i + 1]];
+    let signs: Vec<i64> = (1..pts.len() - 1)
+        .map(|i| area2(fan(i)).signum())
+        .filter(|&s| s != 0)
+        .collect();
+    if signs.windows(2).all(|w| w[0] == w[1]) {
+        let p = std::mem::take(pts);
+        out.push(&p, face, t, plane, h);
+        *pts = p;
+    } else {
+        for i in 1..pts.len() - 1 {
+            let p = fan(i);
+            if area2(p) != 0 {
+                out.push(&p, face, t, plane, h);
+            }
+        }
+    }
+}
+
+/// A polygon as a band sees it.
+#[derive(Debug, Clone, Copy)]
+struct Sp {
+    face: u32,
+    key: u32,
+    plane: ScreenPlane,
+}
+
+/// A resolved span of the previous scanline with a single winner.
+#[derive(Debug, Clone, Copy)]
+struct Done {
+    x0: u32,
+    x1: u32,
+    set: (u32, u32),
+    winner: u32,
 }
 
 impl HiddenSurface for Scanline {
@@ -44,130 +456,272 @@ impl HiddenSurface for Scanline {
     }
 
     fn render(&self, view: &View<'_>) -> Rendered {
-        let h = view.height();
-        let (tris, prep) = view.raster_triangles();
-        let bins = Bins::new(&tris, h);
+        let (w, h) = (view.width(), view.height());
+        let tables = build_tables(view);
+        let (polys, edges) = (&tables.polys, &tables.edges);
+        let bins = Bins::from_rows(polys.iter().map(|p| p.rows), h);
         let range = view.nearness_range();
-        let (visible, c) = render_bands(view, |b, out| {
+        let (visible, c) = render_face_bands(view, |b, out| {
             let mut c = Counts::default();
-            // Run ends packed as x << 32 | tag, so they sort as plain integers.
-            let mut events: Vec<u64> = Vec::new();
-            let mut active: Vec<u32> = Vec::new();
-            let y_hi = (out.y0 + BAND).min(h);
-            // The band's edge table: its triangles by first row; the active triangle list
-            // gains them as their first row comes and drops them after their last.
-            let mut table: Vec<u32> = bins.band(b).to_vec();
-            table.sort_by_key(|&i| tris[i as usize].bbox[1]);
-            let mut next = 0;
-            let mut live: Vec<u32> = Vec::new();
-            for y in out.y0..y_hi {
-                while next < table.len() && tris[table[next] as usize].bbox[1] <= y {
-                    live.push(table[next]);
-                    next += 1;
-                }
-                live.retain(|&i| tris[i as usize].bbox[3] >= y);
-                // The runs of this scanline: (first pixel, triangle) and (past last, triangle
-                // | END).
-                events.clear();
-                for &i in &live {
-                    if let Some((a, z)) = tris[i as usize].row_span(y) {
-                        events.push(u64::from(a) << 32 | u64::from(i));
-                        events.push(u64::from(z + 1) << 32 | u64::from(i | END));
-                        c.runs += 1;
+            let y0 = out.y0;
+            let y_hi = (y0 + BAND).min(h);
+            let items = bins.band(b);
+            let band: Vec<Sp> = items
+                .iter()
+                .map(|&i| {
+                    let p = &polys[i as usize];
+                    Sp {
+                        face: p.face,
+                        key: p.key,
+                        plane: p.plane,
                     }
-                }
-                events.sort_unstable();
-                active.clear();
-                let mut e = 0;
-                let at = |e: u64| (e >> 32) as u32;
-                while e < events.len() {
-                    let x = at(events[e]);
-                    while e < events.len() && at(events[e]) == x {
-                        let tag = events[e] as u32;
-                        if tag & END != 0 {
-                            let i = tag & !END;
-                            let k = active.iter().position(|&a| a == i).expect("active");
-                            active.swap_remove(k);
-                        } else {
-                            active.push(tag);
-                        }
-                        e += 1;
-                    }
-                    if active.is_empty() || e == events.len() {
+                })
+                .collect();
+            // The band's edge table: its edges bucketed by their first row in the band.
+            let mut buckets: Vec<Vec<(u32, u32)>> = vec![Vec::new(); (y_hi - y0) as usize];
+            for (l, &i) in items.iter().enumerate() {
+                let p = &polys[i as usize];
+                for e in p.first..p.first + p.count {
+                    let ed = &edges[e as usize];
+                    if ed.y1 < y0 || ed.y0 >= y_hi {
                         continue;
                     }
-                    let end = at(events[e]) - 1;
-                    c.spans += 1;
-                    resolve_span(&tris, &active, x, end, y, range, out, &mut c);
+                    buckets[(ed.y0.max(y0) - y0) as usize].push((e, l as u32));
                 }
+            }
+            let mut active: Vec<Active> = Vec::new();
+            // Per band polygon: winding number (its flag is on where non-zero), position in
+            // `set`, crossings on this row.
+            let mut wind = vec![0i32; band.len()];
+            let mut pos = vec![0u32; band.len()];
+            let mut crossings = vec![0u32; band.len()];
+            let mut set: Vec<u32> = Vec::new();
+            let (mut prev, mut cur): (Vec<Done>, Vec<Done>) = (Vec::new(), Vec::new());
+            let (mut prev_sets, mut cur_sets): (Vec<u32>, Vec<u32>) = (Vec::new(), Vec::new());
+            let mut sorted: Vec<u32> = Vec::new();
+            for y in y0..y_hi {
+                // The active edge list: finished edges leave, this row's enter, and the list
+                // is sorted by x again (insertion: it is nearly sorted).
+                active.retain(|a| a.y1 >= y);
+                for &(e, l) in &buckets[(y - y0) as usize] {
+                    active.push(Active::enter(&edges[e as usize], y, l));
+                }
+                for i in 1..active.len() {
+                    let mut j = i;
+                    while j > 0 && active[j - 1].x > active[j].x {
+                        active.swap(j - 1, j);
+                        j -= 1;
+                    }
+                }
+                // The spans: between consecutive crossings, the polygons whose flag is on.
+                cur.clear();
+                cur_sets.clear();
+                let mut p = 0usize;
+                let mut i = 0;
+                while i < active.len() {
+                    let x = active[i].x;
+                    while i < active.len() && active[i].x == x {
+                        let a = &active[i];
+                        let l = a.poly as usize;
+                        crossings[l] += 1;
+                        let before = wind[l];
+                        wind[l] += a.wind;
+                        if before == 0 && wind[l] != 0 {
+                            pos[l] = set.len() as u32;
+                            set.push(a.poly);
+                        } else if before != 0 && wind[l] == 0 {
+                            let k = pos[l] as usize;
+                            set.swap_remove(k);
+                            if let Some(&m) = set.get(k) {
+                                pos[m as usize] = k as u32;
+                            }
+                        }
+                        i += 1;
+                    }
+                    if set.is_empty() || i == active.len() {
+                        continue;
+                    }
+                    let (sx0, sx1) = (x.max(0), (active[i].x - 1).min(i64::from(w) - 1));
+                    if sx0 > sx1 {
+                        continue;
+                    }
+                    let (sx0, sx1) = (sx0 as u32, sx1 as u32);
+                    c.spans += 1;
+                    if set.len() == 1 {
+                        fill_one(&band[set[0] as usize], sx0, sx1, y, range, out);
+                        continue;
+                    }
+                    // Scanline coherence: the previous row's winner over the same set.
+                    sorted.clear();
+                    sorted.extend_from_slice(&set);
+                    sorted.sort_unstable();
+                    while p < prev.len() && prev[p].x1 < sx0 {
+                        p += 1;
+                    }
+                    let hint = prev[p..]
+                        .iter()
+                        .take_while(|d| d.x0 <= sx1)
+                        .find(|d| {
+                            prev_sets[d.set.0 as usize..(d.set.0 + d.set.1) as usize] == sorted[..]
+                        })
+                        .map(|d| d.winner);
+                    let winner = match hint {
+                        Some(b) if dominates(&band, &set, b, sx0, sx1, y, &mut c) => {
+                            c.reuses += 1;
+                            fill_winner(&band, &set, b, sx0, sx1, y, range, out, &mut c);
+                            Some(b)
+                        }
+                        _ => resolve_span(&band, &set, sx0, sx1, y, range, out, &mut c),
+                    };
+                    if let Some(b) = winner {
+                        cur.push(Done {
+                            x0: sx0,
+                            x1: sx1,
+                            set: (cur_sets.len() as u32, sorted.len() as u32),
+                            winner: b,
+                        });
+                        cur_sets.extend_from_slice(&sorted);
+                    }
+                }
+                // Count the polygons with more than two edges on this row (concave ones
+                // scanned whole), step every edge to the next row.
+                for a in &mut active {
+                    let l = a.poly as usize;
+                    if crossings[l] > 2 {
+                        c.many_edge_rows += 1;
+                    }
+                    crossings[l] = 0;
+                    a.step();
+                }
+                c.updates += active.len() as u64;
+                std::mem::swap(&mut prev, &mut cur);
+                std::mem::swap(&mut prev_sets, &mut cur_sets);
             }
             c
         });
         let mut report = Report::default();
-        report.add("triangles", prep.triangles);
-        report.add("raster_triangles", prep.raster_triangles);
-        report.add("runs", c.runs);
+        report.add("polygons", polys.len() as u64);
+        report.add("whole_faces", tables.whole_faces);
+        report.add("edges", edges.len() as u64);
+        report.add("active_edge_updates", c.updates);
         report.add("spans", c.spans);
         report.add("depth_comparisons", c.comparisons);
         report.add("penetration_splits", c.splits);
+        report.add("coherent_reuses", c.reuses);
+        report.add("many_edge_rows", c.many_edge_rows);
         Rendered { visible, report }
     }
 }
 
-/// Marks the end event of a run (triangle indices stay below 2^31).
-const END: u32 = 1 << 31;
-
-/// True when triangle `a` is nearer than `b` at a pixel, by nearness `ka`, `kb` (ties: the
+/// True when polygon `a` is nearer than `b` at a pixel, by nearness `ka`, `kb` (ties: the
 /// smaller scene triangle index).
 #[inline]
-fn beats(ka: f64, a: &RasterTriangle, kb: f64, b: &RasterTriangle) -> bool {
-    ka > kb || (ka == kb && a.triangle < b.triangle)
+fn beats(ka: f64, a: &Sp, kb: f64, b: &Sp) -> bool {
+    ka > kb || (ka == kb && a.key < b.key)
 }
 
-/// Fills pixels `x0..=x1` of scanline `y`, where the triangles `set` (indices into `tris`)
-/// are the active ones, with the nearest at each centre.
+/// Fills pixels `x0..=x1` of scanline `y` with the one polygon `p`.
+#[inline]
+fn fill_one(p: &Sp, x0: u32, x1: u32, y: u32, (kmin, kmax): (f64, f64), out: &mut BandOut<'_>) {
+    for x in x0..=x1 {
+        let k = p.plane.at_centre(x, y);
+        if k >= kmin && k <= kmax {
+            out.put(x, y, p.face, k);
+        }
+    }
+}
+
+/// Is polygon `b` of `set` nearer than every other one at every centre of `x0..=x1` on row
+/// `y`? Shown from both ends with the rounding of the evaluations to spare: the difference
+/// of two planes is affine along the row, and each evaluation is within 3 ulp of its terms'
+/// magnitude, so a difference above 16 ulp of the largest magnitude at both ends leaves it
+/// positive, as evaluated, at every centre between.
+fn dominates(band: &[Sp], set: &[u32], b: u32, x0: u32, x1: u32, y: u32, c: &mut Counts) -> bool {
+    let pb = &band[b as usize].plane;
+    let mag = |p: &ScreenPlane, x: u32| {
+        p.a.abs() * (f64::from(x) + 0.5) + p.b.abs() * (f64::from(y) + 0.5) + p.c.abs()
+    };
+    set.iter().filter(|&&i| i != b).all(|&i| {
+        let pt = &band[i as usize].plane;
+        [x0, x1].iter().all(|&x| {
+            c.comparisons += 1;
+            let m = mag(pb, x).max(mag(pt, x));
+            pb.at_centre(x, y) - pt.at_centre(x, y) > 16.0 * f64::EPSILON * m
+        })
+    })
+}
+
+/// The nearest of `set` at pixel `(x, y)` among those whose nearness there is in range.
+fn nearest_at(
+    band: &[Sp],
+    set: &[u32],
+    x: u32,
+    y: u32,
+    (kmin, kmax): (f64, f64),
+    c: &mut Counts,
+) -> Option<(u32, f64)> {
+    let mut best: Option<(u32, f64)> = None;
+    for &i in set {
+        let t = &band[i as usize];
+        let k = t.plane.at_centre(x, y);
+        c.comparisons += 1;
+        if k >= kmin && k <= kmax && best.is_none_or(|(b, kb)| beats(k, t, kb, &band[b as usize])) {
+            best = Some((i, k));
+        }
+    }
+    best
+}
+
+/// Fills pixels `x0..=x1` of row `y` with polygon `b`, known to be nearest there; a pixel
+/// where its nearness is out of range takes the nearest in range.
+#[allow(clippy::too_many_arguments)]
+fn fill_winner(
+    band: &[Sp],
+    set: &[u32],
+    b: u32,
+    x0: u32,
+    x1: u32,
+    y: u32,
+    range: (f64, f64),
+    out: &mut BandOut<'_>,
+    c: &mut Counts,
+) {
+    let tb = &band[b as usize];
+    for px in x0..=x1 {
+        let k = tb.plane.at_centre(px, y);
+        if k >= range.0 && k <= range.1 {
+            out.put(px, y, tb.face, k);
+        } else if let Some((i, k)) = nearest_at(band, set, px, y, range, c) {
+            out.put(px, y, band[i as usize].face, k);
+        }
+    }
+}
+
+/// Fills pixels `x0..=x1` of scanline `y`, where the polygons `set` (indices into `band`)
+/// have their flags on, with the nearest at each centre. Returns the winner when one
+/// polygon was nearest over the whole span.
 #[allow(clippy::too_many_arguments)]
 fn resolve_span(
-    tris: &[RasterTriangle],
+    band: &[Sp],
     set: &[u32],
     x0: u32,
     x1: u32,
     y: u32,
-    (kmin, kmax): (f64, f64),
+    range: (f64, f64),
     out: &mut BandOut<'_>,
     c: &mut Counts,
-) {
+) -> Option<u32> {
+    let (kmin, kmax) = range;
     let in_range = |k: f64| k >= kmin && k <= kmax;
-    // The nearest at pixel x among those whose nearness there is in range.
-    let nearest_at = |x: u32, c: &mut Counts| -> Option<(u32, f64)> {
-        let mut best: Option<(u32, f64)> = None;
-        for &i in set {
-            let t = &tris[i as usize];
-            let k = t.nearness.at_centre(x, y);
-            c.comparisons += 1;
-            if in_range(k) && best.is_none_or(|(b, kb)| beats(k, t, kb, &tris[b as usize])) {
-                best = Some((i, k));
-            }
-        }
-        best
-    };
-    if set.len() == 1 {
-        let t = &tris[set[0] as usize];
-        for x in x0..=x1 {
-            let k = t.nearness.at_centre(x, y);
-            if in_range(k) {
-                out.put(x, y, t.triangle, k);
-            }
-        }
-        return;
-    }
+    let mut single = None;
     let mut x = x0;
     while x <= x1 {
-        let Some((b, _)) = nearest_at(x, c) else {
+        let Some((b, _)) = nearest_at(band, set, x, y, range, c) else {
+            single = None;
             x += 1;
             continue;
         };
-        let tb = &tris[b as usize];
+        let tb = &band[b as usize];
         // The first pixel after x where another plane overtakes b's: from the crossing of
         // the two lines along the scanline, settled at the centres.
         let mut next = x1 + 1;
@@ -175,12 +729,12 @@ fn resolve_span(
             if i == b {
                 continue;
             }
-            let t = &tris[i as usize];
-            let slope = t.nearness.a - tb.nearness.a;
+            let t = &band[i as usize];
+            let slope = t.plane.a - tb.plane.a;
             if slope.is_nan() || slope <= 0.0 {
                 continue; // never gains on b to the right
             }
-            let at = |x: u32| t.nearness.at_centre(x, y) - tb.nearness.at_centre(x, y);
+            let at = |x: u32| t.plane.at_centre(x, y) - tb.plane.at_centre(x, y);
             // at(x) <= 0 (b is nearest at x); at(x*) = 0 at x* = x + 0.5 - at(x) / slope.
             let guess = f64::from(x) + (-at(x) / slope).ceil();
             let mut p = if guess.is_finite() {
@@ -190,12 +744,7 @@ fn resolve_span(
             };
             let wins = |p: u32, c: &mut Counts| {
                 c.comparisons += 1;
-                beats(
-                    t.nearness.at_centre(p, y),
-                    t,
-                    tb.nearness.at_centre(p, y),
-                    tb,
-                )
+                beats(t.plane.at_centre(p, y), t, tb.plane.at_centre(p, y), tb)
             };
             while p > x + 1 && wins(p - 1, c) {
                 p -= 1;
@@ -207,12 +756,14 @@ fn resolve_span(
         }
         // b from x up to the switch (its nearness checked against [near, far] per pixel).
         let end = next.min(x1 + 1);
+        single = (x == x0 && end == x1 + 1).then_some(b);
         for px in x..end {
-            let k = tb.nearness.at_centre(px, y);
+            let k = tb.plane.at_centre(px, y);
             if in_range(k) {
-                out.put(px, y, tb.triangle, k);
-            } else if let Some((i, k)) = nearest_at(px, c) {
-                out.put(px, y, tris[i as usize].triangle, k);
+                out.put(px, y, tb.face, k);
+            } else if let Some((i, k)) = nearest_at(band, set, px, y, range, c) {
+                single = None;
+                out.put(px, y, band[i as usize].face, k);
             }
         }
         if end <= x1 {
@@ -220,6 +771,7 @@ fn resolve_span(
         }
         x = end;
     }
+    single
 }
 
 #[cfg(test)]
@@ -227,17 +779,30 @@ mod tests {
     use super::*;
     use crate::zbuffer::ZBuffer;
 
+    fn zbuffer(view: &View<'_>) -> Rendered {
+        ZBuffer {
+            cull_backfaces: false,
+            ..ZBuffer::default()
+        }
+        .render(view)
+    }
+
     #[test]
     fn equals_the_zbuffer_bit_for_bit() {
         for case in testkit::scenes::suite(80, 64) {
             let view = case.shot.view().unwrap();
-            let z = ZBuffer {
-                cull_backfaces: false,
-                ..ZBuffer::default()
-            }
-            .render(&view);
+            let z = zbuffer(&view);
             let s = Scanline.render(&view);
-            assert_eq!(s.visible, z.visible, "{}", case.name);
+            // Face ids and depths bit for bit (polygons scanned whole have no triangle ids).
+            assert_eq!(s.visible.ids(), z.visible.ids(), "{}", case.name);
+            let bits = |v: &raster_core::VisibleSet| {
+                v.depth()
+                    .as_slice()
+                    .iter()
+                    .map(|d| d.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&s.visible), bits(&z.visible), "{}", case.name);
         }
     }
 
@@ -252,5 +817,221 @@ mod tests {
             r.report
         );
         assert!(r.report.get("spans").unwrap() > 0);
+    }
+
+    /// A seeded generator (splitmix64), so every run tests the same cases.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        /// A snapped coordinate in `[0, n)` pixels, often on the grid of pixel centres and
+        /// of pixel edges (where the top-left rule decides).
+        fn coord(&mut self, n: i64) -> i64 {
+            let base = (self.next() % n as u64) as i64 * ONE;
+            match self.next() % 4 {
+                0 => base + HALF,
+                1 => base,
+                _ => base + (self.next() % ONE as u64) as i64,
+            }
+        }
+    }
+
+    /// Per row of an image `w` x `h`, the pixels the edges `edges` (all of one polygon)
+    /// cover by the non-zero rule, scanned as the method scans them.
+    fn scan(edges: &[Edge], w: u32, h: u32) -> Vec<bool> {
+        let mut cov = vec![false; (w * h) as usize];
+        let mut active: Vec<Active> = Vec::new();
+        for y in 0..h {
+            active.retain(|a| a.y1 >= y);
+            active.extend(
+                edges
+                    .iter()
+                    .filter(|e| e.y0 == y)
+                    .map(|e| Active::enter(e, y, 0)),
+            );
+            active.sort_by_key(|a| a.x);
+            let mut wind = 0;
+            for (i, a) in active.iter().enumerate() {
+                wind += a.wind;
+                let end = active.get(i + 1).map_or(i64::from(w), |b| b.x);
+                if wind != 0 {
+                    for x in a.x.max(0)..end.min(i64::from(w)) {
+                        cov[(y * w) as usize + x as usize] = true;
+                    }
+                }
+            }
+            for a in &mut active {
+                a.step();
+            }
+        }
+        cov
+    }
+
+    fn edges_of(pts: &[[i64; 2]], h: u32) -> Vec<Edge> {
+        (0..pts.len())
+            .filter_map(|i| Edge::new(pts[i], pts[(i + 1) % pts.len()], h))
+            .collect()
+    }
+
+    #[test]
+    fn edge_stepping_is_the_edge_function_at_every_scanline() {
+        // Random snapped edges: at every row the stepped crossing pixel is the first centre
+        // on or right of the edge, decided by the exact edge function.
+        let mut rng = Rng(21);
+        for _ in 0..2000 {
+            let (a, b) = (
+                [rng.coord(64), rng.coord(64)],
+                [rng.coord(64), rng.coord(64)],
+            );
+            let Some(e) = Edge::new(a, b, 64) else {
+                continue;
+            };
+            let (top, bot) = if a[1] < b[1] { (a, b) } else { (b, a) };
+            let mut act = Active::enter(&e, e.y0, 0);
+            for y in e.y0..=e.y1 {
+                let cy = i64::from(y) * ONE + HALF;
+                assert!(top[1] <= cy && cy < bot[1]);
+                // Side of centre (cx, cy) against the edge from top to bot: > 0 right of it.
+                let side =
+                    |cx: i64| (bot[1] - top[1]) * (cx - top[0]) - (bot[0] - top[0]) * (cy - top[1]);
+                let k = act.x;
+                assert!(side(k * ONE + HALF) >= 0, "{a:?} {b:?} row {y}");
+                assert!(side((k - 1) * ONE + HALF) < 0, "{a:?} {b:?} row {y}");
+                act.step();
+            }
+        }
+    }
+
+    #[test]
+    fn polygon_coverage_is_its_triangles_coverage() {
+        // Random star-shaped polygons (concave ones among them) and their fans from the
+        // kernel vertex: the outline scanned whole covers exactly the centres the fan's
+        // triangles cover by the z-buffer's top-left rule, each once.
+        let (w, h) = (40u32, 40u32);
+        let mut rng = Rng(7);
+        let mut concave = 0;
+        for _ in 0..300 {
+            let n = 4 + (rng.next() % 6) as usize;
+            let c = [rng.coord(4) + 18 * ONE, rng.coord(4) + 18 * ONE];
+            let mut ang: Vec<f64> = (0..n - 1)
+                .map(|_| (rng.next() % 10_000) as f64 / 10_000.0 * 3.0)
+                .collect();
+            ang.sort_by(f64::total_cmp);
+            let mut pts = vec![c];
+            for a in ang {
+                let r = (2 + rng.next() % 16) as f64 * ONE as f64;
+                pts.push([
+                    c[0] + snap(r * a.cos() / ONE as f64),
+                    c[1] + snap(r * a.sin() / ONE as f64),
+                ]);
+            }
+            let fan: Vec<[[i64; 2]; 3]> =
+                (1..n - 1).map(|i| [pts[0], pts[i], pts[i + 1]]).collect();
+            let signs: Vec<i64> = fan
+                .iter()
+                .map(|&t| area2(t).signum())
+                .filter(|&s| s != 0)
+                .collect();
+            if !signs.windows(2).all(|s| s[0] == s[1]) {
+                continue; // snapping folded the fan: such a polygon is never scanned whole
+            }
+            if (1..n).any(|i| {
+                let (p, q, r) = (pts[i - 1], pts[i], pts[(i + 1) % n]);
+                area2([p, q, r]).signum() * signs.first().copied().unwrap_or(0) < 0
+            }) {
+                concave += 1;
+            }
+            let cov = scan(&edges_of(&pts, h), w, h);
+            let tris: Vec<_> = fan
+                .iter()
+                .filter_map(|&t| raster_core::raster::SnappedTriangle::new(t, w, h).ok())
+                .collect();
+            for y in 0..h {
+                for x in 0..w {
+                    let n_cov = tris.iter().filter(|t| t.covers(x, y)).count();
+                    assert!(n_cov <= 1, "centre ({x}, {y}) covered twice: {pts:?}");
+                    assert_eq!(cov[(y * w + x) as usize], n_cov == 1, "({x}, {y}): {pts:?}");
+                }
+            }
+        }
+        assert!(concave > 50, "{concave} concave cases");
+    }
+
+    #[test]
+    fn concave_faces_are_scanned_whole() {
+        // A comb (a concave planar face) facing the eye: one polygon, with more than two
+        // active edges on its teeth's rows, and still the z-buffer's visible set.
+        use raster_core::glam::{DVec3, Vec3};
+        use raster_core::{Camera, Material, Projection, SceneBuilder, Shot};
+        let mut b = SceneBuilder::new();
+        let m = b.material(Material::default());
+        // The eye at the origin looking down -z: the comb's plane z = -4 has the same
+        // nearness plane, bit for bit, in each of its triangles.
+        let comb = [
+            [-2.0, -2.0],
+            [2.0, -2.0],
+            [2.0, 2.0],
+            [1.0, 2.0],
+            [1.0, 0.0],
+            [0.0, 0.0],
+            [0.0, 2.0],
+            [-1.0, 2.0],
+            [-1.0, 0.0],
+            [-2.0, 0.0],
+        ];
+        let ids: Vec<u32> = comb
+            .iter()
+            .map(|p| b.position(Vec3::new(p[0], p[1], -4.0)))
+            .collect();
+        b.face(&ids, m);
+        // A tilted quad poking through the comb's notches.
+        let back = [
+            [-3.0, -1.0, -5.0],
+            [3.0, -1.0, -5.0],
+            [3.0, 1.0, -3.0],
+            [-3.0, 1.0, -3.0],
+        ]
+        .map(|p| b.position(Vec3::from(p)));
+        b.face(&back, m);
+        let camera = Camera::new(
+            DVec3::ZERO,
+            DVec3::NEG_Z,
+            DVec3::Y,
+            Projection::Perspective { fovy_deg: 90.0 },
+            1.0,
+            16.0,
+        )
+        .unwrap();
+        let shot = Shot {
+            scene: b.build().unwrap(),
+            camera,
+            width: 64,
+            height: 64,
+        };
+        let view = shot.view().unwrap();
+        let r = Scanline.render(&view);
+        assert!(r.report.get("whole_faces").unwrap() >= 1, "{}", r.report);
+        assert!(r.report.get("many_edge_rows").unwrap() > 0, "{}", r.report);
+        let z = zbuffer(&view);
+        assert_eq!(r.visible.ids(), z.visible.ids());
+    }
+
+    #[test]
+    fn same_result_for_any_thread_count() {
+        let case = testkit::scenes::suite(96, 80).into_iter().next().unwrap();
+        let view = case.shot.view().unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let a = one.install(|| Scanline.render(&view));
+        let b = Scanline.render(&view);
+        assert_eq!(a.visible, b.visible);
+        assert_eq!(a.report.to_string(), b.report.to_string());
     }
 }
