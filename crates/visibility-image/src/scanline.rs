@@ -568,8 +568,8 @@ impl HiddenSurface for Scanline {
                     let winner = match hint {
                         Some(b) if dominates(&band, &set, b, sx0, sx1, y, &mut c) => {
                             c.reuses += 1;
-                            fill_winner(&band, &set, b, sx0, sx1, y, range, out, &mut c);
-                            Some(b)
+                            fill_winner(&band, &set, b, sx0, sx1, y, range, out, &mut c)
+                                .then_some(b)
                         }
                         _ => resolve_span(&band, &set, sx0, sx1, y, range, out, &mut c),
                     };
@@ -673,7 +673,8 @@ fn nearest_at(
 }
 
 /// Fills pixels `x0..=x1` of row `y` with polygon `b`, known to be nearest there; a pixel
-/// where its nearness is out of range takes the nearest in range.
+/// where its nearness is out of range takes the nearest in range. True when `b` was put at
+/// every pixel.
 #[allow(clippy::too_many_arguments)]
 fn fill_winner(
     band: &[Sp],
@@ -685,21 +686,32 @@ fn fill_winner(
     range: (f64, f64),
     out: &mut BandOut<'_>,
     c: &mut Counts,
-) {
+) -> bool {
     let tb = &band[b as usize];
+    let mut all = true;
     for px in x0..=x1 {
         let k = tb.plane.at_centre(px, y);
         if k >= range.0 && k <= range.1 {
             out.put(px, y, tb.face, k);
-        } else if let Some((i, k)) = nearest_at(band, set, px, y, range, c) {
-            out.put(px, y, band[i as usize].face, k);
+        } else {
+            all = false;
+            if let Some((i, k)) = nearest_at(band, set, px, y, range, c) {
+                out.put(px, y, band[i as usize].face, k);
+            }
         }
     }
+    all
 }
 
 /// Fills pixels `x0..=x1` of scanline `y`, where the polygons `set` (indices into `band`)
 /// have their flags on, with the nearest at each centre. Returns the winner when one
 /// polygon was nearest over the whole span.
+///
+/// From each pixel `x` the nearest `b` there is found by evaluating every plane as the
+/// z-buffer does; the first pixel where another plane may overtake it is estimated from the
+/// two lines' crossing, and `b` is proved nearest up to the pixel before ([`dominates`]),
+/// the run halved until the proof holds (near a crossing, within the rounding of the
+/// evaluations, down to single pixels, each settled by evaluation).
 #[allow(clippy::too_many_arguments)]
 fn resolve_span(
     band: &[Sp],
@@ -711,19 +723,24 @@ fn resolve_span(
     out: &mut BandOut<'_>,
     c: &mut Counts,
 ) -> Option<u32> {
-    let (kmin, kmax) = range;
-    let in_range = |k: f64| k >= kmin && k <= kmax;
-    let mut single = None;
+    // The last run's winner, and whether one polygon was put at every pixel so far.
+    let mut last: Option<u32> = None;
+    let mut single = true;
     let mut x = x0;
     while x <= x1 {
-        let Some((b, _)) = nearest_at(band, set, x, y, range, c) else {
-            single = None;
+        let Some((b, kb)) = nearest_at(band, set, x, y, range, c) else {
+            single = false;
             x += 1;
             continue;
         };
+        if last.is_some_and(|l| l != b) {
+            c.splits += 1;
+            single = false;
+        }
+        last = Some(b);
         let tb = &band[b as usize];
-        // The first pixel after x where another plane overtakes b's: from the crossing of
-        // the two lines along the scanline, settled at the centres.
+        // The first pixel after x where another plane may overtake b's: from the crossing
+        // of the two lines along the scanline.
         let mut next = x1 + 1;
         for &i in set {
             if i == b {
@@ -732,46 +749,28 @@ fn resolve_span(
             let t = &band[i as usize];
             let slope = t.plane.a - tb.plane.a;
             if slope.is_nan() || slope <= 0.0 {
-                continue; // never gains on b to the right
+                continue; // does not gain on b to the right (the proof below checks)
             }
-            let at = |x: u32| t.plane.at_centre(x, y) - tb.plane.at_centre(x, y);
-            // at(x) <= 0 (b is nearest at x); at(x*) = 0 at x* = x + 0.5 - at(x) / slope.
-            let guess = f64::from(x) + (-at(x) / slope).ceil();
-            let mut p = if guess.is_finite() {
-                guess.clamp(f64::from(x + 1), f64::from(next)) as u32
-            } else {
-                next
-            };
-            let wins = |p: u32, c: &mut Counts| {
-                c.comparisons += 1;
-                beats(t.plane.at_centre(p, y), t, tb.plane.at_centre(p, y), tb)
-            };
-            while p > x + 1 && wins(p - 1, c) {
-                p -= 1;
-            }
-            while p < next && !wins(p, c) {
-                p += 1;
-            }
-            next = next.min(p);
-        }
-        // b from x up to the switch (its nearness checked against [near, far] per pixel).
-        let end = next.min(x1 + 1);
-        single = (x == x0 && end == x1 + 1).then_some(b);
-        for px in x..end {
-            let k = tb.plane.at_centre(px, y);
-            if in_range(k) {
-                out.put(px, y, tb.face, k);
-            } else if let Some((i, k)) = nearest_at(band, set, px, y, range, c) {
-                single = None;
-                out.put(px, y, band[i as usize].face, k);
+            let at = t.plane.at_centre(x, y) - kb;
+            // at <= 0 (b is nearest at x); at(x*) = 0 at x* = x + 0.5 - at / slope.
+            let guess = f64::from(x) + (-at / slope).ceil();
+            if guess.is_finite() {
+                next = next.min(guess.clamp(f64::from(x + 1), f64::from(next)) as u32);
             }
         }
-        if end <= x1 {
-            c.splits += 1;
+        // b nearest on x..=e, proved; halved until it is.
+        let mut e = next - 1;
+        while e > x && !dominates(band, set, b, x, e, y, c) {
+            e = x + (e - x) / 2;
         }
-        x = end;
+        if e == x {
+            out.put(x, y, tb.face, kb);
+        } else if !fill_winner(band, set, b, x, e, y, range, out, c) {
+            single = false;
+        }
+        x = e + 1;
     }
-    single
+    if single { last } else { None }
 }
 
 #[cfg(test)]
