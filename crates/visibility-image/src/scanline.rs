@@ -50,7 +50,7 @@ use raster_core::raster::snap;
 use raster_core::{ClipScratch, HiddenSurface, Rendered, Report, ScreenPlane, View};
 use rayon::prelude::*;
 
-use raster_core::bands::{BAND, BandOut, Bins, render_face_bands};
+use raster_core::bands::{BAND, BandOut, render_face_bands};
 
 /// The scanline method.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -86,7 +86,7 @@ struct Poly {
 /// One entry of the edge table: a non-horizontal edge for rows `y0..=y1`, whose crossing at
 /// row `y` has the first pixel with its centre on or right of it at `ceil(m / den)`, `m = m0
 /// + (y - y0) step`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 struct Edge {
     y0: u32,
     y1: u32,
@@ -94,6 +94,10 @@ struct Edge {
     step: i64,
     den: i64,
     wind: i32,
+    /// Its polygon in the polygon table.
+    poly: u32,
+    /// Its polygon has more than three edges (may cross a scanline more than twice).
+    multi: bool,
 }
 
 /// Largest fixed-point coordinate magnitude accepted (as [`raster_core::raster::MAX_FIXED`]),
@@ -125,6 +129,8 @@ impl Edge {
             step: ONE * dx,
             den: ONE * dy,
             wind,
+            poly: 0,
+            multi: false,
         })
     }
 }
@@ -142,14 +148,15 @@ struct Active {
     den: i64,
     y1: u32,
     wind: i32,
-    /// The polygon, as an index into the band's polygons.
+    /// Its polygon in the polygon table.
     poly: u32,
+    multi: bool,
 }
 
 impl Active {
     /// Edge `e` entering the active list at row `y` (`e.y0 <= y <= e.y1`).
     #[inline]
-    fn enter(e: &Edge, y: u32, poly: u32) -> Self {
+    fn enter(e: &Edge, y: u32) -> Self {
         let m = e.m0 + i64::from(y - e.y0) * e.step;
         let (q, r) = (m.div_euclid(e.den), m.rem_euclid(e.den));
         Self {
@@ -161,7 +168,8 @@ impl Active {
             den: e.den,
             y1: e.y1,
             wind: e.wind,
-            poly,
+            poly: e.poly,
+            multi: e.multi,
         }
     }
 
@@ -201,6 +209,12 @@ impl Tables {
                 self.edges.push(e);
             }
         }
+        let poly = self.polys.len() as u32;
+        let multi = self.edges.len() - first > 3;
+        for e in &mut self.edges[first..] {
+            e.poly = poly;
+            e.multi = multi;
+        }
         let new = &self.edges[first..];
         if new.is_empty() {
             return;
@@ -221,13 +235,45 @@ impl Tables {
 
     fn append(&mut self, mut other: Tables) {
         let shift = self.edges.len() as u32;
+        let poly_shift = self.polys.len() as u32;
         for p in &mut other.polys {
             p.first += shift;
+        }
+        for e in &mut other.edges {
+            e.poly += poly_shift;
         }
         self.polys.append(&mut other.polys);
         self.edges.append(&mut other.edges);
         self.whole_faces += other.whole_faces;
     }
+}
+
+/// The edge table in scanline order: for each row `y`, `table[start[y]..start[y + 1]]` are
+/// the edges whose first row is `y`, and, where `y` begins a band of [`BAND`] rows, the edges
+/// that began above and are still active, so that each band starts on its own.
+fn edge_table(edges: &[Edge], height: u32) -> (Vec<u32>, Vec<Edge>) {
+    let rows = |e: &Edge| {
+        let first_band_start = (e.y0 / BAND + 1) * BAND;
+        std::iter::once(e.y0).chain((first_band_start..=e.y1).step_by(BAND as usize))
+    };
+    let mut start = vec![0u32; height as usize + 1];
+    for e in edges {
+        for y in rows(e) {
+            start[y as usize + 1] += 1;
+        }
+    }
+    for y in 0..height as usize {
+        start[y + 1] += start[y];
+    }
+    let mut fill = start.clone();
+    let mut table = vec![Edge::default(); start[height as usize] as usize];
+    for e in edges {
+        for y in rows(e) {
+            table[fill[y as usize] as usize] = *e;
+            fill[y as usize] += 1;
+        }
+    }
+    (start, table)
 }
 
 /// Twice the signed area of snapped triangle `p`.
@@ -433,14 +479,6 @@ fn triangle_polygons(
     }
 }
 
-/// A polygon as a band sees it.
-#[derive(Debug, Clone, Copy)]
-struct Sp {
-    face: u32,
-    key: u32,
-    plane: ScreenPlane,
-}
-
 /// A resolved span of the previous scanline with a single winner.
 #[derive(Debug, Clone, Copy)]
 struct Done {
@@ -459,59 +497,54 @@ impl HiddenSurface for Scanline {
         let (w, h) = (view.width(), view.height());
         let tables = build_tables(view);
         let (polys, edges) = (&tables.polys, &tables.edges);
-        let bins = Bins::from_rows(polys.iter().map(|p| p.rows), h);
+        let (row_start, table) = edge_table(edges, h);
         let range = view.nearness_range();
-        let (visible, c) = render_face_bands(view, |b, out| {
+        let (visible, c) = render_face_bands(view, |_, out| {
             let mut c = Counts::default();
             let y0 = out.y0;
             let y_hi = (y0 + BAND).min(h);
-            let items = bins.band(b);
-            let band: Vec<Sp> = items
-                .iter()
-                .map(|&i| {
-                    let p = &polys[i as usize];
-                    Sp {
-                        face: p.face,
-                        key: p.key,
-                        plane: p.plane,
-                    }
-                })
-                .collect();
-            // The band's edge table: its edges bucketed by their first row in the band.
-            let mut buckets: Vec<Vec<(u32, u32)>> = vec![Vec::new(); (y_hi - y0) as usize];
-            for (l, &i) in items.iter().enumerate() {
-                let p = &polys[i as usize];
-                for e in p.first..p.first + p.count {
-                    let ed = &edges[e as usize];
-                    if ed.y1 < y0 || ed.y0 >= y_hi {
-                        continue;
-                    }
-                    buckets[(ed.y0.max(y0) - y0) as usize].push((e, l as u32));
-                }
-            }
+            let band = &polys[..];
             let mut active: Vec<Active> = Vec::new();
-            // Per band polygon: winding number (its flag is on where non-zero), position in
-            // `set`, crossings on this row.
-            let mut wind = vec![0i32; band.len()];
-            let mut pos = vec![0u32; band.len()];
-            let mut crossings = vec![0u32; band.len()];
+            let (mut entering, mut merged): (Vec<Active>, Vec<Active>) = (Vec::new(), Vec::new());
+            // The polygons whose flag is on, with their winding numbers; crossings on this
+            // row of polygons of more than three edges.
             let mut set: Vec<u32> = Vec::new();
+            let mut wind: Vec<i32> = Vec::new();
+            let mut many: Vec<(u32, u32)> = Vec::new();
             let (mut prev, mut cur): (Vec<Done>, Vec<Done>) = (Vec::new(), Vec::new());
             let (mut prev_sets, mut cur_sets): (Vec<u32>, Vec<u32>) = (Vec::new(), Vec::new());
             let mut sorted: Vec<u32> = Vec::new();
             for y in y0..y_hi {
-                // The active edge list: finished edges leave, this row's enter, and the list
-                // is sorted by x again (insertion: it is nearly sorted).
+                // The active edge list: finished edges leave, the rest is sorted by x again
+                // (insertion: it is nearly sorted), and this row's edges, sorted, are merged
+                // in.
                 active.retain(|a| a.y1 >= y);
-                for &(e, l) in &buckets[(y - y0) as usize] {
-                    active.push(Active::enter(&edges[e as usize], y, l));
-                }
                 for i in 1..active.len() {
                     let mut j = i;
                     while j > 0 && active[j - 1].x > active[j].x {
                         active.swap(j - 1, j);
                         j -= 1;
                     }
+                }
+                let bucket = &table[row_start[y as usize] as usize..row_start[y as usize + 1] as usize];
+                if !bucket.is_empty() {
+                    entering.clear();
+                    entering.extend(bucket.iter().map(|e| Active::enter(e, y)));
+                    entering.sort_unstable_by_key(|a| a.x);
+                    merged.clear();
+                    let (mut i, mut j) = (0, 0);
+                    while i < active.len() && j < entering.len() {
+                        if entering[j].x < active[i].x {
+                            merged.push(entering[j]);
+                            j += 1;
+                        } else {
+                            merged.push(active[i]);
+                            i += 1;
+                        }
+                    }
+                    merged.extend_from_slice(&active[i..]);
+                    merged.extend_from_slice(&entering[j..]);
+                    std::mem::swap(&mut active, &mut merged);
                 }
                 // The spans: between consecutive crossings, the polygons whose flag is on.
                 cur.clear();
@@ -522,18 +555,23 @@ impl HiddenSurface for Scanline {
                     let x = active[i].x;
                     while i < active.len() && active[i].x == x {
                         let a = &active[i];
-                        let l = a.poly as usize;
-                        crossings[l] += 1;
-                        let before = wind[l];
-                        wind[l] += a.wind;
-                        if before == 0 && wind[l] != 0 {
-                            pos[l] = set.len() as u32;
-                            set.push(a.poly);
-                        } else if before != 0 && wind[l] == 0 {
-                            let k = pos[l] as usize;
-                            set.swap_remove(k);
-                            if let Some(&m) = set.get(k) {
-                                pos[m as usize] = k as u32;
+                        match set.iter().position(|&q| q == a.poly) {
+                            Some(k) => {
+                                wind[k] += a.wind;
+                                if wind[k] == 0 {
+                                    set.swap_remove(k);
+                                    wind.swap_remove(k);
+                                }
+                            }
+                            None => {
+                                set.push(a.poly);
+                                wind.push(a.wind);
+                            }
+                        }
+                        if a.multi {
+                            match many.iter_mut().find(|m| m.0 == a.poly) {
+                                Some(m) => m.1 += 1,
+                                None => many.push((a.poly, 1)),
                             }
                         }
                         i += 1;
@@ -585,12 +623,9 @@ impl HiddenSurface for Scanline {
                 }
                 // Count the polygons with more than two edges on this row (concave ones
                 // scanned whole), step every edge to the next row.
+                c.many_edge_rows += many.iter().filter(|m| m.1 > 2).count() as u64;
+                many.clear();
                 for a in &mut active {
-                    let l = a.poly as usize;
-                    if crossings[l] > 2 {
-                        c.many_edge_rows += 1;
-                    }
-                    crossings[l] = 0;
                     a.step();
                 }
                 c.updates += active.len() as u64;
@@ -616,13 +651,13 @@ impl HiddenSurface for Scanline {
 /// True when polygon `a` is nearer than `b` at a pixel, by nearness `ka`, `kb` (ties: the
 /// smaller scene triangle index).
 #[inline]
-fn beats(ka: f64, a: &Sp, kb: f64, b: &Sp) -> bool {
+fn beats(ka: f64, a: &Poly, kb: f64, b: &Poly) -> bool {
     ka > kb || (ka == kb && a.key < b.key)
 }
 
 /// Fills pixels `x0..=x1` of scanline `y` with the one polygon `p`.
 #[inline]
-fn fill_one(p: &Sp, x0: u32, x1: u32, y: u32, (kmin, kmax): (f64, f64), out: &mut BandOut<'_>) {
+fn fill_one(p: &Poly, x0: u32, x1: u32, y: u32, (kmin, kmax): (f64, f64), out: &mut BandOut<'_>) {
     for x in x0..=x1 {
         let k = p.plane.at_centre(x, y);
         if k >= kmin && k <= kmax {
@@ -636,7 +671,7 @@ fn fill_one(p: &Sp, x0: u32, x1: u32, y: u32, (kmin, kmax): (f64, f64), out: &mu
 /// of two planes is affine along the row, and each evaluation is within 3 ulp of its terms'
 /// magnitude, so a difference above 16 ulp of the largest magnitude at both ends leaves it
 /// positive, as evaluated, at every centre between.
-fn dominates(band: &[Sp], set: &[u32], b: u32, x0: u32, x1: u32, y: u32, c: &mut Counts) -> bool {
+fn dominates(band: &[Poly], set: &[u32], b: u32, x0: u32, x1: u32, y: u32, c: &mut Counts) -> bool {
     let pb = &band[b as usize].plane;
     let mag = |p: &ScreenPlane, x: u32| {
         p.a.abs() * (f64::from(x) + 0.5) + p.b.abs() * (f64::from(y) + 0.5) + p.c.abs()
@@ -653,7 +688,7 @@ fn dominates(band: &[Sp], set: &[u32], b: u32, x0: u32, x1: u32, y: u32, c: &mut
 
 /// The nearest of `set` at pixel `(x, y)` among those whose nearness there is in range.
 fn nearest_at(
-    band: &[Sp],
+    band: &[Poly],
     set: &[u32],
     x: u32,
     y: u32,
@@ -677,7 +712,7 @@ fn nearest_at(
 /// every pixel.
 #[allow(clippy::too_many_arguments)]
 fn fill_winner(
-    band: &[Sp],
+    band: &[Poly],
     set: &[u32],
     b: u32,
     x0: u32,
@@ -714,7 +749,7 @@ fn fill_winner(
 /// evaluations, down to single pixels, each settled by evaluation).
 #[allow(clippy::too_many_arguments)]
 fn resolve_span(
-    band: &[Sp],
+    band: &[Poly],
     set: &[u32],
     x0: u32,
     x1: u32,
@@ -851,7 +886,7 @@ mod tests {
                 edges
                     .iter()
                     .filter(|e| e.y0 == y)
-                    .map(|e| Active::enter(e, y, 0)),
+                    .map(|e| Active::enter(e, y)),
             );
             active.sort_by_key(|a| a.x);
             let mut wind = 0;
@@ -891,7 +926,7 @@ mod tests {
                 continue;
             };
             let (top, bot) = if a[1] < b[1] { (a, b) } else { (b, a) };
-            let mut act = Active::enter(&e, e.y0, 0);
+            let mut act = Active::enter(&e, e.y0);
             for y in e.y0..=e.y1 {
                 let cy = i64::from(y) * ONE + HALF;
                 assert!(top[1] <= cy && cy < bot[1]);
