@@ -76,11 +76,6 @@ struct Poly {
     /// The smallest scene triangle index of the polygon (the z-buffer's tie order).
     key: u32,
     plane: ScreenPlane,
-    /// Inclusive rows of its edges.
-    rows: (u32, u32),
-    /// Its edges in the edge table, `first..first + count`.
-    first: u32,
-    count: u32,
 }
 
 /// One entry of the edge table: a non-horizontal edge for rows `y0..=y1`, whose crossing at
@@ -139,17 +134,17 @@ impl Edge {
 /// exact quotient and remainder of its numerator, and the step's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Active {
-    /// First pixel whose centre is on or right of the crossing: `q + (r != 0)`.
+    /// First pixel whose centre is on or right of the crossing: `q + (r != 0)` for the
+    /// quotient `q` and remainder `r` of the numerator by `den`.
     x: i64,
-    q: i64,
     r: i64,
     sq: i64,
     sr: i64,
     den: i64,
     y1: u32,
-    wind: i32,
     /// Its polygon in the polygon table.
     poly: u32,
+    wind: i8,
     multi: bool,
 }
 
@@ -161,13 +156,12 @@ impl Active {
         let (q, r) = (m.div_euclid(e.den), m.rem_euclid(e.den));
         Self {
             x: q + i64::from(r != 0),
-            q,
             r,
             sq: e.step.div_euclid(e.den),
             sr: e.step.rem_euclid(e.den),
             den: e.den,
             y1: e.y1,
-            wind: e.wind,
+            wind: e.wind as i8,
             poly: e.poly,
             multi: e.multi,
         }
@@ -176,13 +170,13 @@ impl Active {
     /// To the next row: exact integer stepping (no division).
     #[inline]
     fn step(&mut self) {
-        self.q += self.sq;
+        let mut q = self.x - i64::from(self.r != 0) + self.sq;
         self.r += self.sr;
         if self.r >= self.den {
             self.r -= self.den;
-            self.q += 1;
+            q += 1;
         }
-        self.x = self.q + i64::from(self.r != 0);
+        self.x = q + i64::from(self.r != 0);
     }
 }
 
@@ -215,35 +209,19 @@ impl Tables {
             e.poly = poly;
             e.multi = multi;
         }
-        let new = &self.edges[first..];
-        if new.is_empty() {
-            return;
+        if self.edges.len() > first {
+            self.polys.push(Poly { face, key, plane });
         }
-        let rows = (
-            new.iter().map(|e| e.y0).min().unwrap_or(0),
-            new.iter().map(|e| e.y1).max().unwrap_or(0),
-        );
-        self.polys.push(Poly {
-            face,
-            key,
-            plane,
-            rows,
-            first: first as u32,
-            count: new.len() as u32,
-        });
     }
 
-    fn append(&mut self, mut other: Tables) {
-        let shift = self.edges.len() as u32;
-        let poly_shift = self.polys.len() as u32;
-        for p in &mut other.polys {
-            p.first += shift;
-        }
+    /// Appends `other`'s polygons; its edges, renumbered, stay in their own list.
+    fn append(&mut self, mut other: Tables, edges: &mut Vec<Vec<Edge>>) {
+        let shift = self.polys.len() as u32;
         for e in &mut other.edges {
-            e.poly += poly_shift;
+            e.poly += shift;
         }
         self.polys.append(&mut other.polys);
-        self.edges.append(&mut other.edges);
+        edges.push(other.edges);
         self.whole_faces += other.whole_faces;
     }
 }
@@ -251,13 +229,13 @@ impl Tables {
 /// The edge table in scanline order: for each row `y`, `table[start[y]..start[y + 1]]` are
 /// the edges whose first row is `y`, and, where `y` begins a band of [`BAND`] rows, the edges
 /// that began above and are still active, so that each band starts on its own.
-fn edge_table(edges: &[Edge], height: u32) -> (Vec<u32>, Vec<Edge>) {
+fn edge_table(edges: &[Vec<Edge>], height: u32) -> (Vec<u32>, Vec<Edge>) {
     let rows = |e: &Edge| {
         let first_band_start = (e.y0 / BAND + 1) * BAND;
         std::iter::once(e.y0).chain((first_band_start..=e.y1).step_by(BAND as usize))
     };
     let mut start = vec![0u32; height as usize + 1];
-    for e in edges {
+    for e in edges.iter().flatten() {
         for y in rows(e) {
             start[y as usize + 1] += 1;
         }
@@ -267,7 +245,7 @@ fn edge_table(edges: &[Edge], height: u32) -> (Vec<u32>, Vec<Edge>) {
     }
     let mut fill = start.clone();
     let mut table = vec![Edge::default(); start[height as usize] as usize];
-    for e in edges {
+    for e in edges.iter().flatten() {
         for y in rows(e) {
             table[fill[y as usize] as usize] = *e;
             fill[y as usize] += 1;
@@ -285,8 +263,9 @@ fn area2(p: [[i64; 2]; 3]) -> i64 {
 /// Faces per unit of parallel work when building the tables.
 const FACE_CHUNK: usize = 4096;
 
-/// Builds the polygon and edge tables of `view` (see the module doc), in face order.
-fn build_tables(view: &View<'_>) -> Tables {
+/// Builds the polygon and edge tables of `view` (see the module doc), in face order: the
+/// polygons, and the edges in lists of consecutive polygons.
+fn build_tables(view: &View<'_>) -> (Tables, Vec<Vec<Edge>>) {
     let scene = view.scene();
     let tf = scene.triangle_faces();
     let tris = scene.triangles();
@@ -332,10 +311,11 @@ fn build_tables(view: &View<'_>) -> Tables {
         })
         .collect();
     let mut all = Tables::default();
+    let mut edges = Vec::with_capacity(chunks.len());
     for c in chunks {
-        all.append(c);
+        all.append(c, &mut edges);
     }
-    all
+    (all, edges)
 }
 
 /// The common plane of the triangles in `range` with snapped area (None when none has one).
@@ -495,9 +475,9 @@ impl HiddenSurface for Scanline {
 
     fn render(&self, view: &View<'_>) -> Rendered {
         let (w, h) = (view.width(), view.height());
-        let tables = build_tables(view);
-        let (polys, edges) = (&tables.polys, &tables.edges);
-        let (row_start, table) = edge_table(edges, h);
+        let (tables, edges) = build_tables(view);
+        let polys = &tables.polys;
+        let (row_start, table) = edge_table(&edges, h);
         let range = view.nearness_range();
         let (visible, c) = render_face_bands(view, |_, out| {
             let mut c = Counts::default();
@@ -518,7 +498,6 @@ impl HiddenSurface for Scanline {
                 // The active edge list: finished edges leave, the rest is sorted by x again
                 // (insertion: it is nearly sorted), and this row's edges, sorted, are merged
                 // in.
-                active.retain(|a| a.y1 >= y);
                 for i in 1..active.len() {
                     let mut j = i;
                     while j > 0 && active[j - 1].x > active[j].x {
@@ -526,7 +505,8 @@ impl HiddenSurface for Scanline {
                         j -= 1;
                     }
                 }
-                let bucket = &table[row_start[y as usize] as usize..row_start[y as usize + 1] as usize];
+                let bucket =
+                    &table[row_start[y as usize] as usize..row_start[y as usize + 1] as usize];
                 if !bucket.is_empty() {
                     entering.clear();
                     entering.extend(bucket.iter().map(|e| Active::enter(e, y)));
@@ -557,7 +537,7 @@ impl HiddenSurface for Scanline {
                         let a = &active[i];
                         match set.iter().position(|&q| q == a.poly) {
                             Some(k) => {
-                                wind[k] += a.wind;
+                                wind[k] += i32::from(a.wind);
                                 if wind[k] == 0 {
                                     set.swap_remove(k);
                                     wind.swap_remove(k);
@@ -565,7 +545,7 @@ impl HiddenSurface for Scanline {
                             }
                             None => {
                                 set.push(a.poly);
-                                wind.push(a.wind);
+                                wind.push(i32::from(a.wind));
                             }
                         }
                         if a.multi {
@@ -604,12 +584,11 @@ impl HiddenSurface for Scanline {
                         })
                         .map(|d| d.winner);
                     let winner = match hint {
-                        Some(b) if dominates(&band, &set, b, sx0, sx1, y, &mut c) => {
+                        Some(b) if dominates(band, &set, b, sx0, sx1, y, &mut c) => {
                             c.reuses += 1;
-                            fill_winner(&band, &set, b, sx0, sx1, y, range, out, &mut c)
-                                .then_some(b)
+                            fill_winner(band, &set, b, sx0, sx1, y, range, out, &mut c).then_some(b)
                         }
-                        _ => resolve_span(&band, &set, sx0, sx1, y, range, out, &mut c),
+                        _ => resolve_span(band, &set, sx0, sx1, y, range, out, &mut c),
                     };
                     if let Some(b) = winner {
                         cur.push(Done {
@@ -625,9 +604,10 @@ impl HiddenSurface for Scanline {
                 // scanned whole), step every edge to the next row.
                 c.many_edge_rows += many.iter().filter(|m| m.1 > 2).count() as u64;
                 many.clear();
-                for a in &mut active {
+                active.retain_mut(|a| {
                     a.step();
-                }
+                    a.y1 > y
+                });
                 c.updates += active.len() as u64;
                 std::mem::swap(&mut prev, &mut cur);
                 std::mem::swap(&mut prev_sets, &mut cur_sets);
@@ -637,7 +617,7 @@ impl HiddenSurface for Scanline {
         let mut report = Report::default();
         report.add("polygons", polys.len() as u64);
         report.add("whole_faces", tables.whole_faces);
-        report.add("edges", edges.len() as u64);
+        report.add("edges", edges.iter().map(Vec::len).sum::<usize>() as u64);
         report.add("active_edge_updates", c.updates);
         report.add("spans", c.spans);
         report.add("depth_comparisons", c.comparisons);
@@ -676,12 +656,12 @@ fn dominates(band: &[Poly], set: &[u32], b: u32, x0: u32, x1: u32, y: u32, c: &m
     let mag = |p: &ScreenPlane, x: u32| {
         p.a.abs() * (f64::from(x) + 0.5) + p.b.abs() * (f64::from(y) + 0.5) + p.c.abs()
     };
+    let ends = [x0, x1].map(|x| (x, pb.at_centre(x, y), mag(pb, x)));
     set.iter().filter(|&&i| i != b).all(|&i| {
         let pt = &band[i as usize].plane;
-        [x0, x1].iter().all(|&x| {
+        ends.iter().all(|&(x, kb, mb)| {
             c.comparisons += 1;
-            let m = mag(pb, x).max(mag(pt, x));
-            pb.at_centre(x, y) - pt.at_centre(x, y) > 16.0 * f64::EPSILON * m
+            kb - pt.at_centre(x, y) > 16.0 * f64::EPSILON * mb.max(mag(pt, x))
         })
     })
 }
@@ -891,7 +871,7 @@ mod tests {
             active.sort_by_key(|a| a.x);
             let mut wind = 0;
             for (i, a) in active.iter().enumerate() {
-                wind += a.wind;
+                wind += i32::from(a.wind);
                 let end = active.get(i + 1).map_or(i64::from(w), |b| b.x);
                 if wind != 0 {
                     for x in a.x.max(0)..end.min(i64::from(w)) {
