@@ -923,9 +923,10 @@ mod tests {
 
     #[test]
     fn polygon_coverage_is_its_triangles_coverage() {
-        // Random star-shaped polygons (concave ones among them) and their fans from the
-        // kernel vertex: the outline scanned whole covers exactly the centres the fan's
-        // triangles cover by the z-buffer's top-left rule, each once.
+        // Random star-shaped polygons (concave ones among them, vertices often on the
+        // half-pixel grid) and their fans from the kernel vertex: the outline scanned whole
+        // covers exactly the centres the fan's triangles cover by the z-buffer's top-left
+        // rule, each once.
         let (w, h) = (40u32, 40u32);
         let mut rng = Rng(7);
         let mut concave = 0;
@@ -939,10 +940,16 @@ mod tests {
             let mut pts = vec![c];
             for a in ang {
                 let r = (2 + rng.next() % 16) as f64 * ONE as f64;
-                pts.push([
+                let mut p = [
                     c[0] + snap(r * a.cos() / ONE as f64),
                     c[1] + snap(r * a.sin() / ONE as f64),
-                ]);
+                ];
+                if rng.next() % 2 == 0 {
+                    // On the half-pixel grid: edges through centres, where the top-left
+                    // rule decides.
+                    p = p.map(|v| (v + HALF / 2).div_euclid(HALF) * HALF);
+                }
+                pts.push(p);
             }
             let fan: Vec<[[i64; 2]; 3]> =
                 (1..n - 1).map(|i| [pts[0], pts[i], pts[i + 1]]).collect();
