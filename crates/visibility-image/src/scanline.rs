@@ -1,49 +1,63 @@
 //! The scanline algorithm (Wylie, Romney, Evans and Erdahl 1967; Bouknight 1970; Watkins
 //! 1970): the seed's extension of the Y-X algorithm to hidden surfaces, one scanline at a
-//! time, with its three tables.
+//! time, with its three tables ("llista de polígons, taula de costats, llista de costats
+//! actius").
 //!
-//! - The polygon table: the view's screen polygons on the rasterizer's fixed-point grid, each
-//!   with its nearness plane, its face id and an in/out flag (its winding number on the
-//!   current span, non-zero rule). A face is one polygon, scanned whole — concave or not,
-//!   never triangulated — when the z-buffer would give it one plane: it is unclipped, every
-//!   triangle of it with snapped area has the same nearness plane bit for bit and the same
-//!   orientation on screen, and its triangles' edges cancel to its outline. Its coverage is
-//!   then exactly the union of its triangles' (the winding number of the outline is the sum
-//!   of theirs, and the top-left rule is the winding number at the centre moved by an
-//!   infinitesimal `(e, e^2)`, see [`raster_core::RasterPolygon`]), and its depth is theirs.
-//!   Any other face (non-planar to the last bit, such as Spot's quads, or clipped by the view
-//!   volume) is entered as its triangles, a clipped triangle as its clipped polygon (the
-//!   z-buffer's fan, under the same conditions, else the fan's pieces).
-//! - The edge table: every non-horizontal polygon edge, with its rows (centres with `top.y <=
-//!   Y < bottom.y`), its x at its first row as a fixed-point numerator over a denominator, and
-//!   the exact numerator step per row; each band of [`BAND`] rows buckets the edges that reach
-//!   it by their first row in it.
+//! - The polygon table: the view's screen polygons on the rasterizer's fixed-point grid
+//!   (the z-buffer's snapped vertices), each with its nearness plane, face id, tie key and an
+//!   in/out flag (its winding number on the current span, non-zero rule). A face is one
+//!   polygon, scanned whole — concave or not, never triangulated — when the z-buffer would
+//!   give all of it one plane: it is unclipped, every triangle of it with snapped area has the
+//!   same nearness plane (equal as numbers) and the same orientation on screen, and its
+//!   triangles' edges cancel to its outline. Its coverage is then exactly the union of its
+//!   triangles' (the outline's winding number is the sum of theirs, and the top-left rule is
+//!   the winding number at the centre moved by an infinitesimal `(e, e^2)`, see
+//!   [`raster_core::RasterPolygon`]), and its depths are theirs. Any other face is entered as
+//!   its triangles, a clipped triangle as its clipped polygon (the z-buffer's fan of it, when
+//!   the fan's pieces are wound alike; else the pieces). The rounding of the view transform
+//!   gives most faces of a general view slightly different planes per triangle, so on the
+//!   suite the faces scanned whole are the flat ones seen square on (13 of the Cornell box's
+//!   quads, a few generated faces, the concave comb of the tests); Spot's non-planar quads
+//!   and the triangle meshes are their triangles.
+//! - The edge table: every non-horizontal polygon edge with its rows (centres with `top.y <=
+//!   Y < bottom.y`), its x at its first row as a fixed-point numerator over a denominator,
+//!   the exact numerator step per row and its polygon, bucketed by first scanline (a counting
+//!   sort); the first row of each band of [`BAND`] rows also carries the edges still active
+//!   from above, so that bands are scanned independently, in parallel.
 //! - The active edge list: the edges crossing the current scanline, each as the first pixel
-//!   whose centre is on or right of the crossing, kept as an exact integer quotient and
+//!   whose centre is on or right of its crossing, kept as an exact integer quotient and
 //!   remainder and stepped from row to row by adding the step's quotient and remainder
-//!   (edge coherence, no division after the first row), kept sorted by x by insertion (it is
-//!   nearly sorted from row to row).
+//!   (edge coherence: no division after an edge's first row, no rounding ever). It is kept
+//!   sorted by x: insertion sort of the stepped list (nearly sorted from row to row), then a
+//!   merge with the row's entering edges, sorted.
 //!
 //! Between consecutive crossings the span's polygon set (flags on) is constant. Depth is
 //! compared only where that set changes, at a span's first pixel, and where two planes cross
-//! inside a span: nearness is affine along the scanline, so the pixel where another plane
-//! overtakes the nearest is found from the two lines' crossing and then settled by evaluating
-//! both at the pixel centres there, exactly as the z-buffer compares them (a penetration
-//! split). Scanline coherence: when the previous scanline had a span with the same polygon
-//! set over an overlapping x range, its winner is tried first; it is reused without the search
-//! when it is nearer than every other polygon of the set at both ends of the span by more
-//! than the rounding of the evaluations (16 ulp of the terms' magnitudes), which by the
-//! planes' affinity proves it nearer at every centre between (a coherent reuse); otherwise the
-//! span is resolved afresh. Ties: equal nearness keeps the polygon of the smaller scene
-//! triangle index, as the z-buffer does (triangles are in face order, so across faces this is
-//! the z-buffer's own winner), so the two give the same face ids and depths bit for bit; a
-//! nearness outside `[near, far]` (a rounding at the clip edges) is rejected per pixel.
-//! Degenerate input: zero-area triangles and edge-on planes are left out as the z-buffer
-//! leaves them out, horizontal edges cross no scanline, and polygons with no centre inside
-//! never enter a span. Cost: O(n) to build the tables for n polygon edges, O(e) per scanline
-//! to step e active edges plus the insertion sort (O(e) when the order holds, O(e^2) at
-//! worst), O(p) per span for p polygons in it plus the splits; in parallel over bands of
-//! scanlines, the same result for any thread count.
+//! inside a span: the nearest polygon at the span's first pixel is found by evaluating every
+//! plane as the z-buffer does; the pixel where another plane may overtake it is estimated
+//! from the two lines' crossing (nearness is affine along the scanline), and the nearest is
+//! proved nearest up to the pixel before by comparing the planes at both ends of that run
+//! with the rounding of the evaluations to spare (16 ulp of the terms' magnitudes; the
+//! difference of two planes is affine, so that margin at both ends holds at every centre
+//! between); where the proof fails, near a crossing or between planes within rounding of
+//! each other, the run is halved, down to single pixels settled by evaluation (a
+//! penetration split where the winner changes). Scanline coherence: when the previous
+//! scanline had a span with the same polygon set over an overlapping x range, its winner is
+//! tried first and, when the proof holds over the whole span, reused without the search (a
+//! coherent reuse). Ties: equal nearness keeps the polygon of the smaller scene triangle
+//! index, as the z-buffer does (triangles are in face order, so across faces this is the
+//! z-buffer's own winner), and a nearness outside `[near, far]` (a rounding at the clip
+//! edges) is rejected per pixel, so the face ids and depths are the z-buffer's bit for bit
+//! (tested on the suite; no triangle ids, as a polygon method). Degenerate input:
+//! zero-area triangles and edge-on planes are left out as the z-buffer leaves them out,
+//! horizontal edges cross no scanline, polygons with no centre inside never enter a span, and
+//! coordinates beyond [`raster_core::raster::MAX_FIXED`] are refused. Counters: polygons,
+//! whole faces, edges, active-edge updates, spans, depth comparisons, penetration splits,
+//! coherent reuses, and rows on which a polygon had more than two active edges. Cost: O(n)
+//! to build the tables for n edges; per scanline O(e) to step e active edges plus the
+//! insertion sort (O(e) while the order holds, O(e^2) at worst) and the merge; per span
+//! O(p) for p polygons in it, plus O(p log w) per crossing inside it; in parallel over bands
+//! of scanlines, the same result for any thread count.
 
 use glam::DVec3;
 use raster_core::raster::snap;
