@@ -958,7 +958,7 @@ mod tests {
                     c[0] + snap(r * a.cos() / ONE as f64),
                     c[1] + snap(r * a.sin() / ONE as f64),
                 ];
-                if rng.next() % 2 == 0 {
+                if rng.next().is_multiple_of(2) {
                     // On the half-pixel grid: edges through centres, where the top-left
                     // rule decides.
                     p = p.map(|v| (v + HALF / 2).div_euclid(HALF) * HALF);
