@@ -500,6 +500,7 @@ impl HiddenSurface for Scanline {
             let band = &polys[..];
             let mut active: Vec<Active> = Vec::new();
             let (mut entering, mut merged): (Vec<Active>, Vec<Active>) = (Vec::new(), Vec::new());
+            let mut keys: Vec<u64> = Vec::new();
             // The polygons whose flag is on, with their winding numbers; crossings on this
             // row of polygons of more than three edges.
             let mut set: Vec<u32> = Vec::new();
@@ -524,20 +525,24 @@ impl HiddenSurface for Scanline {
                 if !bucket.is_empty() {
                     entering.clear();
                     entering.extend(bucket.iter().map(|e| Active::enter(e, y)));
-                    entering.sort_unstable_by_key(|a| a.x);
+                    // Sorted as keys (x, then position: |x| stays below 2^17 pixels for
+                    // coordinates within MAX_FIXED), not as records.
+                    keys.clear();
+                    keys.extend(entering.iter().enumerate().map(|(j, a)| {
+                        ((a.x.clamp(-(1 << 30), 1 << 30) + (1 << 30)) as u64) << 32 | j as u64
+                    }));
+                    keys.sort_unstable();
                     merged.clear();
-                    let (mut i, mut j) = (0, 0);
-                    while i < active.len() && j < entering.len() {
-                        if entering[j].x < active[i].x {
-                            merged.push(entering[j]);
-                            j += 1;
-                        } else {
+                    let mut i = 0;
+                    for &k in &keys {
+                        let e = entering[(k & 0xFFFF_FFFF) as usize];
+                        while i < active.len() && active[i].x <= e.x {
                             merged.push(active[i]);
                             i += 1;
                         }
+                        merged.push(e);
                     }
                     merged.extend_from_slice(&active[i..]);
-                    merged.extend_from_slice(&entering[j..]);
                     std::mem::swap(&mut active, &mut merged);
                 }
                 // The spans: between consecutive crossings, the polygons whose flag is on.
@@ -585,8 +590,16 @@ impl HiddenSurface for Scanline {
                     }
                     // Scanline coherence: the previous row's winner over the same set.
                     sorted.clear();
-                    sorted.extend_from_slice(&set);
-                    sorted.sort_unstable();
+                    for &q in &set {
+                        // Insertion: the set is small.
+                        let mut k = sorted.len();
+                        sorted.push(q);
+                        while k > 0 && sorted[k - 1] > q {
+                            sorted[k] = sorted[k - 1];
+                            k -= 1;
+                        }
+                        sorted[k] = q;
+                    }
                     while p < prev.len() && prev[p].x1 < sx0 {
                         p += 1;
                     }
@@ -594,7 +607,8 @@ impl HiddenSurface for Scanline {
                         .iter()
                         .take_while(|d| d.x0 <= sx1)
                         .find(|d| {
-                            prev_sets[d.set.0 as usize..(d.set.0 + d.set.1) as usize] == sorted[..]
+                            let s = &prev_sets[d.set.0 as usize..(d.set.0 + d.set.1) as usize];
+                            s.len() == sorted.len() && s.iter().zip(&sorted).all(|(a, b)| a == b)
                         })
                         .map(|d| d.winner);
                     let winner = match hint {
