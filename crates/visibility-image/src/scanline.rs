@@ -168,11 +168,12 @@ impl Active {
     fn enter(e: &Edge, y: u32) -> Self {
         let m = e.m0 + i64::from(y - e.y0) * e.step;
         let (q, r) = (m.div_euclid(e.den), m.rem_euclid(e.den));
+        let (sq, sr) = (e.step.div_euclid(e.den), e.step.rem_euclid(e.den));
         Self {
             x: q + i64::from(r != 0),
             r,
-            sq: e.step.div_euclid(e.den),
-            sr: e.step.rem_euclid(e.den),
+            sq,
+            sr,
             den: e.den,
             y1: e.y1,
             wind: e.wind as i8,
@@ -782,6 +783,13 @@ fn resolve_span(
         }
         last = Some(b);
         let tb = &band[b as usize];
+        // Most spans have no crossing: b proved nearest over the rest of the span.
+        if x < x1 && dominates(band, set, b, x, x1, y, c) {
+            if !fill_winner(band, set, b, x, x1, y, range, out, c) {
+                single = false;
+            }
+            break;
+        }
         // The first pixel after x where another plane may overtake b's: from the crossing
         // of the two lines along the scanline.
         let mut next = x1 + 1;
