@@ -386,16 +386,12 @@ fn whole_face(
     if plane.is_none() {
         return false;
     }
-    // The triangles' edges, as chains, cancel to the outline.
+    // The triangles' edges, as chains, cancel to the outline: every undirected edge's signed
+    // count (sorted, so O(k log k) for k edges) sums to zero.
     let mut count: Vec<(u32, u32, i32)> = Vec::with_capacity(3 * range.len() + verts.len());
     let mut add = |a: u32, b: u32, s: i32| {
-        if a == b {
-            return;
-        }
-        let (k, s) = if a < b { ((a, b), s) } else { ((b, a), -s) };
-        match count.iter_mut().find(|c| (c.0, c.1) == k) {
-            Some(c) => c.2 += s,
-            None => count.push((k.0, k.1, s)),
+        if a != b {
+            count.push(if a < b { (a, b, s) } else { (b, a, -s) });
         }
     };
     for t in range {
@@ -407,7 +403,11 @@ fn whole_face(
     for k in 0..verts.len() {
         add(verts[k], verts[(k + 1) % verts.len()], -1);
     }
-    if count.iter().any(|c| c.2 != 0) {
+    count.sort_unstable();
+    if count
+        .chunk_by(|p, q| (p.0, p.1) == (q.0, q.1))
+        .any(|run| run.iter().map(|c| c.2).sum::<i32>() != 0)
+    {
         return false;
     }
     pts.clear();
@@ -454,6 +454,9 @@ fn triangle_polygons(
         let q = view.clip_to_screen(c);
         [snap(q.x), snap(q.y)]
     }));
+    if pts.len() < 3 {
+        return;
+    }
     // The fan's pieces with area all wound alike: the polygon covers what they cover.
     let fan = |i: usize| [pts[0], pts[i], pts[i + 1]];
     let signs: Vec<i64> = (1..pts.len() - 1)
@@ -1076,6 +1079,54 @@ mod tests {
         assert!(r.report.get("many_edge_rows").unwrap() > 0, "{}", r.report);
         let z = zbuffer(&view);
         assert_eq!(r.visible.ids(), z.visible.ids());
+    }
+
+    #[test]
+    fn planes_within_rounding_of_each_other_pick_the_zbuffer_winner() {
+        // Pairs of overlapping triangles whose planes differ by a few ulp (the same plane
+        // through different, slightly moved vertices): which is nearer flips from pixel to
+        // pixel with the rounding of the evaluations, and each pixel must take the z-buffer's
+        // winner (the crossing estimate alone once picked the other one, on bunny_res3).
+        use raster_core::glam::{DVec3, Vec3};
+        use raster_core::{Camera, Material, Projection, SceneBuilder, Shot};
+        let mut rng = Rng(11);
+        let mut unit = || (rng.next() % 1_000_000) as f32 / 1_000_000.0;
+        for case in 0..12 {
+            let mut b = SceneBuilder::new();
+            let m = b.material(Material::default());
+            let (nx, ny) = (unit() - 0.5, unit() - 0.5);
+            let plane = |x: f32, y: f32| Vec3::new(x, y, -3.0 + nx * x + ny * y);
+            for _ in 0..2 {
+                let mut ids = [0u32; 3];
+                for (k, id) in ids.iter_mut().enumerate() {
+                    let a = k as f32 * 2.1 + unit() * 0.3;
+                    let r = 1.5 + unit() * 0.5;
+                    let p = plane(r * a.cos() + unit() * 0.1, r * a.sin() + unit() * 0.1);
+                    // A few ulp off the plane.
+                    *id = b.position(p + Vec3::new(0.0, 0.0, (unit() - 0.5) * 1e-6));
+                }
+                b.face(&ids, m);
+            }
+            let camera = Camera::new(
+                DVec3::new(0.3, 0.2, 1.0),
+                DVec3::new(0.0, 0.0, -3.0),
+                DVec3::Y,
+                Projection::Perspective { fovy_deg: 60.0 },
+                0.5,
+                20.0,
+            )
+            .unwrap();
+            let shot = Shot {
+                scene: b.build().unwrap(),
+                camera,
+                width: 96,
+                height: 96,
+            };
+            let view = shot.view().unwrap();
+            let z = zbuffer(&view);
+            let r = Scanline.render(&view);
+            assert_eq!(r.visible.ids(), z.visible.ids(), "case {case}");
+        }
     }
 
     #[test]
