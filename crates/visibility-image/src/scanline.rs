@@ -202,6 +202,8 @@ struct Tables {
     edges: Vec<Edge>,
     /// Faces of more than one triangle scanned whole.
     whole_faces: u64,
+    /// Edges in the edge table (after the chunks are gathered).
+    edge_count: u64,
 }
 
 impl Tables {
@@ -228,29 +230,18 @@ impl Tables {
             self.polys.push(Poly { face, key, plane });
         }
     }
-
-    /// Appends `other`'s polygons; its edges, renumbered, stay in their own list.
-    fn append(&mut self, mut other: Tables, edges: &mut Vec<Vec<Edge>>) {
-        let shift = self.polys.len() as u32;
-        for e in &mut other.edges {
-            e.poly += shift;
-        }
-        self.polys.append(&mut other.polys);
-        edges.push(other.edges);
-        self.whole_faces += other.whole_faces;
-    }
 }
 
 /// The edge table in scanline order: for each row `y`, `table[start[y]..start[y + 1]]` are
 /// the edges whose first row is `y`, and, where `y` begins a band of [`BAND`] rows, the edges
 /// that began above and are still active, so that each band starts on its own.
-fn edge_table(edges: &[Vec<Edge>], height: u32) -> (Vec<u32>, Vec<Edge>) {
+fn edge_table(edges: &[Edge], height: u32) -> (Vec<u32>, Vec<Edge>) {
     let rows = |e: &Edge| {
         let first_band_start = (e.y0 / BAND + 1) * BAND;
         std::iter::once(e.y0).chain((first_band_start..=e.y1).step_by(BAND as usize))
     };
     let mut start = vec![0u32; height as usize + 1];
-    for e in edges.iter().flatten() {
+    for e in edges {
         for y in rows(e) {
             start[y as usize + 1] += 1;
         }
@@ -260,7 +251,7 @@ fn edge_table(edges: &[Vec<Edge>], height: u32) -> (Vec<u32>, Vec<Edge>) {
     }
     let mut fill = start.clone();
     let mut table = vec![Edge::default(); start[height as usize] as usize];
-    for e in edges.iter().flatten() {
+    for e in edges {
         for y in rows(e) {
             table[fill[y as usize] as usize] = *e;
             fill[y as usize] += 1;
@@ -280,7 +271,7 @@ const FACE_CHUNK: usize = 4096;
 
 /// Builds the polygon and edge tables of `view` (see the module doc), in face order: the
 /// polygons, and the edges in lists of consecutive polygons.
-fn build_tables(view: &View<'_>) -> (Tables, Vec<Vec<Edge>>) {
+fn build_tables(view: &View<'_>) -> (Tables, Vec<ChunkEdges>) {
     let scene = view.scene();
     let tf = scene.triangle_faces();
     let tris = scene.triangles();
@@ -297,7 +288,7 @@ fn build_tables(view: &View<'_>) -> (Tables, Vec<Vec<Edge>>) {
     }
     let sv = view.screen_vertices();
     let h = view.height();
-    let chunks: Vec<Tables> = (0..n_faces.div_ceil(FACE_CHUNK))
+    let chunks: Vec<(Tables, ChunkEdges)> = (0..n_faces.div_ceil(FACE_CHUNK))
         .into_par_iter()
         .map(|ci| {
             let mut out = Tables::default();
@@ -322,15 +313,44 @@ fn build_tables(view: &View<'_>) -> (Tables, Vec<Vec<Edge>>) {
                     triangle_polygons(view, t, idx, &sv, &mut scratch, &mut pts, &mut out);
                 }
             }
-            out
+            let (start, table) = edge_table(&out.edges, h);
+            (
+                out,
+                ChunkEdges {
+                    offset: 0,
+                    start,
+                    table,
+                },
+            )
         })
         .collect();
     let mut all = Tables::default();
     let mut edges = Vec::with_capacity(chunks.len());
-    for c in chunks {
-        all.append(c, &mut edges);
+    for (t, mut e) in chunks {
+        e.offset = all.polys.len() as u32;
+        all.edge_count += t.edges.len() as u64;
+        all.polys.extend_from_slice(&t.polys);
+        all.whole_faces += t.whole_faces;
+        edges.push(e);
     }
     (all, edges)
+}
+
+/// The edge table of the polygons of one chunk of faces (see [`edge_table`]), their
+/// polygon indices counted from `offset` in the polygon table.
+#[derive(Debug)]
+struct ChunkEdges {
+    offset: u32,
+    start: Vec<u32>,
+    table: Vec<Edge>,
+}
+
+impl ChunkEdges {
+    /// The edges of row `y`.
+    #[inline]
+    fn row(&self, y: u32) -> &[Edge] {
+        &self.table[self.start[y as usize] as usize..self.start[y as usize + 1] as usize]
+    }
 }
 
 /// The common plane of the triangles in `range` with snapped area (None when none has one).
@@ -495,7 +515,6 @@ impl HiddenSurface for Scanline {
         let (w, h) = (view.width(), view.height());
         let (tables, edges) = build_tables(view);
         let polys = &tables.polys;
-        let (row_start, table) = edge_table(&edges, h);
         let range = view.nearness_range();
         let (visible, c) = render_face_bands(view, |_, out| {
             let mut c = Counts::default();
@@ -514,21 +533,16 @@ impl HiddenSurface for Scanline {
             let (mut prev_sets, mut cur_sets): (Vec<u32>, Vec<u32>) = (Vec::new(), Vec::new());
             let mut sorted: Vec<u32> = Vec::new();
             for y in y0..y_hi {
-                // The active edge list: finished edges leave, the rest is sorted by x again
-                // (insertion: it is nearly sorted), and this row's edges, sorted, are merged
-                // in.
-                for i in 1..active.len() {
-                    let mut j = i;
-                    while j > 0 && active[j - 1].x > active[j].x {
-                        active.swap(j - 1, j);
-                        j -= 1;
-                    }
+                // The active edge list (sorted by x): this row's edges, sorted, are merged in.
+                entering.clear();
+                for ch in &edges {
+                    entering.extend(ch.row(y).iter().map(|e| {
+                        let mut a = Active::enter(e, y);
+                        a.poly += ch.offset;
+                        a
+                    }));
                 }
-                let bucket =
-                    &table[row_start[y as usize] as usize..row_start[y as usize + 1] as usize];
-                if !bucket.is_empty() {
-                    entering.clear();
-                    entering.extend(bucket.iter().map(|e| Active::enter(e, y)));
+                if !entering.is_empty() {
                     // Sorted as keys (x, then position: |x| stays below 2^17 pixels for
                     // coordinates within MAX_FIXED), not as records.
                     keys.clear();
@@ -636,11 +650,24 @@ impl HiddenSurface for Scanline {
                 // scanned whole), step every edge to the next row.
                 c.many_edge_rows += many.iter().filter(|m| m.1 > 2).count() as u64;
                 many.clear();
-                active.retain_mut(|a| {
+                // Step every edge to the next row, drop those that end here, and sort the
+                // rest by x again (insertion: the order mostly holds), in one pass.
+                let mut n = 0;
+                for i in 0..active.len() {
+                    let mut a = active[i];
                     a.step();
-                    a.y1 > y
-                });
-                c.updates += active.len() as u64;
+                    if a.y1 > y {
+                        let mut j = n;
+                        while j > 0 && active[j - 1].x > a.x {
+                            active[j] = active[j - 1];
+                            j -= 1;
+                        }
+                        active[j] = a;
+                        n += 1;
+                    }
+                }
+                active.truncate(n);
+                c.updates += n as u64;
                 std::mem::swap(&mut prev, &mut cur);
                 std::mem::swap(&mut prev_sets, &mut cur_sets);
             }
@@ -649,7 +676,7 @@ impl HiddenSurface for Scanline {
         let mut report = Report::default();
         report.add("polygons", polys.len() as u64);
         report.add("whole_faces", tables.whole_faces);
-        report.add("edges", edges.iter().map(Vec::len).sum::<usize>() as u64);
+        report.add("edges", tables.edge_count);
         report.add("active_edge_updates", c.updates);
         report.add("spans", c.spans);
         report.add("depth_comparisons", c.comparisons);
