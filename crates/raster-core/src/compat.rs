@@ -9,6 +9,7 @@
 pub mod bands {
     pub use crate::method::bands::{
         BAND, BandOut, Bins, clamp_depth, render_bands, render_bands_of, render_face_bands,
+        render_face_bands_of,
     };
 }
 

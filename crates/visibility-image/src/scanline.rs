@@ -64,7 +64,7 @@ use raster_core::raster::snap;
 use raster_core::{ClipScratch, HiddenSurface, Rendered, Report, ScreenPlane, View};
 use rayon::prelude::*;
 
-use raster_core::bands::{BAND, BandOut, render_face_bands};
+use raster_core::bands::{BandOut, render_face_bands_of};
 
 /// The scanline method.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -265,6 +265,10 @@ fn edge_table(edges: &[Edge], height: u32) -> (Vec<u32>, Vec<Edge>) {
 fn area2(p: [[i64; 2]; 3]) -> i64 {
     (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[1][1] - p[0][1]) * (p[2][0] - p[0][0])
 }
+
+/// Rows per band, the unit of parallel work: each band enters the edges still active from
+/// above anew, so taller bands enter fewer edges twice and keep more rows of coherence.
+const BAND: u32 = 32;
 
 /// Faces per unit of parallel work when building the tables.
 const FACE_CHUNK: usize = 4096;
@@ -516,7 +520,7 @@ impl HiddenSurface for Scanline {
         let (tables, edges) = build_tables(view);
         let polys = &tables.polys;
         let range = view.nearness_range();
-        let (visible, c) = render_face_bands(view, |_, out| {
+        let (visible, c) = render_face_bands_of(view, BAND, |_, out| {
             let mut c = Counts::default();
             let y0 = out.y0;
             let y_hi = (y0 + BAND).min(h);

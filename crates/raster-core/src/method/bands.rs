@@ -125,6 +125,15 @@ pub fn render_face_bands<C: Send + Default + std::ops::AddAssign>(
     assemble(view, BAND, false, fill)
 }
 
+/// [`render_face_bands`] with bands of `rows` rows.
+pub fn render_face_bands_of<C: Send + Default + std::ops::AddAssign>(
+    view: &View<'_>,
+    rows: u32,
+    fill: impl Fn(usize, &mut BandOut<'_>) -> C + Sync,
+) -> (VisibleSet, C) {
+    assemble(view, rows, false, fill)
+}
+
 fn assemble<C: Send + Default + std::ops::AddAssign>(
     view: &View<'_>,
     rows: u32,

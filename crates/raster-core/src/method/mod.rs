@@ -14,6 +14,7 @@ pub(crate) mod visible;
 
 pub use bands::{
     BAND, BandOut, Bins, clamp_depth, render_bands, render_bands_of, render_face_bands,
+    render_face_bands_of,
 };
 pub use contract::{Domain, DomainError, HiddenSurface, Rendered, Report, Requirement};
 pub use lines::{
