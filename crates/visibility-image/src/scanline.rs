@@ -22,14 +22,16 @@
 //! - The edge table: every non-horizontal polygon edge with its rows (centres with `top.y <=
 //!   Y < bottom.y`), its x at its first row as a fixed-point numerator over a denominator,
 //!   the exact numerator step per row and its polygon, bucketed by first scanline (a counting
-//!   sort); the first row of each band of [`BAND`] rows also carries the edges still active
-//!   from above, so that bands are scanned independently, in parallel.
+//!   sort, one table per chunk of faces, built in parallel); the first row of each band of
+//!   [`BAND`] = 32 rows also carries the edges still active from above, so that bands are
+//!   scanned independently, in parallel.
 //! - The active edge list: the edges crossing the current scanline, each as the first pixel
 //!   whose centre is on or right of its crossing, kept as an exact integer quotient and
 //!   remainder and stepped from row to row by adding the step's quotient and remainder
 //!   (edge coherence: no division after an edge's first row, no rounding ever). It is kept
-//!   sorted by x: insertion sort of the stepped list (nearly sorted from row to row), then a
-//!   merge with the row's entering edges, sorted.
+//!   sorted by x: the pass that steps the edges and drops the finished ones re-sorts by
+//!   insertion (the order mostly holds from row to row), then the row's entering edges,
+//!   sorted, are merged in.
 //!
 //! Between consecutive crossings the span's polygon set (flags on) is constant. Depth is
 //! compared only where that set changes, at a span's first pixel, and where two planes cross
