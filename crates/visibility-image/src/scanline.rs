@@ -23,7 +23,7 @@
 //!   Y < bottom.y`), its x at its first row as a fixed-point numerator over a denominator,
 //!   the exact numerator step per row and its polygon, bucketed by first scanline (a counting
 //!   sort, one table per chunk of faces, built in parallel); the first row of each band of
-//!   [`BAND`] = 32 rows also carries the edges still active from above, so that bands are
+//!   32 rows (`BAND`) also carries the edges still active from above, so that bands are
 //!   scanned independently, in parallel.
 //! - The active edge list: the edges crossing the current scanline, each as the first pixel
 //!   whose centre is on or right of its crossing, kept as an exact integer quotient and
