@@ -320,6 +320,9 @@ fn build_tables(view: &View<'_>) -> (Tables, Vec<ChunkEdges>) {
                 }
             }
             let (start, table) = edge_table(&out.edges, h);
+            // Freed here, in parallel, once in the table.
+            out.edge_count = out.edges.len() as u64;
+            out.edges = Vec::new();
             (
                 out,
                 ChunkEdges {
@@ -334,7 +337,7 @@ fn build_tables(view: &View<'_>) -> (Tables, Vec<ChunkEdges>) {
     let mut edges = Vec::with_capacity(chunks.len());
     for (t, mut e) in chunks {
         e.offset = all.polys.len() as u32;
-        all.edge_count += t.edges.len() as u64;
+        all.edge_count += t.edge_count;
         all.polys.extend_from_slice(&t.polys);
         all.whole_faces += t.whole_faces;
         edges.push(e);
