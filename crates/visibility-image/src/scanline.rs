@@ -656,9 +656,12 @@ impl HiddenSurface for Scanline {
                     }
                 }
                 // Count the polygons with more than two edges on this row (concave ones
-                // scanned whole), step every edge to the next row.
+                // scanned whole). Every closed outline's windings sum to zero along a row, so
+                // the set is empty here; cleared all the same, so nothing carries over.
                 c.many_edge_rows += many.iter().filter(|m| m.1 > 2).count() as u64;
                 many.clear();
+                set.clear();
+                wind.clear();
                 // Step every edge to the next row, drop those that end here, and sort the
                 // rest by x again (insertion: the order mostly holds), in one pass.
                 let mut n = 0;
