@@ -28,7 +28,9 @@ pub mod shade;
 pub mod spectrum;
 
 pub use model::{LocalModel, ModelOptions, Needs, SpecularModel, TermCounts, specular_power};
-pub use shade::{Interpolation, ShadeOptions, Shaded, Shader, Shading, scanline_interpolate};
+pub use shade::{
+    Interpolation, ShadeOptions, Shaded, Shader, Shading, scanline_interpolate, scanline_span,
+};
 pub use spectrum::{SampleCountError, SpectralBasis, Spectrum};
 
 /// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),

@@ -9,7 +9,12 @@
 //! the edges and then along each span computes), and over a polygon of more vertices along
 //! the edges that cross the pixel's scanline and then along the span between the two
 //! crossings around the pixel ([`scanline_interpolate`], which depends on how the polygon
-//! lies in the image: the seed's known weakness), or, as an option, perspective-correct
+//! lies in the image: the seed's known weakness). Along a span this is computed
+//! incrementally (Gouraud's and Phong's constant increment per pixel, [`scanline_span`]): the
+//! closed form at the span's first pixel, then one addition per pixel, within (k + 8) u V of
+//! the closed form at the k-th pixel ([`Interpolation::ScreenClosed`] is the closed form at
+//! every pixel; a span's first pixel is not stepped down the edges from the row above). Or,
+//! as an option, perspective-correct
 //! over the triangles of the shared triangulation. Faces that cross the plane of the eye
 //! (in a perspective view) are interpolated perspective-correctly whatever the option, on
 //! all their triangles alike (their vertices have no projection). The shaded point of a pixel is the exact point of its face under the pixel
@@ -47,9 +52,13 @@ pub enum Shading {
 /// How attributes are interpolated across a face.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Interpolation {
-    /// Linearly in the image, over polygons by scanlines (the seed's).
+    /// Linearly in the image, over polygons by scanlines (the seed's), incrementally along
+    /// each span: the value at a span's first pixel, then one constant increment per pixel.
     #[default]
     Screen,
+    /// The same interpolation with every pixel by its closed form (the reference the
+    /// incremental spans are tested and timed against).
+    ScreenClosed,
     /// Perspective-correct, over the triangles of the shared triangulation.
     Perspective,
 }
@@ -126,6 +135,20 @@ struct Tri {
     edge_on: Option<DVec3>,
 }
 
+/// An incremental span of [`Interpolation::Screen`]: its triangle (or its polygon face,
+/// with the top bit set), the row and the pixel it last shaded, the value there, its
+/// increment per pixel, and the last pixel-centre x the span reaches (the crossing of the
+/// polygon edge that ends it).
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    key: u32,
+    row: u32,
+    x: u32,
+    value: Vec3,
+    step: Vec3,
+    end: f64,
+}
+
 /// Per visible polygon face (more than three vertices) under screen interpolation.
 #[derive(Debug, Clone)]
 struct Poly {
@@ -190,6 +213,8 @@ impl Shader {
         let scene = view.scene();
         let mut image = Buffer::new(w, h, [0.0f32; 3]);
         let band = (BAND * w) as usize;
+        // Pixels of Gouraud and Phong shading found by one increment along their span.
+        let mut span_steps = 0u64;
         let (pixels, counts) = match self.options.shading {
             Shading::Flat => {
                 // One evaluation per visible face.
@@ -249,16 +274,20 @@ impl Shader {
                 let (hx, hy) = view.camera().half_extent(f64::from(w) / f64::from(h));
                 let (ax, ay) = (2.0 * hx / f64::from(w), -2.0 * hy / f64::from(h));
                 let persp = view.camera().is_perspective();
-                let (pixels, pc) = image
+                let incremental = self.options.interpolation == Interpolation::Screen;
+                let (pixels, pc, pc_steps) = image
                     .as_mut_slice()
                     .par_chunks_mut(band)
                     .enumerate()
                     .map(|(b, out)| {
                         let mut tc = TermCounts::default();
                         let mut n = 0u64;
+                        let mut span: Option<Span> = None;
+                        let mut steps = 0u64;
                         for (i, px) in out.iter_mut().enumerate() {
                             let t = tri_ids[b * band + i];
                             if t == NO_TRIANGLE {
+                                span = None;
                                 continue;
                             }
                             n += 1;
@@ -294,8 +323,55 @@ impl Shader {
                                     + corners[1] * b1 as f32
                                     + corners[2] * b2 as f32
                             };
+                            // The span's first pixel by the closed form, with the increment
+                            // per pixel and the last centre x the span reaches.
+                            let first = |corners: &[Vec3; 3], vertices: Option<&Vec<[f32; 3]>>| {
+                                if let (Some(pp), Some(vals)) = (poly, vertices) {
+                                    let c = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+                                    let (v, d, end) = scanline_span(&pp.screen, vals, c);
+                                    return (Vec3::from(v), Vec3::from(d), end);
+                                }
+                                let [s1, s2] = td.screen.expect("screen planes");
+                                let (a1, a2) = (s1.a as f32, s2.a as f32);
+                                let step =
+                                    (corners[1] - corners[0]) * a1 + (corners[2] - corners[0]) * a2;
+                                (interp(corners, None), step, f64::INFINITY)
+                            };
+                            let stepped = incremental
+                                && td.edge_on.is_none()
+                                && (td.screen.is_some() || poly.is_some());
+                            let mut value =
+                                |corners: &[Vec3; 3], vertices: Option<&Vec<[f32; 3]>>| {
+                                    if !stepped {
+                                        span = None;
+                                        return interp(corners, vertices);
+                                    }
+                                    // A polygon face's span runs over all its triangles.
+                                    let key = td.polygon.map_or(t, |i| i | 1 << 31);
+                                    if let Some(sp) = span.as_mut()
+                                        && sp.key == key
+                                        && sp.row == y
+                                        && sp.x + 1 == x
+                                        && f64::from(x) + 0.5 <= sp.end
+                                    {
+                                        sp.x = x;
+                                        sp.value += sp.step;
+                                        steps += 1;
+                                        return sp.value;
+                                    }
+                                    let (v, step, end) = first(corners, vertices);
+                                    span = Some(Span {
+                                        key,
+                                        row: y,
+                                        x,
+                                        value: v,
+                                        step,
+                                        end,
+                                    });
+                                    v
+                                };
                             *px = if phong {
-                                let nrm = interp(&td.normals, poly.map(|p| &p.normals))
+                                let nrm = value(&td.normals, poly.map(|p| &p.normals))
                                     .as_dvec3()
                                     .normalize_or_zero();
                                 let v = if persp {
@@ -307,20 +383,22 @@ impl Shader {
                                     .evaluate_rgb(td.material, p, nrm, v, &mut tc)
                                     .to_array()
                             } else {
-                                interp(&td.colours, poly.map(|p| &p.colours)).to_array()
+                                value(&td.colours, poly.map(|p| &p.colours)).to_array()
                             };
                         }
-                        (n, tc)
+                        (n, tc, steps)
                     })
                     .reduce(
-                        || (0, TermCounts::default()),
+                        || (0, TermCounts::default(), 0),
                         |mut a, b| {
                             a.0 += b.0;
                             a.1.add(&b.1);
+                            a.2 += b.2;
                             a
                         },
                     );
                 counts.add(&pc);
+                span_steps = pc_steps;
 
                 (pixels, counts)
             }
@@ -337,6 +415,7 @@ impl Shader {
             u64::from(self.model.needs().specular || !self.options.model.skip_unneeded),
         );
         report.add("samples", self.model.basis().samples() as u64);
+        report.add("span_steps", span_steps);
         Shaded { image, report }
     }
 
@@ -409,7 +488,10 @@ impl Shader {
             slot[t as usize] = i as u32;
         }
         let gouraud = self.options.shading == Shading::Gouraud;
-        let screen = self.options.interpolation == Interpolation::Screen;
+        let screen = matches!(
+            self.options.interpolation,
+            Interpolation::Screen | Interpolation::ScreenClosed
+        );
         let vp = view.view_positions();
         // A vertex projects when it lies in front of the eye (any vertex does in an
         // orthographic view); a face is interpolated in screen space only when all of its
@@ -598,14 +680,34 @@ fn marked(n: usize, ids: &[u32]) -> Vec<u32> {
         .collect()
 }
 
-/// The seed's interpolation of per-vertex `values` over a polygon (`points` in pixel
-/// coordinates) at `p`: the values are interpolated along each edge that crosses the
-/// scanline through `p`, then along the span between the crossings left and right of `p`
-/// (Gouraud 1971; what incremental interpolation computes, written out). Over a triangle
-/// this is linear interpolation in the image; over other polygons it depends on how the
-/// polygon lies in the image. Outside the polygon the nearest crossing's value is used.
+/// [`scanline_interpolate`] at `p` with what incremental interpolation along the span needs:
+/// the value, its increment per pixel along the span (0 where `p` is on no span: outside the
+/// polygon, or a span of zero length), and the x of the span's right end (`p.x` where there
+/// is no span).
 #[must_use]
-pub fn scanline_interpolate(points: &[DVec2], values: &[[f32; 3]], p: DVec2) -> [f32; 3] {
+pub fn scanline_span(points: &[DVec2], values: &[[f32; 3]], p: DVec2) -> ([f32; 3], [f32; 3], f64) {
+    match span_ends(points, values, p) {
+        (Some((xl, vl)), Some((xr, vr))) if xr > xl => {
+            let t = ((p.x - xl) / (xr - xl)) as f32;
+            let per = (1.0 / (xr - xl)) as f32;
+            (
+                [0, 1, 2].map(|k| vl[k] + (vr[k] - vl[k]) * t),
+                [0, 1, 2].map(|k| (vr[k] - vl[k]) * per),
+                xr,
+            )
+        }
+        _ => (scanline_interpolate(points, values, p), [0.0; 3], p.x),
+    }
+}
+
+/// The crossings of the scanline through `p` with `points`' edges nearest left and right of
+/// `p` (inclusive), with the values interpolated along those edges.
+#[allow(clippy::type_complexity)]
+fn span_ends(
+    points: &[DVec2],
+    values: &[[f32; 3]],
+    p: DVec2,
+) -> (Option<(f64, [f32; 3])>, Option<(f64, [f32; 3])>) {
     let n = points.len();
     let mut left: Option<(f64, [f32; 3])> = None;
     let mut right: Option<(f64, [f32; 3])> = None;
@@ -626,7 +728,19 @@ pub fn scanline_interpolate(points: &[DVec2], values: &[[f32; 3]], p: DVec2) -> 
             right = Some((x, v));
         }
     }
-    match (left, right) {
+    (left, right)
+}
+
+/// The seed's interpolation of per-vertex `values` over a polygon (`points` in pixel
+/// coordinates) at `p`: the values are interpolated along each edge that crosses the
+/// scanline through `p`, then along the span between the crossings left and right of `p`
+/// (Gouraud 1971; what incremental interpolation computes, written out). Over a triangle
+/// this is linear interpolation in the image; over other polygons it depends on how the
+/// polygon lies in the image. Outside the polygon the nearest crossing's value is used.
+#[must_use]
+pub fn scanline_interpolate(points: &[DVec2], values: &[[f32; 3]], p: DVec2) -> [f32; 3] {
+    let n = points.len();
+    match span_ends(points, values, p) {
         (Some((xl, vl)), Some((xr, vr))) => {
             if xr > xl {
                 let t = ((p.x - xl) / (xr - xl)) as f32;

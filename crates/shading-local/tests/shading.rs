@@ -788,3 +788,88 @@ fn gouraud_over_a_rectangle_is_bilinear_in_its_corners() {
     }
     assert_eq!(checked, 45 * 30);
 }
+
+/// Incremental interpolation along spans ([`Interpolation::Screen`]) is the closed form
+/// ([`Interpolation::ScreenClosed`]) within rounding, on triangles and on polygon faces (the
+/// Cornell box's quads, Spot's). The bound: a span's k-th pixel adds k increments to the
+/// closed form at its first pixel; each addition rounds by at most u |value| (u = 2^-24),
+/// and the increment, computed in f32 from the corners, is off by at most 4 u of the range
+/// of the corner values R over the span (k |increment| is within R), so the k-th pixel
+/// differs from its closed form by at most (k + 4 k u + 8) u V with V the largest corner
+/// magnitude and R <= 2 V, k at most the image width. For Phong the difference is in the
+/// interpolated normal (the same bound, V = 1, before normalising a vector of length at
+/// least cos(max corner angle)), and the model's colour changes by at most (I + 2 n I) per
+/// unit change of a unit normal for lights of total intensity I and exponent n.
+#[test]
+fn incremental_spans_are_the_closed_form_within_rounding() {
+    let u = f64::from(f32::EPSILON) / 2.0;
+    for (name, shot) in [
+        ("cornell_box", testkit::scenes::cornell_box(96, 96)),
+        ("spot", testkit::scenes::embedded("spot", 96, 96).unwrap()),
+        (
+            "platonic",
+            testkit::scenes::embedded("platonic_solids", 96, 64).unwrap(),
+        ),
+    ] {
+        let view = shot.view().unwrap();
+        let vis = ZBuffer::default().render(&view).visible;
+        let k = f64::from(view.width());
+        for shading in [Shading::Gouraud, Shading::Phong] {
+            let run = |interpolation| {
+                Shader::new(
+                    &shot.scene,
+                    ShadeOptions {
+                        shading,
+                        interpolation,
+                        ..ShadeOptions::default()
+                    },
+                )
+                .unwrap()
+                .shade(&view, &vis)
+            };
+            let (inc, closed) = (run(Interpolation::Screen), run(Interpolation::ScreenClosed));
+            // Most pixels are one increment from their left neighbour where faces are large
+            // (the Cornell box); on meshes of small faces, still many.
+            let steps = inc.report.get("span_steps").unwrap();
+            let least = if name == "cornell_box" { 9 } else { 3 };
+            assert!(
+                steps * 10 > vis.covered() * least,
+                "{name} {shading:?}: {}",
+                inc.report
+            );
+            assert_eq!(closed.report.get("span_steps"), Some(0));
+            let (a, b) = (inc.image.as_slice(), closed.image.as_slice());
+            let v_max = b.iter().flatten().fold(0f32, |m, &c| m.max(c.abs())) as f64;
+            let lights: f64 = shot
+                .scene
+                .lights()
+                .iter()
+                .map(|l| match l {
+                    Light::Point { intensity, .. } | Light::Directional { intensity, .. } => {
+                        f64::from(intensity.max_element())
+                    }
+                })
+                .sum();
+            let ns = shot
+                .scene
+                .materials()
+                .iter()
+                .map(|m| f64::from(m.ns))
+                .fold(0.0, f64::max);
+            let per_unit = match shading {
+                Shading::Phong => 8.0 * (lights + 2.0 * ns * lights),
+                _ => 2.0 * v_max.max(1.0),
+            };
+            let bound = (k + 4.0 * k * u + 8.0) * u * per_unit;
+            let worst = a
+                .iter()
+                .zip(b)
+                .flat_map(|(p, q)| (0..3).map(move |c| f64::from((p[c] - q[c]).abs())))
+                .fold(0.0, f64::max);
+            assert!(
+                worst <= bound,
+                "{name} {shading:?}: worst {worst:e} against the bound {bound:e}"
+            );
+        }
+    }
+}

@@ -238,8 +238,10 @@ pub enum NormalsArg {
 /// `--interpolation`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum InterpolationArg {
-    /// Linear in the image; over polygons by scanlines.
+    /// Linear in the image; over polygons by scanlines; incrementally along each span.
     Screen,
+    /// The same, every pixel by its closed form.
+    ScreenClosed,
     /// Perspective-correct over triangles.
     Perspective,
 }
@@ -273,6 +275,7 @@ impl RenderArgs {
             crease: self.crease,
             interpolation: match self.interpolation {
                 InterpolationArg::Screen => shading_local::Interpolation::Screen,
+                InterpolationArg::ScreenClosed => shading_local::Interpolation::ScreenClosed,
                 InterpolationArg::Perspective => shading_local::Interpolation::Perspective,
             },
             samples: self.spectral,
