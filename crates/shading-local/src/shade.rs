@@ -298,15 +298,19 @@ impl Shader {
                             let td = &tris[slot[t as usize] as usize];
                             // The exact point under the centre, in view space (Phong, and
                             // perspective-correct interpolation).
-                            let depth = view.nearness_to_depth(td.nearness.at_centre(x, y));
                             let q = DVec2::new(
                                 (f64::from(x) + 0.5) * ax - hx,
                                 (f64::from(y) + 0.5) * ay + hy,
                             );
-                            let p = match td.edge_on {
-                                Some(v0) => v0,
-                                None if persp => DVec3::new(q.x * depth, q.y * depth, -depth),
-                                None => DVec3::new(q.x, q.y, -depth),
+                            // Only Phong and the perspective-correct barycentrics need it
+                            // (Gouraud's incremental spans never do).
+                            let point = || {
+                                let depth = view.nearness_to_depth(td.nearness.at_centre(x, y));
+                                match td.edge_on {
+                                    Some(v0) => v0,
+                                    None if persp => DVec3::new(q.x * depth, q.y * depth, -depth),
+                                    None => DVec3::new(q.x, q.y, -depth),
+                                }
                             };
                             let poly = td.polygon.map(|i| &polys[i as usize]);
                             let interp = |corners: &[Vec3; 3], vertices: Option<&Vec<[f32; 3]>>| {
@@ -316,7 +320,10 @@ impl Shader {
                                 }
                                 let (b1, b2) = match td.screen {
                                     Some([s1, s2]) => (s1.at_centre(x, y), s2.at_centre(x, y)),
-                                    None => (td.g1.dot(p) + td.h1, td.g2.dot(p) + td.h2),
+                                    None => {
+                                        let p = point();
+                                        (td.g1.dot(p) + td.h1, td.g2.dot(p) + td.h2)
+                                    }
                                 };
                                 let b0 = 1.0 - b1 - b2;
                                 corners[0] * b0 as f32
@@ -380,7 +387,7 @@ impl Shader {
                                     DVec3::Z
                                 };
                                 model
-                                    .evaluate_rgb(td.material, p, nrm, v, &mut tc)
+                                    .evaluate_rgb(td.material, point(), nrm, v, &mut tc)
                                     .to_array()
                             } else {
                                 value(&td.colours, poly.map(|p| &p.colours)).to_array()
