@@ -350,35 +350,7 @@ fn behind_everywhere(q: &Piece, p: &Piece, lo: I64Vec2, hi: I64Vec2) -> bool {
 /// The part of the box `lo..hi` (fine grid) where `a x + b y + c >= 0`, `(x, y)` in pixels:
 /// the box cut by the line in f64, its crossings rounded to the fine grid.
 fn half_plane(a: f64, b: f64, c: f64, lo: I64Vec2, hi: I64Vec2) -> Region {
-    let f = |p: glam::DVec2| a * p.x + b * p.y + c;
-    let corners = [
-        I64Vec2::new(lo.x, lo.y),
-        I64Vec2::new(hi.x, lo.y),
-        I64Vec2::new(hi.x, hi.y),
-        I64Vec2::new(lo.x, hi.y),
-    ];
-    let mut out = Vec::with_capacity(6);
-    for i in 0..4 {
-        let (p, q) = (corners[i], corners[(i + 1) % 4]);
-        let (pp, qq) = (unfine(p), unfine(q));
-        let (fp, fq) = (f(pp), f(qq));
-        if fp >= 0.0 {
-            out.push(p);
-        }
-        if (fp >= 0.0) != (fq >= 0.0) {
-            let t = fp / (fp - fq);
-            let x = pp + (qq - pp) * t;
-            out.push(I64Vec2::new(
-                (x.x * FINE_ONE as f64).round() as i64,
-                (x.y * FINE_ONE as f64).round() as i64,
-            ));
-        }
-    }
-    out.dedup();
-    if out.len() >= 2 && out.first() == out.last() {
-        out.pop();
-    }
-    Region::from_contour(out)
+    Region::half_plane_on(a, b, c, lo, hi, FINE_BITS)
 }
 
 /// Heap entry: nearest first, then the smaller rank, then the older piece.

@@ -26,7 +26,7 @@ use i_overlay::core::overlay::Overlay;
 use i_overlay::core::overlay_rule::OverlayRule;
 use i_overlay::i_float::int::point::IntPoint;
 
-use crate::raster::fixed::{MAX_FIXED, SUBPIXEL_BITS, snap_point, unsnap};
+use crate::raster::fixed::{MAX_FIXED, SUBPIXEL_BITS};
 
 /// The largest coordinate magnitude (exclusive) of the `wide_` operations (64-bit engine).
 pub const WIDE_LIMIT: i64 = 1 << 60;
@@ -102,6 +102,24 @@ impl Region {
     /// crossings snapped to the grid), for splitting regions along a line.
     #[must_use]
     pub fn half_plane(a: f64, b: f64, c: f64, lo: I64Vec2, hi: I64Vec2) -> Region {
+        Self::half_plane_on(a, b, c, lo, hi, 0)
+    }
+
+    /// [`Region::half_plane`] on a grid `extra_bits` finer than the rasterizer's
+    /// (`2^(SUBPIXEL_BITS + extra_bits)` steps per pixel), `lo..hi` on that grid; crossings
+    /// rounded to it.
+    #[must_use]
+    pub fn half_plane_on(
+        a: f64,
+        b: f64,
+        c: f64,
+        lo: I64Vec2,
+        hi: I64Vec2,
+        extra_bits: u32,
+    ) -> Region {
+        // A power of two: scaling by it is exact.
+        let one = (1i64 << (SUBPIXEL_BITS + extra_bits)) as f64;
+        let to_px = |p: I64Vec2| glam::DVec2::new(p.x as f64, p.y as f64) / one;
         let f = |p: glam::DVec2| a * p.x + b * p.y + c;
         let corners = [
             I64Vec2::new(lo.x, lo.y),
@@ -112,14 +130,18 @@ impl Region {
         let mut out = Vec::with_capacity(6);
         for i in 0..4 {
             let (p, q) = (corners[i], corners[(i + 1) % 4]);
-            let (pp, qq) = (unsnap(p), unsnap(q));
+            let (pp, qq) = (to_px(p), to_px(q));
             let (fp, fq) = (f(pp), f(qq));
             if fp >= 0.0 {
                 out.push(p);
             }
             if (fp >= 0.0) != (fq >= 0.0) {
                 let t = fp / (fp - fq);
-                out.push(snap_point(pp + (qq - pp) * t));
+                let x = pp + (qq - pp) * t;
+                out.push(I64Vec2::new(
+                    (x.x * one).round() as i64,
+                    (x.y * one).round() as i64,
+                ));
             }
         }
         out.dedup();
