@@ -536,3 +536,66 @@ fn facing_angle_misjudges_the_edge_of_a_wide_view_and_belongs_to_backface_remova
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+/// `--method warnock --antialias 2`: the image is the library's antialiased image of the
+/// same view (every pixel), it differs from the aliased render only where edges pass, and the
+/// flag is refused for other methods and for levels outside 1 to 4.
+#[test]
+fn render_antialiases_by_warnock_below_the_pixel() {
+    let dir = tempfile::tempdir().unwrap();
+    let (aa, plain) = (dir.path().join("aa.png"), dir.path().join("plain.png"));
+    for (p, extra) in [(&aa, &["--antialias", "2"][..]), (&plain, &[][..])] {
+        let mut args = vec![
+            "render",
+            "cornell_box",
+            "--width",
+            "64",
+            "--height",
+            "48",
+            "--method",
+            "warnock",
+            "-o",
+            p.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = xtask(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let mut shot = testkit::scenes::cornell_box(64, 48);
+    (shot.width, shot.height) = (64, 48);
+    let view = shot.view().unwrap();
+    let shader =
+        shading_local::Shader::new(&shot.scene, shading_local::ShadeOptions::default()).unwrap();
+    let (want, _) =
+        visibility_image::Warnock::antialias(&view, 2, |v, vis| shader.shade(v, vis).image)
+            .unwrap();
+    assert_png_is(&aa, &want);
+    let (a, p) = (
+        raster_io::read_png_rgb8(&aa).unwrap(),
+        raster_io::read_png_rgb8(&plain).unwrap(),
+    );
+    let differ = a
+        .as_slice()
+        .iter()
+        .zip(p.as_slice())
+        .filter(|(x, y)| x != y)
+        .count();
+    assert!(
+        differ > 50 && differ < 64 * 48 / 2,
+        "{differ} pixels differ"
+    );
+    for (args, why) in [
+        (&["--antialias", "2"][..], "use --method warnock"),
+        (
+            &["--method", "warnock", "--antialias", "0"][..],
+            "level of 1 to 4",
+        ),
+    ] {
+        let mut all = vec!["render", "cornell_box", "--width", "16", "--height", "16"];
+        all.extend_from_slice(args);
+        let o = xtask(&all);
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(why), "{err}");
+    }
+}

@@ -24,6 +24,12 @@
 //! With `subpixel` levels, [`Warnock::coverage`] also runs the subdivision on a grid
 //! `2^subpixel` times finer and reports, per pixel, the fraction of the finer centres that
 //! see the pixel's own face: the coverage an antialiased image would weight it by.
+//! [`Warnock::antialias`] makes that image, the seed's antialiasing by subdivision below the
+//! pixel: the subdivision carried on to `2^level` times finer (only areas still complex at
+//! pixel size divide further; simple ones are drawn whole), the finer visible set shaded,
+//! and each pixel the mean of its sub-pixels, so every face it sees is weighted by the
+//! fraction of sub-pixel centres it covers (within `5 / (8 * 2^level)` of its exact area
+//! where one edge crosses the pixel, tested against polygon clipping).
 
 use raster_core::{
     BACKGROUND, Buffer, Framebuffer, HiddenSurface, RasterTriangle, RectCover, Rendered, Report,
@@ -287,6 +293,58 @@ impl Warnock {
     }
 }
 
+/// The finest sub-pixel level [`Warnock::antialias`] takes (16 x 16 samples a pixel).
+pub const MAX_ANTIALIAS_LEVEL: u32 = 4;
+
+impl Warnock {
+    /// An antialiased image of `view` by subdivision below the pixel: Warnock's subdivision
+    /// run on the grid `2^level` times finer (areas still complex at pixel size go on
+    /// dividing down to the sub-pixel level, simple ones are drawn whole), the finer visible
+    /// set shaded by `shade`, and each pixel the mean of its `4^level` sub-pixels: every
+    /// visible face weighted by the fraction of the pixel's sub-pixel centres it covers,
+    /// within `5 / (8 * 2^level)` of the exact area where one edge crosses the pixel (the
+    /// coverage test). None for a level of 0 or above [`MAX_ANTIALIAS_LEVEL`], or when the
+    /// finer image would pass the size caps. Cost: the subdivision of the finer image, about
+    /// `2^level` times the areas along the edges, plus `4^level` shadings per pixel.
+    #[must_use]
+    pub fn antialias(
+        view: &View<'_>,
+        level: u32,
+        shade: impl Fn(&View<'_>, &raster_core::VisibleSet) -> Buffer<[f32; 3]>,
+    ) -> Option<(Buffer<[f32; 3]>, Report)> {
+        if level == 0 || level > MAX_ANTIALIAS_LEVEL {
+            return None;
+        }
+        let s = 1u32 << level;
+        let (w, h) = (view.width(), view.height());
+        let fine_view = View::new(
+            view.scene(),
+            view.camera(),
+            w.checked_mul(s)?,
+            h.checked_mul(s)?,
+        )
+        .ok()?;
+        let fine = Warnock::default().render(&fine_view);
+        let img = shade(&fine_view, &fine.visible);
+        let n = (s * s) as f32;
+        let out = Buffer::par_from_fn(w, h, |x, y| {
+            let mut sum = [0.0f32; 3];
+            for fy in 0..s {
+                for fx in 0..s {
+                    let c = img.get(x * s + fx, y * s + fy);
+                    for k in 0..3 {
+                        sum[k] += c[k];
+                    }
+                }
+            }
+            sum.map(|v| v / n)
+        });
+        let mut report = fine.report;
+        report.add("antialias_level", u64::from(level));
+        Some((out, report))
+    }
+}
+
 impl HiddenSurface for Warnock {
     fn name(&self) -> &'static str {
         "warnock"
@@ -493,5 +551,78 @@ mod tests {
             }
         }
         assert!(inside > 20 && edge > 20, "{inside} inside, {edge} at edges");
+    }
+
+    /// The antialiased image of a white triangle on black is its coverage: at every level,
+    /// each pixel within the sampling bound of the exact area (as `coverage` is), exactly 1
+    /// inside and 0 outside; out-of-range levels are refused.
+    #[test]
+    fn antialiasing_weights_each_face_by_the_area_it_covers() {
+        use glam::{DVec2, DVec3, Vec3};
+        let tri = [
+            DVec2::new(2.3, 1.7),
+            DVec2::new(13.6, 5.2),
+            DVec2::new(5.1, 14.4),
+        ];
+        let mut b = raster_core::SceneBuilder::new();
+        let m = b.material(raster_core::Material::default());
+        let v = tri.map(|p| b.position(Vec3::new((p.x - 8.0) as f32, (8.0 - p.y) as f32, -5.0)));
+        b.face(&v, m);
+        let shot = raster_core::Shot {
+            scene: b.build().unwrap(),
+            camera: raster_core::Camera::new(
+                DVec3::ZERO,
+                DVec3::NEG_Z,
+                DVec3::Y,
+                raster_core::Projection::Orthographic { height: 16.0 },
+                0.1,
+                100.0,
+            )
+            .unwrap(),
+            width: 16,
+            height: 16,
+        };
+        let view = shot.view().unwrap();
+        let white = |v: &View<'_>, vis: &raster_core::VisibleSet| {
+            Buffer::par_from_fn(v.width(), v.height(), |x, y| {
+                if vis.ids().get(x, y) == BACKGROUND {
+                    [0.0; 3]
+                } else {
+                    [1.0; 3]
+                }
+            })
+        };
+        assert!(Warnock::antialias(&view, 0, white).is_none());
+        assert!(Warnock::antialias(&view, MAX_ANTIALIAS_LEVEL + 1, white).is_none());
+        for level in 1..=3u32 {
+            let s = f64::from(1u32 << level);
+            let (img, report) = Warnock::antialias(&view, level, white).unwrap();
+            assert_eq!(report.get("antialias_level"), Some(u64::from(level)));
+            let mut partial = 0;
+            for y in 0..16u32 {
+                for x in 0..16u32 {
+                    let c = f64::from(img.get(x, y)[0]);
+                    let exact = area_in_pixel(&tri, f64::from(x), f64::from(y));
+                    let k = (0..3)
+                        .filter(|&i| {
+                            let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                            let thin = [a, b, b + (b - a).perp() * 1e-9, a + (b - a).perp() * 1e-9];
+                            area_in_pixel(&thin, f64::from(x), f64::from(y)) > 0.0
+                        })
+                        .count();
+                    let bound = match k {
+                        0 => 0.0,
+                        1 => 5.0 / (8.0 * s),
+                        _ => k as f64 * (2.0 * s - 1.0) / (s * s),
+                    };
+                    assert!(
+                        (c - exact).abs() <= bound + 1e-6,
+                        "level {level} ({x}, {y}): {c} against {exact}, {k} edges"
+                    );
+                    partial += usize::from(c > 0.0 && c < 1.0);
+                }
+            }
+            assert!(partial > 20, "level {level}: {partial} partial pixels");
+        }
     }
 }

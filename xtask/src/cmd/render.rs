@@ -60,6 +60,11 @@ pub struct RenderArgs {
     /// (`--method obuffer` only: its lists hold every surface along each ray).
     #[arg(long)]
     transparency: bool,
+    /// Antialias by Warnock's subdivision below the pixel, down to 2^LEVEL x 2^LEVEL
+    /// sub-pixels (1 to 4; `--method warnock` only): each visible face weighted by the part
+    /// of the pixel it covers. PNG or linear EXR.
+    #[arg(long, value_name = "LEVEL")]
+    antialias: Option<u32>,
     /// Back-face removal's test (`--method convex-backface` only): the plane test at the eye
     /// (exact), or the lecture's angle test with the camera's one view direction (wrong for
     /// slanted faces near the edges of a wide perspective view; the report counts the faces
@@ -788,7 +793,18 @@ fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
     });
     let out = output_path(a, &s.name, "png")?;
     let shade_start = Instant::now();
-    let shaded = if a.transparency {
+    let shaded = if let Some(level) = a.antialias {
+        let (image, report) =
+            visibility_image::Warnock::antialias(&view, level, |v, vis| shader.shade(v, vis).image)
+                .with_context(|| {
+                    format!(
+                        "--antialias {level}: the image {}x{} times 2^{level} passes the size caps",
+                        view.width(),
+                        view.height()
+                    )
+                })?;
+        shading_local::Shaded { image, report }
+    } else if a.transparency {
         let lists =
             visibility_image::OBufferLists::build(&view, visibility_image::obuffer::DEFAULT_CAP)?;
         let layers: Vec<raster_core::VisibleSet> = (0..lists.depth_complexity())
@@ -838,6 +854,21 @@ fn check_surface_args(a: &RenderArgs) -> Result<()> {
         anyhow::ensure!(
             a.method == Method::OBuffer,
             "--transparency composites the O-buffer's lists: use --method obuffer"
+        );
+    }
+    if let Some(level) = a.antialias {
+        anyhow::ensure!(
+            a.method == Method::Warnock,
+            "--antialias subdivides Warnock's areas below the pixel: use --method warnock"
+        );
+        anyhow::ensure!(
+            (1..=visibility_image::warnock::MAX_ANTIALIAS_LEVEL).contains(&level),
+            "--antialias takes a level of 1 to {}, not {level}",
+            visibility_image::warnock::MAX_ANTIALIAS_LEVEL
+        );
+        anyhow::ensure!(
+            !a.transparency,
+            "--antialias and --transparency: one image at a time"
         );
     }
     if a.facing == FacingArg::Angle {
