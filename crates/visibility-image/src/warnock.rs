@@ -472,20 +472,9 @@ mod tests {
         twice.abs() / 2.0
     }
 
-    /// Coverage against the exact area. One triangle before the background, in an
-    /// orthographic view where world units are pixels, `s = 2^subpixel` finer centres per
-    /// pixel side. A pixel no edge crosses has coverage 1 exactly. A pixel one edge crosses:
-    /// take the columns of finer centres (rows, if the edge is steeper than 45 degrees); in
-    /// each column the edge crosses, the centres inside are those of an interval with one
-    /// free end, at most half a centre spacing from its length at the column's middle,
-    /// 1 / (2 s^2) of the pixel; and the column's exact area is that length times 1 / s
-    /// unless the pixel's side bends the clipped edge inside the column, which moves its
-    /// mean by at most a slope of 1 times 1 / (8 s). So |coverage - exact| is at most s times
-    /// (1 / (2 s^2) + 1 / (8 s^2)), 5 / (8 s). A pixel k edges cross (near a corner): only
-    /// the finer cells the edges pass through can be misjudged, at most 2 s - 1 per edge,
-    /// each by its area 1 / s^2: k (2 s - 1) / s^2.
-    #[test]
-    fn coverage_is_the_exact_area_within_its_sampling_bound() {
+    /// One triangle (pixel coordinates) before the background, in a 16 x 16 orthographic
+    /// view where world units are pixels: the triangle and the shot.
+    fn one_triangle() -> ([glam::DVec2; 3], raster_core::Shot) {
         use glam::{DVec2, DVec3, Vec3};
         let tri = [
             DVec2::new(2.3, 1.7),
@@ -510,6 +499,35 @@ mod tests {
             width: 16,
             height: 16,
         };
+        (tri, shot)
+    }
+
+    /// How many edges of `tri` cross pixel `(x, y)` (have a part inside its square).
+    fn edges_crossing(tri: &[glam::DVec2; 3], x: f64, y: f64) -> usize {
+        (0..3)
+            .filter(|&i| {
+                let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                let thin = [a, b, b + (b - a).perp() * 1e-9, a + (b - a).perp() * 1e-9];
+                area_in_pixel(&thin, x, y) > 0.0
+            })
+            .count()
+    }
+
+    /// Coverage against the exact area. One triangle before the background, in an
+    /// orthographic view where world units are pixels, `s = 2^subpixel` finer centres per
+    /// pixel side. A pixel no edge crosses has coverage 1 exactly. A pixel one edge crosses:
+    /// take the columns of finer centres (rows, if the edge is steeper than 45 degrees); in
+    /// each column the edge crosses, the centres inside are those of an interval with one
+    /// free end, at most half a centre spacing from its length at the column's middle,
+    /// 1 / (2 s^2) of the pixel; and the column's exact area is that length times 1 / s
+    /// unless the pixel's side bends the clipped edge inside the column, which moves its
+    /// mean by at most a slope of 1 times 1 / (8 s). So |coverage - exact| is at most s times
+    /// (1 / (2 s^2) + 1 / (8 s^2)), 5 / (8 s). A pixel k edges cross (near a corner): only
+    /// the finer cells the edges pass through can be misjudged, at most 2 s - 1 per edge,
+    /// each by its area 1 / s^2: k (2 s - 1) / s^2.
+    #[test]
+    fn coverage_is_the_exact_area_within_its_sampling_bound() {
+        let (tri, shot) = one_triangle();
         let view = shot.view().unwrap();
         let w = Warnock { subpixel: 3 };
         let s = f64::from(1u32 << w.subpixel);
@@ -525,13 +543,7 @@ mod tests {
                 let (fx, fy) = (f64::from(x), f64::from(y));
                 let exact = area_in_pixel(&tri, fx, fy);
                 // Edges that cross the pixel: the segment has a part inside the square.
-                let k = (0..3)
-                    .filter(|&i| {
-                        let (a, b) = (tri[i], tri[(i + 1) % 3]);
-                        let thin = [a, b, b + (b - a).perp() * 1e-9, a + (b - a).perp() * 1e-9];
-                        area_in_pixel(&thin, fx, fy) > 0.0
-                    })
-                    .count();
+                let k = edges_crossing(&tri, fx, fy);
                 let c = f64::from(cov.get(x, y));
                 if k == 0 {
                     assert_eq!(c, 1.0, "({x}, {y})");
@@ -558,30 +570,7 @@ mod tests {
     /// inside and 0 outside; out-of-range levels are refused.
     #[test]
     fn antialiasing_weights_each_face_by_the_area_it_covers() {
-        use glam::{DVec2, DVec3, Vec3};
-        let tri = [
-            DVec2::new(2.3, 1.7),
-            DVec2::new(13.6, 5.2),
-            DVec2::new(5.1, 14.4),
-        ];
-        let mut b = raster_core::SceneBuilder::new();
-        let m = b.material(raster_core::Material::default());
-        let v = tri.map(|p| b.position(Vec3::new((p.x - 8.0) as f32, (8.0 - p.y) as f32, -5.0)));
-        b.face(&v, m);
-        let shot = raster_core::Shot {
-            scene: b.build().unwrap(),
-            camera: raster_core::Camera::new(
-                DVec3::ZERO,
-                DVec3::NEG_Z,
-                DVec3::Y,
-                raster_core::Projection::Orthographic { height: 16.0 },
-                0.1,
-                100.0,
-            )
-            .unwrap(),
-            width: 16,
-            height: 16,
-        };
+        let (tri, shot) = one_triangle();
         let view = shot.view().unwrap();
         let white = |v: &View<'_>, vis: &raster_core::VisibleSet| {
             Buffer::par_from_fn(v.width(), v.height(), |x, y| {
@@ -603,13 +592,7 @@ mod tests {
                 for x in 0..16u32 {
                     let c = f64::from(img.get(x, y)[0]);
                     let exact = area_in_pixel(&tri, f64::from(x), f64::from(y));
-                    let k = (0..3)
-                        .filter(|&i| {
-                            let (a, b) = (tri[i], tri[(i + 1) % 3]);
-                            let thin = [a, b, b + (b - a).perp() * 1e-9, a + (b - a).perp() * 1e-9];
-                            area_in_pixel(&thin, f64::from(x), f64::from(y)) > 0.0
-                        })
-                        .count();
+                    let k = edges_crossing(&tri, f64::from(x), f64::from(y));
                     let bound = match k {
                         0 => 0.0,
                         1 => 5.0 / (8.0 * s),

@@ -113,41 +113,39 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             &mut results,
         )?;
     }
-    // The dense polygon stacks, on a full run: every method but those left out of them.
+    // On a full run, two families of extra scenes: the dense polygon stacks for every method
+    // but those left out of them (and the line methods), and the boolean operations of
+    // testkit's oracle scenes (union, intersection and difference of boxes, of a slab and a
+    // sphere, a bore, the eye inside an operand) for the CSG methods, each also against the
+    // closed-form oracle.
     if results.full {
-        let dense: Vec<Method> = methods
-            .iter()
-            .copied()
-            .filter(|m| !NOT_ON_DENSE.contains(m))
-            .collect();
-        if !dense.is_empty() || !line_methods.is_empty() {
-            for c in testkit::scenes::dense(a.size, a.size) {
-                let s = NamedShot {
-                    name: c.name,
-                    shot: c.shot,
-                }
-                .sized(width, height);
-                bar.inc_length(dense.len() as u64);
-                verify_scene(&s, false, &dense, &line_methods, &out, &bar, &mut results)?;
+        let pick = |keep: &dyn Fn(Method) -> bool| -> Vec<Method> {
+            methods.iter().copied().filter(|&m| keep(m)).collect()
+        };
+        let families = [
+            (
+                testkit::scenes::dense(a.size, a.size),
+                pick(&|m| !NOT_ON_DENSE.contains(&m)),
+                &line_methods[..],
+            ),
+            (
+                testkit::scenes::csg_cases(a.size, a.size),
+                pick(&|m| matches!(m, Method::OBufferCsg | Method::RayCastCsg)),
+                &[][..],
+            ),
+        ];
+        for (cases, surface, lines) in families {
+            if surface.is_empty() && lines.is_empty() {
+                continue;
             }
-        }
-        // The boolean operations of testkit's oracle scenes (union, intersection and
-        // difference of boxes, of a slab and a sphere, a bore, the eye inside an operand),
-        // for the CSG methods, each also against the closed-form oracle.
-        let csg: Vec<Method> = methods
-            .iter()
-            .copied()
-            .filter(|m| matches!(m, Method::OBufferCsg | Method::RayCastCsg))
-            .collect();
-        if !csg.is_empty() {
-            for c in testkit::scenes::csg_cases(a.size, a.size) {
+            for c in cases {
                 let s = NamedShot {
                     name: c.name,
                     shot: c.shot,
                 }
                 .sized(width, height);
-                bar.inc_length(csg.len() as u64);
-                verify_scene(&s, false, &csg, &[], &out, &bar, &mut results)?;
+                bar.inc_length(surface.len() as u64);
+                verify_scene(&s, false, &surface, lines, &out, &bar, &mut results)?;
             }
         }
     }
