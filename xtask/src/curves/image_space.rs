@@ -1,7 +1,7 @@
 //! The curves of the image-space methods of visibility-image (`cargo xtask bench zbuffer
 //! raycast ...`): z-buffer depth storage against the far/near ratio, the saved background,
-//! BVH build presets, brute-force ray casting, Warnock's sub-pixel coverage, and how a
-//! method's time grows with face count and resolution beside the z-buffer's.
+//! BVH build presets, brute-force ray casting, Warnock's sub-pixel coverage and antialiasing,
+//! and how a method's time grows with face count and resolution beside the z-buffer's.
 
 use anyhow::Result;
 use raster_core::{BuildPreset, HiddenSurface, Shot};
@@ -244,47 +244,22 @@ pub fn growth_curves(ctx: &Ctx, m: &dyn HiddenSurface) -> Result<Vec<Curve>> {
 /// centres, against the exact area of the Weiler–Atherton fragments of that face inside the
 /// pixel (Cornell box and the Platonic solids).
 pub fn warnock_coverage_curve(ctx: &Ctx) -> Result<Curve> {
-    use raster_core::{Framebuffer, Region};
-    use visibility_image::{Warnock, WeilerAtherton};
+    use raster_core::Framebuffer;
+    use visibility_image::Warnock;
     let size = if ctx.quick { 48 } else { 96 };
-    let one = 1i64 << raster_core::SUBPIXEL_BITS;
     let mut points = Vec::new();
-    for (name, shot) in [
-        ("cornell_box", testkit::scenes::cornell_box(size, size)),
-        (
-            "platonic_solids",
-            testkit::scenes::embedded("platonic_solids", size, size).expect("embedded"),
-        ),
-    ] {
+    for (name, shot) in antialias_shots(size) {
         let view = shot.view()?;
         let vis = Warnock::default().render(&view).visible;
-        // Exact coverage: each fragment against each pixel square its box reaches.
-        let (frags, _) = WeilerAtherton::fragments(&view);
-        let mut exact = raster_core::Buffer::new(size, size, 0.0f64);
-        for f in &frags {
-            let Some((lo, hi)) = f.region.bounds() else {
-                continue;
-            };
-            let px = |v: i64, n: u32| v.div_euclid(one).clamp(0, i64::from(n) - 1) as u32;
-            for y in px(lo.y, size)..=px(hi.y, size) {
-                for x in px(lo.x, size)..=px(hi.x, size) {
-                    if vis.ids().get(x, y) != f.face {
-                        continue;
-                    }
-                    let (x0, y0) = (i64::from(x) * one, i64::from(y) * one);
-                    let square = Region::from_contour(vec![
-                        glam::I64Vec2::new(x0, y0),
-                        glam::I64Vec2::new(x0 + one, y0),
-                        glam::I64Vec2::new(x0 + one, y0 + one),
-                        glam::I64Vec2::new(x0, y0 + one),
-                    ]);
-                    if let Ok(r) = f.region.intersection(&square) {
-                        let a = exact.get(x, y) + r.area_px();
-                        exact.set(x, y, a);
-                    }
-                }
-            }
-        }
+        let areas = exact_face_areas(&view);
+        let exact = raster_core::Buffer::par_from_fn(size, size, |x, y| {
+            let own = vis.ids().get(x, y);
+            areas[(y * size + x) as usize]
+                .iter()
+                .filter(|&&(f, _)| f == own)
+                .map(|&(_, a)| a)
+                .sum::<f64>()
+        });
         for level in 0..=if ctx.quick { 2 } else { 3 } {
             let w = Warnock { subpixel: level };
             let (ms, cov) = time_median(ctx.repeats.min(3), || w.coverage(&view, &vis));
@@ -315,6 +290,121 @@ pub fn warnock_coverage_curve(ctx: &Ctx) -> Result<Curve> {
         reference: "the exact area of the Weiler-Atherton fragments inside each pixel",
         x_label: "time (ms)",
         y_label: "mean coverage error per pixel",
+        x_log: true,
+        points,
+    })
+}
+
+/// The two scenes of Warnock's sub-pixel curves, at `size` x `size`.
+fn antialias_shots(size: u32) -> [(&'static str, Shot); 2] {
+    [
+        ("cornell_box", testkit::scenes::cornell_box(size, size)),
+        (
+            "platonic_solids",
+            testkit::scenes::embedded("platonic_solids", size, size).expect("embedded"),
+        ),
+    ]
+}
+
+/// Per pixel (row-major), the exact area (in pixels) of each face visible in it: the
+/// Weiler-Atherton fragments (object precision) intersected with each pixel square their box
+/// reaches.
+fn exact_face_areas(view: &raster_core::View<'_>) -> Vec<Vec<(u32, f64)>> {
+    use raster_core::Region;
+    let (w, h) = (view.width(), view.height());
+    let one = 1i64 << raster_core::SUBPIXEL_BITS;
+    let (frags, _) = visibility_image::WeilerAtherton::fragments(view);
+    let mut areas = vec![Vec::new(); w as usize * h as usize];
+    for f in &frags {
+        let Some((lo, hi)) = f.region.bounds() else {
+            continue;
+        };
+        let px = |v: i64, n: u32| v.div_euclid(one).clamp(0, i64::from(n) - 1) as u32;
+        for y in px(lo.y, h)..=px(hi.y, h) {
+            for x in px(lo.x, w)..=px(hi.x, w) {
+                let (x0, y0) = (i64::from(x) * one, i64::from(y) * one);
+                let square = Region::from_contour(vec![
+                    glam::I64Vec2::new(x0, y0),
+                    glam::I64Vec2::new(x0 + one, y0),
+                    glam::I64Vec2::new(x0 + one, y0 + one),
+                    glam::I64Vec2::new(x0, y0 + one),
+                ]);
+                if let Ok(r) = f.region.intersection(&square) {
+                    let a = r.area_px();
+                    if a > 0.0 {
+                        areas[(y * w + x) as usize].push((f.face, a));
+                    }
+                }
+            }
+        }
+    }
+    areas
+}
+
+/// A flat colour per face, distinct for neighbouring ids (the background black), so that an
+/// antialiased pixel's colour is its faces' areas weighting their colours.
+fn face_colour(face: u32) -> [f32; 3] {
+    if face == raster_core::BACKGROUND {
+        return [0.0; 3];
+    }
+    let h = face.wrapping_mul(0x9E37_79B9);
+    [h >> 24, (h >> 16) & 0xff, (h >> 8) & 0xff].map(|c| 0.2 + 0.8 * c as f32 / 255.0)
+}
+
+/// Warnock's antialiasing level against its image error and its cost: the image of
+/// [`visibility_image::Warnock::antialias`] at levels 1 to 4 (3 quick), faces in flat
+/// colours, against the exact area-weighted image (each face's colour weighted by the exact
+/// area of its Weiler-Atherton fragments in the pixel); the error is the mean absolute
+/// difference per pixel and channel, over the whole image.
+pub fn warnock_antialias_curve(ctx: &Ctx) -> Result<Curve> {
+    use raster_core::Framebuffer;
+    use visibility_image::Warnock;
+    let size = if ctx.quick { 48 } else { 96 };
+    let mut points = Vec::new();
+    for (name, shot) in antialias_shots(size) {
+        let view = shot.view()?;
+        let areas = exact_face_areas(&view);
+        let exact = raster_core::Buffer::par_from_fn(size, size, |x, y| {
+            let mut c = [0.0f64; 3];
+            for &(f, a) in &areas[(y * size + x) as usize] {
+                for (k, v) in face_colour(f).into_iter().enumerate() {
+                    c[k] += a * f64::from(v);
+                }
+            }
+            c
+        });
+        let flat =
+            |_: &raster_core::View<'_>, vis: &raster_core::VisibleSet| vis.ids().map(face_colour);
+        for level in 1..=if ctx.quick { 3 } else { 4 } {
+            let (ms, r) = time_median(ctx.repeats.min(3), || {
+                Warnock::antialias(&view, level, flat)
+            });
+            let (img, _) =
+                r.ok_or_else(|| anyhow::anyhow!("antialias level {level} within the size caps"))?;
+            let mut sum = 0.0;
+            for y in 0..size {
+                for x in 0..size {
+                    let (a, b) = (img.get(x, y), exact.get(x, y));
+                    sum += (0..3).map(|k| (f64::from(a[k]) - b[k]).abs()).sum::<f64>();
+                }
+            }
+            let err = sum / (3 * size * size) as f64;
+            points.push(Point {
+                variant: name.into(),
+                setting: format!("level {level} ({0}x{0})", 1 << level),
+                x: ms,
+                y: err + 1e-9,
+                time_ms: ms,
+                error: err,
+            });
+        }
+    }
+    Ok(Curve {
+        id: "warnock-antialias".into(),
+        title: format!("Warnock --antialias: level against image error ({size}x{size})"),
+        reference: "each face's colour weighted by the exact area of its Weiler-Atherton fragments in the pixel",
+        x_label: "time (ms)",
+        y_label: "mean absolute error per pixel and channel",
         x_log: true,
         points,
     })

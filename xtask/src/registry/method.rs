@@ -168,6 +168,7 @@ impl Method {
             Method::Warnock => {
                 let mut v = image_space::growth_curves(ctx, self.instance().as_ref())?;
                 v.push(image_space::warnock_coverage_curve(ctx)?);
+                v.push(image_space::warnock_antialias_curve(ctx)?);
                 v
             }
             Method::WeilerAtherton | Method::OBuffer => {
