@@ -1,5 +1,5 @@
-//! Procedural meshes: closed, consistently oriented (outward) boxes, subdivided cubes and
-//! icospheres, added to a [`SceneBuilder`] with shared vertices.
+//! Procedural meshes: closed, consistently oriented (outward) boxes, prisms, subdivided
+//! cubes and icospheres, added to a [`SceneBuilder`] with shared vertices.
 
 use std::collections::HashMap;
 
@@ -40,6 +40,37 @@ pub fn add_transformed_box(
     let first = b.face_count() as u32;
     for q in quads {
         b.face(&q.map(|i| c[i]), material);
+    }
+    first
+}
+
+/// Adds a prism: the simple polygon `outline` in the (x, z) plane (counter-clockwise with x
+/// to the right and z up; concave outlines allowed), extruded from `y0` to `y1 > y0`, as two
+/// outline faces (never triangulated here) and one outward quad per side, with shared
+/// vertices: closed and outward oriented. Returns the first face id.
+pub fn add_prism(
+    b: &mut SceneBuilder,
+    outline: &[[f32; 2]],
+    y0: f32,
+    y1: f32,
+    material: u32,
+) -> u32 {
+    let n = outline.len();
+    let bottom: Vec<u32> = outline
+        .iter()
+        .map(|&[x, z]| b.position(Vec3::new(x, y0, z)))
+        .collect();
+    let top: Vec<u32> = outline
+        .iter()
+        .map(|&[x, z]| b.position(Vec3::new(x, y1, z)))
+        .collect();
+    let first = b.face_count() as u32;
+    // Counter-clockwise in (x, z) is a normal along -y: the bottom as given, the top reversed.
+    b.face(&bottom, material);
+    b.face(&top.iter().rev().copied().collect::<Vec<u32>>(), material);
+    for i in 0..n {
+        let j = (i + 1) % n;
+        b.face(&[bottom[i], top[i], top[j], bottom[j]], material);
     }
     first
 }

@@ -933,6 +933,69 @@ pub fn wide_angle_box(width: u32, height: u32) -> Shot {
     )
 }
 
+/// Three closed, non-convex prisms standing apart on the ground: an L, a U and a step (their
+/// outlines concave, their faces planar). Each is one of Schumacker's clusters whose faces
+/// still hide one another (an L's arm hides the inner face of its other arm), yet in an
+/// order the same from every eye outside the object with back faces culled: a fixed priority
+/// with edges in its graph, unlike a convex solid's. Seen from `eye` (towards the middle).
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
+#[must_use]
+pub fn concave_prisms_from(eye: [f64; 3], width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(47);
+    let m = materials(&mut b, 3, &mut rng);
+    let shift = |o: &[[f32; 2]], dx: f32| -> Vec<[f32; 2]> {
+        o.iter().map(|&[x, z]| [x + dx, z]).collect()
+    };
+    let l = [
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [2.0, 0.7],
+        [0.7, 0.7],
+        [0.7, 2.0],
+        [0.0, 2.0],
+    ];
+    let u = [
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [2.0, 2.0],
+        [1.4, 2.0],
+        [1.4, 0.6],
+        [0.6, 0.6],
+        [0.6, 2.0],
+        [0.0, 2.0],
+    ];
+    let step = [
+        [0.0, 0.0],
+        [2.0, 0.0],
+        [2.0, 1.0],
+        [1.0, 1.0],
+        [1.0, 2.0],
+        [0.0, 2.0],
+    ];
+    b.object("l-prism");
+    crate::meshes::add_prism(&mut b, &shift(&l, -4.0), 0.0, 1.5, m[0]);
+    b.object("u-prism");
+    crate::meshes::add_prism(&mut b, &shift(&u, -1.0), 0.0, 1.0, m[1]);
+    b.object("step-prism");
+    crate::meshes::add_prism(&mut b, &shift(&step, 2.0), 0.0, 2.0, m[2]);
+    lit(&mut b);
+    shot(
+        b,
+        persp(eye, [0.0, 0.6, 1.0], 50.0, 0.5, 40.0),
+        width,
+        height,
+    )
+}
+
+/// [`concave_prisms_from`] seen from above and in front.
+#[must_use]
+pub fn concave_prisms(width: u32, height: u32) -> Shot {
+    concave_prisms_from([1.5, 5.0, 8.0], width, height)
+}
+
 /// The generated part of the verify suite, at one size.
 #[must_use]
 pub fn generated(width: u32, height: u32) -> Vec<Case> {
@@ -959,6 +1022,7 @@ pub fn generated(width: u32, height: u32) -> Vec<Case> {
         ),
         case("transparent-panes", transparent_panes(width, height)),
         case("cyclic-overlap", cyclic_overlap(width, height)),
+        case("concave-prisms", concave_prisms(width, height)),
         case("cornell-mirror-glass", cornell_mirror_glass(width, height)),
     ]
 }

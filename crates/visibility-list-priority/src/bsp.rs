@@ -671,6 +671,75 @@ mod tests {
         }
     }
 
+    /// The worked example of a BSP tree as the textbooks draw it (Fuchs, Kedem and Naylor
+    /// 1980; Foley, van Dam, Feiner and Hughes, section 15.5.2), in plan view: five walls
+    /// standing on the ground, wall 3 the root, whose plane splits wall 5 into 5a (in front)
+    /// and 5b (behind). Built with the first-polygon splitter from the list 3, 1, 2, 4, 5,
+    /// the tree is 3 (front: 1, front: 2, front: 5a; back: 4, front: 5b), and the
+    /// back-to-front orders from five eyes, worked out by hand from the rule "the far side
+    /// of the plane, the plane's polygons, the near side", are these.
+    #[test]
+    fn the_worked_example_paints_in_the_orders_worked_by_hand() {
+        use glam::{DVec3, Vec3};
+        let mut b = raster_core::SceneBuilder::new();
+        let m = b.material(raster_core::Material::default());
+        // (label, x0, z0, x1, z1): a wall from (x0, z0) to (x1, z1), 0 <= y <= 1, wound
+        // (x0, 0, z0), (x1, 0, z1), (x1, 1, z1), (x0, 1, z0): its normal is (z0 - z1, 0, x1 - x0)
+        // normalised.
+        let walls = [
+            ("3", -3.0, 0.0, 1.0, 0.0),   // z = 0, normal +z
+            ("1", -2.0, 3.0, -2.0, 1.0),  // x = -2, normal +x
+            ("2", 2.0, 2.0, 0.0, 2.0),    // z = 2, normal -z
+            ("4", -2.0, -2.0, 1.0, -2.0), // z = -2, normal +z
+            ("5", 2.0, -1.5, 2.0, 1.0),   // x = 2, normal -x: crosses z = 0 beside wall 3
+        ];
+        for &(_, x0, z0, x1, z1) in &walls {
+            let v = [
+                b.position(Vec3::new(x0, 0.0, z0)),
+                b.position(Vec3::new(x1, 0.0, z1)),
+                b.position(Vec3::new(x1, 1.0, z1)),
+                b.position(Vec3::new(x0, 1.0, z0)),
+            ];
+            b.face(&v, m);
+        }
+        let scene = b.build().unwrap();
+        let sources = Sources::new(&scene);
+        let normal = |k: usize| sources.planes[k].normal;
+        assert!(normal(0).abs_diff_eq(DVec3::Z, 1e-12), "wall 3 faces +z");
+        assert!(normal(4).abs_diff_eq(-DVec3::X, 1e-12), "wall 5 faces -x");
+        let t = BspTree::of_sources(&sources, &BspParams::FIRST);
+        t.validate().unwrap();
+        assert_eq!((t.stats().splits, t.fragments().len()), (1, 6));
+        let label = |i: u32| {
+            let f = &t.fragments()[i as usize];
+            let l = walls[f.poly.face as usize].0;
+            if l == "5" {
+                let z = f.poly.points.iter().map(|p| p.z).sum::<f64>();
+                if z > 0.0 { "5a" } else { "5b" }
+            } else {
+                l
+            }
+        };
+        for (eye, want) in [
+            ([0.0, 0.5, 5.0], "4 5b 3 1 5a 2"),
+            ([0.0, 0.5, -5.0], "1 2 5a 3 5b 4"),
+            ([5.0, 0.5, 1.0], "4 5b 3 1 2 5a"),
+            ([-5.0, 0.5, 1.0], "4 5b 3 2 5a 1"),
+            ([0.0, 0.5, -1.0], "1 2 5a 3 4 5b"),
+        ] {
+            let eye = Eye::Point(DVec3::from(eye));
+            let got: Vec<&str> = t.order(&eye).into_iter().map(label).collect();
+            assert_eq!(got.join(" "), want, "back to front from {eye:?}");
+            let mut front: Vec<&str> = t.order_front_to_back(&eye).into_iter().map(label).collect();
+            front.reverse();
+            assert_eq!(
+                front.join(" "),
+                want,
+                "front to back from {eye:?}, reversed"
+            );
+        }
+    }
+
     #[test]
     fn a_random_tree_is_the_same_for_the_same_seed() {
         let shot = testkit::scenes::random_triangles(5, 150, 64, 64);

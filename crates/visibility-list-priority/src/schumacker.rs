@@ -71,6 +71,8 @@ struct Cluster {
     object: Option<u32>,
     /// A back-to-front priority valid from every viewpoint that culls back faces.
     fixed: Option<Vec<u32>>,
+    /// Edges of the priority graph behind `fixed` (pairs of faces that can hide one another).
+    priority_edges: u64,
     /// Its BSP tree (built when a view needs it).
     bsp: OnceLock<BspTree>,
 }
@@ -94,6 +96,9 @@ pub struct ClusterStats {
     pub planes: u64,
     /// Clusters with a fixed priority.
     pub fixed: u64,
+    /// Edges in the priority graphs of those clusters ("B before A": pairs of faces one of
+    /// which can hide the other from some viewpoint): 0 for convex solids.
+    pub priority_edges: u64,
     /// Build time (microseconds).
     pub build_us: u64,
 }
@@ -192,8 +197,13 @@ fn components(scene: &Scene, sources: &Sources) -> Vec<Vec<u32>> {
     out
 }
 
-/// The fixed back-to-front priority of a closed, outward cluster, if its graph has no cycle.
-fn fixed_priority(whole: &[PolygonPiece], planes: &[Plane], members: &[u32]) -> Option<Vec<u32>> {
+/// The fixed back-to-front priority of a closed, outward cluster, if its graph has no cycle,
+/// with the number of edges in the graph.
+fn fixed_priority(
+    whole: &[PolygonPiece],
+    planes: &[Plane],
+    members: &[u32],
+) -> Option<(Vec<u32>, u64)> {
     let n = members.len();
     // reaches[i][j] sides: does polygon i reach strictly behind / in front of j's plane?
     let side_reach = |i: usize, j: usize| -> (bool, bool) {
@@ -242,7 +252,8 @@ fn fixed_priority(whole: &[PolygonPiece], planes: &[Plane], members: &[u32]) -> 
             }
         }
     }
-    (order.len() == n).then_some(order)
+    let edge_count = edges.iter().map(|e| e.len() as u64).sum();
+    (order.len() == n).then_some((order, edge_count))
 }
 
 impl Clusters {
@@ -337,12 +348,13 @@ impl Clusters {
             .par_iter()
             .map(|l| {
                 let object = if l.is_empty() { None } else { objects_of(l) };
-                let fixed = if l.len() == 1 {
-                    Some(l.clone())
+                let (fixed, priority_edges) = if l.len() == 1 {
+                    (Some(l.clone()), 0)
                 } else if object.is_some() && l.len() <= FIXED_LIMIT {
                     fixed_priority(&whole, &sources.planes, l)
+                        .map_or((None, 0), |(order, e)| (Some(order), e))
                 } else {
-                    None
+                    (None, 0)
                 };
                 // A cluster without a fixed priority needs its BSP tree in every view: built
                 // now; one with a fixed priority only in views that cannot cull it.
@@ -354,6 +366,7 @@ impl Clusters {
                     sources: l.clone(),
                     object,
                     fixed,
+                    priority_edges,
                     bsp,
                 }
             })
@@ -363,6 +376,7 @@ impl Clusters {
             .iter()
             .filter(|c| c.fixed.is_some() && c.sources.len() > 1)
             .count() as u64;
+        stats.priority_edges = clusters.iter().map(|c| c.priority_edges).sum();
         stats.build_us = Duration::as_micros(&start.elapsed()) as u64;
         Ok(Clusters {
             sources,
@@ -542,6 +556,7 @@ impl Schumacker {
                 ("clusters_broken", s.broken),
                 ("separating_planes", s.planes),
                 ("fixed_priority_clusters", s.fixed),
+                ("fixed_priority_edges", s.priority_edges),
                 ("clusters_by_fixed_priority", fixed),
                 ("clusters_by_bsp", bsp),
                 ("build_us", s.build_us),
@@ -629,6 +644,39 @@ mod tests {
         let view = shot.view().unwrap();
         let (_, fixed, bsp) = c.order(&view);
         assert_eq!((fixed, bsp), (flat_solids, objects - flat_solids));
+    }
+
+    #[test]
+    fn concave_prisms_keep_one_fixed_priority_for_every_eye() {
+        // Three non-convex closed prisms: each a cluster whose faces can hide one another
+        // (edges in its priority graph), with an order that holds from every eye that culls.
+        let base = testkit::scenes::concave_prisms(48, 48);
+        let c = Clusters::build(&base.scene).unwrap();
+        let s = c.stats();
+        assert_eq!((s.clusters, s.fixed), (3, 3), "{s:?}");
+        assert!(
+            s.priority_edges >= 3,
+            "a fixed priority with real edges: {s:?}"
+        );
+        // From eyes all round (and above, and level with the tops), the fixed orders paint
+        // exactly the z-buffer's visible set.
+        let mut eyes = Vec::new();
+        for k in 0..12 {
+            let a = f64::from(k) * std::f64::consts::TAU / 12.0 + 0.2;
+            for (r, y) in [(9.0, 5.0), (7.0, 1.2), (4.0, 9.0)] {
+                eyes.push([r * a.cos(), y, 1.0 + r * a.sin()]);
+            }
+        }
+        for eye in eyes {
+            let shot = testkit::scenes::concave_prisms_from(eye, 48, 48);
+            let view = shot.view().unwrap();
+            let (_, fixed, bsp) = c.order(&view);
+            assert_eq!((fixed, bsp), (3, 0), "eye {eye:?}");
+            let got = Schumacker::default().render(&view).visible;
+            let want = visibility_image::ZBuffer::default().render(&view).visible;
+            let d = got.compare(&want, &view);
+            assert_eq!(d.mismatches, 0, "eye {eye:?}: {:?}", d.mismatch_positions);
+        }
     }
 
     #[test]
