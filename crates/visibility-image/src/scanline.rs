@@ -18,7 +18,10 @@
 //!   gives most faces of a general view slightly different planes per triangle, so on the
 //!   suite the faces scanned whole are the flat ones seen square on (13 of the Cornell box's
 //!   quads, a few generated faces, the concave comb of the tests); Spot's non-planar quads
-//!   and the triangle meshes are their triangles.
+//!   and the triangle meshes are their triangles. Back faces are left out of the table
+//!   where that is exact (closed, outward objects beyond the near plane,
+//!   [`View::backface_cullable`]), triangle by triangle by the z-buffer's own test, and
+//!   counted (`backfaces_culled`).
 //! - The edge table: every non-horizontal polygon edge with its rows (centres with `top.y <=
 //!   Y < bottom.y`), its x at its first row as a fixed-point numerator over a denominator,
 //!   the exact numerator step per row and its polygon, bucketed by first scanline (a counting
@@ -204,6 +207,8 @@ struct Tables {
     edges: Vec<Edge>,
     /// Faces of more than one triangle scanned whole.
     whole_faces: u64,
+    /// Back-facing triangles left out where that is exact.
+    backfaces_culled: u64,
     /// Edges in the edge table (after the chunks are gathered).
     edge_count: u64,
 }
@@ -294,6 +299,10 @@ fn build_tables(view: &View<'_>) -> (Tables, Vec<ChunkEdges>) {
     }
     let sv = view.screen_vertices();
     let h = view.height();
+    // Back faces are left out where that is exact ([`View::backface_cullable`]), triangle by
+    // triangle as the z-buffer decides it, so the polygon table holds what the z-buffer draws.
+    let cull = view.backface_cullable();
+    let faces = scene.faces();
     let chunks: Vec<(Tables, ChunkEdges)> = (0..n_faces.div_ceil(FACE_CHUNK))
         .into_par_iter()
         .map(|ci| {
@@ -305,7 +314,19 @@ fn build_tables(view: &View<'_>) -> (Tables, Vec<ChunkEdges>) {
                 if range.is_empty() {
                     continue;
                 }
-                if range.len() > 1 && whole_face(view, f as u32, range.clone(), &sv, &mut pts) {
+                let culls = cull.get(faces[f].object as usize).copied().unwrap_or(false);
+                let back = |t: u32| culls && view.is_back_facing(&view.triangle(t));
+                // A face whose triangles are all back faces is left out; one whose triangles
+                // the test splits is entered triangle by triangle.
+                let backs = range.clone().filter(|&t| back(t)).count();
+                if backs == range.len() {
+                    out.backfaces_culled += backs as u64;
+                    continue;
+                }
+                if range.len() > 1
+                    && backs == 0
+                    && whole_face(view, f as u32, range.clone(), &sv, &mut pts)
+                {
                     let t0 = range.start;
                     let plane = whole_plane(view, range.clone(), &sv);
                     if let Some(plane) = plane {
@@ -315,6 +336,10 @@ fn build_tables(view: &View<'_>) -> (Tables, Vec<ChunkEdges>) {
                     }
                 }
                 for t in range {
+                    if backs > 0 && back(t) {
+                        out.backfaces_culled += 1;
+                        continue;
+                    }
                     let idx = tris[t as usize];
                     triangle_polygons(view, t, idx, &sv, &mut scratch, &mut pts, &mut out);
                 }
@@ -340,6 +365,7 @@ fn build_tables(view: &View<'_>) -> (Tables, Vec<ChunkEdges>) {
         all.edge_count += t.edge_count;
         all.polys.extend_from_slice(&t.polys);
         all.whole_faces += t.whole_faces;
+        all.backfaces_culled += t.backfaces_culled;
         edges.push(e);
     }
     (all, edges)
@@ -688,6 +714,7 @@ impl HiddenSurface for Scanline {
         let mut report = Report::default();
         report.add("polygons", polys.len() as u64);
         report.add("whole_faces", tables.whole_faces);
+        report.add("backfaces_culled", tables.backfaces_culled);
         report.add("edges", tables.edge_count);
         report.add("active_edge_updates", c.updates);
         report.add("spans", c.spans);
@@ -895,6 +922,14 @@ mod tests {
                     .collect::<Vec<_>>()
             };
             assert_eq!(bits(&s.visible), bits(&z.visible), "{}", case.name);
+            // Culling where it is exact (against a z-buffer that culls nothing).
+            if case.name == "platonic-solids" {
+                assert!(
+                    s.report.get("backfaces_culled").unwrap() > 0,
+                    "{}",
+                    s.report
+                );
+            }
         }
     }
 
