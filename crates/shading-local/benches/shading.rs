@@ -1,11 +1,12 @@
-//! The shading pass: flat, Gouraud and Phong shading of a z-buffer visible set (Cornell box,
+//! The shading pass: flat, Gouraud and Phong shading (incremental and closed-form screen
+//! interpolation) of a z-buffer visible set (Cornell box,
 //! Spot and, when ../shared/models is present, the bunny at 1920x1080 with its two lights).
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use raster_core::HiddenSurface;
-use shading_local::{ShadeOptions, Shader, Shading};
+use shading_local::{Interpolation, ShadeOptions, Shader, Shading};
 
 fn bench(c: &mut Criterion) {
     let mut shots = vec![
@@ -29,17 +30,28 @@ fn bench(c: &mut Criterion) {
             format!("zbuffer/{name}/{}x{}", shot.width, shot.height),
             |b| b.iter(|| black_box(visibility_image::ZBuffer::default().render(&view))),
         );
-        for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+        for (shading, interpolation, label) in [
+            (Shading::Flat, Interpolation::Screen, "flat"),
+            (Shading::Gouraud, Interpolation::Screen, "gouraud"),
+            (
+                Shading::Gouraud,
+                Interpolation::ScreenClosed,
+                "gouraud-closed",
+            ),
+            (Shading::Phong, Interpolation::Screen, "phong"),
+            (Shading::Phong, Interpolation::ScreenClosed, "phong-closed"),
+        ] {
             let shader = Shader::new(
                 &shot.scene,
                 ShadeOptions {
                     shading,
+                    interpolation,
                     ..ShadeOptions::default()
                 },
             )
             .unwrap();
             g.bench_function(
-                format!("{shading:?}/{name}/{}x{}", shot.width, shot.height).to_lowercase(),
+                format!("{label}/{name}/{}x{}", shot.width, shot.height),
                 |b| b.iter(|| black_box(shader.shade(&view, &vis))),
             );
         }

@@ -135,28 +135,6 @@ struct Tri {
     edge_on: Option<DVec3>,
 }
 
-/// An incremental span of [`Interpolation::Screen`]: its triangle (or its polygon face,
-/// with the top bit set), the row and the pixel it last shaded, the value there, its
-/// increment per pixel, and the last pixel-centre x the span reaches (the crossing of the
-/// polygon edge that ends it).
-#[derive(Debug, Clone, Copy)]
-struct Span {
-    key: u32,
-    row: u32,
-    x: u32,
-    value: Vec3,
-    step: Vec3,
-    end: f64,
-}
-
-/// Per visible polygon face (more than three vertices) under screen interpolation.
-#[derive(Debug, Clone)]
-struct Poly {
-    screen: Vec<DVec2>,
-    normals: Vec<[f32; 3]>,
-    colours: Vec<[f32; 3]>,
-}
-
 impl Shader {
     /// Prepares the shading of `scene`.
     ///
@@ -213,8 +191,10 @@ impl Shader {
         let scene = view.scene();
         let mut image = Buffer::new(w, h, [0.0f32; 3]);
         let band = (BAND * w) as usize;
-        // Pixels of Gouraud and Phong shading found by one increment along their span.
+        // Pixels of Gouraud and Phong shading found by one increment along their span, and
+        // edge crossings found by one increment down their edge.
         let mut span_steps = 0u64;
+        let mut edge_steps = 0u64;
         let (pixels, counts) = match self.options.shading {
             Shading::Flat => {
                 // One evaluation per visible face.
@@ -265,149 +245,40 @@ impl Shader {
             }
             Shading::Gouraud | Shading::Phong => {
                 let tris_buf = vis.triangles().expect("attached above");
-                let (slot, tris, polys, mut counts) = self.prepare(view, &model, tris_buf);
-
-                let phong = self.options.shading == Shading::Phong;
-                let tri_ids = tris_buf.as_slice();
+                let (slot, tris, outlines, mut counts) = self.prepare(view, &model, tris_buf);
                 // Pixel rays without divisions: the view-space direction (or origin, for
                 // an orthographic view) is affine in the pixel position.
                 let (hx, hy) = view.camera().half_extent(f64::from(w) / f64::from(h));
-                let (ax, ay) = (2.0 * hx / f64::from(w), -2.0 * hy / f64::from(h));
-                let persp = view.camera().is_perspective();
-                let incremental = self.options.interpolation == Interpolation::Screen;
-                let (pixels, pc, pc_steps) = image
+                let pass = Pass {
+                    view,
+                    model: &model,
+                    slot: &slot,
+                    tris: &tris,
+                    outlines: &outlines,
+                    tri_ids: tris_buf.as_slice(),
+                    width: w,
+                    hx,
+                    hy,
+                    ax: 2.0 * hx / f64::from(w),
+                    ay: -2.0 * hy / f64::from(h),
+                    persp: view.camera().is_perspective(),
+                    phong: self.options.shading == Shading::Phong,
+                    incremental: self.options.interpolation == Interpolation::Screen,
+                };
+                let rows = (STEP_BAND * w) as usize;
+                let sum = image
                     .as_mut_slice()
-                    .par_chunks_mut(band)
+                    .par_chunks_mut(rows)
                     .enumerate()
-                    .map(|(b, out)| {
-                        let mut tc = TermCounts::default();
-                        let mut n = 0u64;
-                        let mut span: Option<Span> = None;
-                        let mut steps = 0u64;
-                        for (i, px) in out.iter_mut().enumerate() {
-                            let t = tri_ids[b * band + i];
-                            if t == NO_TRIANGLE {
-                                span = None;
-                                continue;
-                            }
-                            n += 1;
-                            let (x, y) = (
-                                (i % w as usize) as u32,
-                                b as u32 * BAND + (i / w as usize) as u32,
-                            );
-                            let td = &tris[slot[t as usize] as usize];
-                            // The exact point under the centre, in view space (Phong, and
-                            // perspective-correct interpolation).
-                            let q = DVec2::new(
-                                (f64::from(x) + 0.5) * ax - hx,
-                                (f64::from(y) + 0.5) * ay + hy,
-                            );
-                            // Only Phong and the perspective-correct barycentrics need it
-                            // (Gouraud's incremental spans never do).
-                            let point = || {
-                                let depth = view.nearness_to_depth(td.nearness.at_centre(x, y));
-                                match td.edge_on {
-                                    Some(v0) => v0,
-                                    None if persp => DVec3::new(q.x * depth, q.y * depth, -depth),
-                                    None => DVec3::new(q.x, q.y, -depth),
-                                }
-                            };
-                            let poly = td.polygon.map(|i| &polys[i as usize]);
-                            let interp = |corners: &[Vec3; 3], vertices: Option<&Vec<[f32; 3]>>| {
-                                if let (Some(pp), Some(vals)) = (poly, vertices) {
-                                    let c = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
-                                    return Vec3::from(scanline_interpolate(&pp.screen, vals, c));
-                                }
-                                let (b1, b2) = match td.screen {
-                                    Some([s1, s2]) => (s1.at_centre(x, y), s2.at_centre(x, y)),
-                                    None => {
-                                        let p = point();
-                                        (td.g1.dot(p) + td.h1, td.g2.dot(p) + td.h2)
-                                    }
-                                };
-                                let b0 = 1.0 - b1 - b2;
-                                corners[0] * b0 as f32
-                                    + corners[1] * b1 as f32
-                                    + corners[2] * b2 as f32
-                            };
-                            // The span's first pixel by the closed form, with the increment
-                            // per pixel and the last centre x the span reaches.
-                            let first = |corners: &[Vec3; 3], vertices: Option<&Vec<[f32; 3]>>| {
-                                if let (Some(pp), Some(vals)) = (poly, vertices) {
-                                    let c = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
-                                    let (v, d, end) = scanline_span(&pp.screen, vals, c);
-                                    return (Vec3::from(v), Vec3::from(d), end);
-                                }
-                                let [s1, s2] = td.screen.expect("screen planes");
-                                let (a1, a2) = (s1.a as f32, s2.a as f32);
-                                let step =
-                                    (corners[1] - corners[0]) * a1 + (corners[2] - corners[0]) * a2;
-                                (interp(corners, None), step, f64::INFINITY)
-                            };
-                            let stepped = incremental
-                                && td.edge_on.is_none()
-                                && (td.screen.is_some() || poly.is_some());
-                            let mut value =
-                                |corners: &[Vec3; 3], vertices: Option<&Vec<[f32; 3]>>| {
-                                    if !stepped {
-                                        span = None;
-                                        return interp(corners, vertices);
-                                    }
-                                    // A polygon face's span runs over all its triangles.
-                                    let key = td.polygon.map_or(t, |i| i | 1 << 31);
-                                    if let Some(sp) = span.as_mut()
-                                        && sp.key == key
-                                        && sp.row == y
-                                        && sp.x + 1 == x
-                                        && f64::from(x) + 0.5 <= sp.end
-                                    {
-                                        sp.x = x;
-                                        sp.value += sp.step;
-                                        steps += 1;
-                                        return sp.value;
-                                    }
-                                    let (v, step, end) = first(corners, vertices);
-                                    span = Some(Span {
-                                        key,
-                                        row: y,
-                                        x,
-                                        value: v,
-                                        step,
-                                        end,
-                                    });
-                                    v
-                                };
-                            *px = if phong {
-                                let nrm = value(&td.normals, poly.map(|p| &p.normals))
-                                    .as_dvec3()
-                                    .normalize_or_zero();
-                                let v = if persp {
-                                    -DVec3::new(q.x, q.y, -1.0).normalize()
-                                } else {
-                                    DVec3::Z
-                                };
-                                model
-                                    .evaluate_rgb(td.material, point(), nrm, v, &mut tc)
-                                    .to_array()
-                            } else {
-                                value(&td.colours, poly.map(|p| &p.colours)).to_array()
-                            };
-                        }
-                        (n, tc, steps)
-                    })
-                    .reduce(
-                        || (0, TermCounts::default(), 0),
-                        |mut a, b| {
-                            a.0 += b.0;
-                            a.1.add(&b.1);
-                            a.2 += b.2;
-                            a
-                        },
-                    );
-                counts.add(&pc);
-                span_steps = pc_steps;
-
-                (pixels, counts)
+                    .map_init(
+                        || BandScratch::new(outlines.count()),
+                        |scratch, (b, out)| pass.band(b as u32 * STEP_BAND, out, scratch),
+                    )
+                    .reduce(PassCounts::default, PassCounts::sum);
+                counts.add(&sum.terms);
+                span_steps = sum.span_steps;
+                edge_steps = sum.edge_steps;
+                (sum.pixels, counts)
             }
         };
         let mut report = Report::default();
@@ -423,6 +294,7 @@ impl Shader {
         );
         report.add("samples", self.model.basis().samples() as u64);
         report.add("span_steps", span_steps);
+        report.add("edge_steps", edge_steps);
         Shaded { image, report }
     }
 
@@ -487,7 +359,7 @@ impl Shader {
         view: &View<'_>,
         model: &LocalModel,
         tris_buf: &Buffer<u32>,
-    ) -> (Vec<u32>, Vec<Tri>, Vec<Poly>, TermCounts) {
+    ) -> (Vec<u32>, Vec<Tri>, Outlines, TermCounts) {
         let scene = view.scene();
         let list = marked(scene.triangles().len(), tris_buf.as_slice());
         let mut slot = vec![u32::MAX; scene.triangles().len()];
@@ -528,44 +400,137 @@ impl Shader {
                 };
                 (n.as_vec3(), c)
             };
-        // Polygon faces under screen interpolation, once each.
+        // The faces interpolated by scanlines over their outline, once each: under
+        // incremental screen interpolation every face that projects (its edges are
+        // stepped), under the closed form those of more than three vertices (triangles
+        // keep their screen barycentrics).
+        let incremental = self.options.interpolation == Interpolation::Screen;
         let poly_faces: Vec<u32> = if screen {
             faces
                 .iter()
                 .copied()
-                .filter(|&f| {
-                    let verts = scene.face_vertices(f);
-                    verts.len() > 3 && projects(f)
-                })
+                .filter(|&f| (incremental || scene.face_vertices(f).len() > 3) && projects(f))
                 .collect()
         } else {
             Vec::new()
         };
-        let polys: Vec<(Poly, TermCounts)> = poly_faces
-            .par_iter()
-            .map(|&f| {
-                let face = &scene.faces()[f as usize];
-                let back = view.face_facing(f) == Side::Back;
+        // Their corners (and, when incremental, edge increments and heads) in flat arrays,
+        // filled in parallel by chunks of faces, each chunk its own slices (no allocation
+        // per face, no copy).
+        let mut start = Vec::with_capacity(poly_faces.len() + 1);
+        start.push(0u32);
+        for &f in &poly_faces {
+            start.push(start[start.len() - 1] + scene.face_vertices(f).len() as u32);
+        }
+        let total = start[start.len() - 1] as usize;
+        let mut screen_pts = vec![DVec2::ZERO; total];
+        let mut values = vec![[0.0f32; 3]; total];
+        let mut steps = vec![Step::default(); if incremental { total } else { 0 }];
+        let mut heads = vec![Head::default(); if incremental { poly_faces.len() } else { 0 }];
+        const CHUNK: usize = 1024;
+        let mut jobs = Vec::new();
+        {
+            let (mut sc, mut va, mut st, mut hd) = (
+                &mut screen_pts[..],
+                &mut values[..],
+                &mut steps[..],
+                &mut heads[..],
+            );
+            for (ci, chunk) in poly_faces.chunks(CHUNK).enumerate() {
+                let f0 = ci * CHUNK;
+                let n = (start[f0 + chunk.len()] - start[f0]) as usize;
+                let (ns, nh) = if incremental {
+                    (n, chunk.len())
+                } else {
+                    (0, 0)
+                };
+                let (a, r) = std::mem::take(&mut sc).split_at_mut(n);
+                sc = r;
+                let (b, r) = std::mem::take(&mut va).split_at_mut(n);
+                va = r;
+                let (c, r) = std::mem::take(&mut st).split_at_mut(ns);
+                st = r;
+                let (d, r) = std::mem::take(&mut hd).split_at_mut(nh);
+                hd = r;
+                jobs.push((f0, chunk, a, b, c, d));
+            }
+        }
+        let mut counts = jobs
+            .into_par_iter()
+            .map(|(f0, chunk, sc, va, st, hd)| {
                 let mut tc = TermCounts::default();
-                let mut normals = Vec::with_capacity(face.len as usize);
-                let mut colours = Vec::with_capacity(face.len as usize);
-                let mut screen = Vec::with_capacity(face.len as usize);
-                for (i, &v) in scene.face_vertices(f).iter().enumerate() {
-                    let (n, c) = corner_value(f, back, face.start + i as u32, v, &mut tc);
-                    normals.push(n.to_array());
-                    colours.push(c.to_array());
-                    screen.push(view.project(vp[v as usize]));
+                let c0 = start[f0] as usize;
+                for (i, &f) in chunk.iter().enumerate() {
+                    let face = &scene.faces()[f as usize];
+                    let back = view.face_facing(f) == Side::Back;
+                    let verts = scene.face_vertices(f);
+                    let o = start[f0 + i] as usize - c0;
+                    let len = verts.len();
+                    for (k, &v) in verts.iter().enumerate() {
+                        let (n, c) = corner_value(f, back, face.start + k as u32, v, &mut tc);
+                        sc[o + k] = view.project(vp[v as usize]);
+                        va[o + k] = if gouraud { c } else { n }.to_array();
+                    }
+                    if !incremental {
+                        continue;
+                    }
+                    let (mut ymin, mut ymax, mut top) = (f64::INFINITY, f64::NEG_INFINITY, 0);
+                    // Monotone in y when the edges' directions in y (horizontal ones aside)
+                    // change sign twice round the outline.
+                    let (mut turns, mut prev, mut first_dir) = (0, 0, 0);
+                    for k in 0..len {
+                        let (a, b) = (o + k, o + (k + 1) % len);
+                        st[a] = Step::new(sc[a], sc[b], Vec3::from(va[a]), Vec3::from(va[b]));
+                        if sc[a].y < ymin {
+                            (ymin, top) = (sc[a].y, k);
+                        }
+                        ymax = ymax.max(sc[a].y);
+                        let d = sc[b].y - sc[a].y;
+                        let d = if d > 0.0 {
+                            1
+                        } else if d < 0.0 {
+                            -1
+                        } else {
+                            continue;
+                        };
+                        turns += i32::from(prev != 0 && d != prev);
+                        if first_dir == 0 {
+                            first_dir = d;
+                        }
+                        prev = d;
+                    }
+                    turns += i32::from(prev != first_dir);
+                    let t0 = tf.partition_point(|&g| g < f);
+                    let t1 = tf.partition_point(|&g| g <= f);
+                    hd[i] = Head {
+                        ymin,
+                        ymax,
+                        t0: t0 as u32,
+                        nt: (t1 - t0) as u32,
+                        top: if turns == 2 { top as u32 } else { NO_OUTLINE },
+                    };
                 }
-                (
-                    Poly {
-                        screen,
-                        normals,
-                        colours,
-                    },
-                    tc,
-                )
+                tc
             })
-            .collect();
+            .reduce(TermCounts::default, |mut a, b| {
+                a.add(&b);
+                a
+            });
+        let mut key = Vec::new();
+        if incremental {
+            key = vec![NO_OUTLINE; tf.len()];
+            for (i, h) in heads.iter().enumerate() {
+                key[h.t0 as usize..(h.t0 + h.nt) as usize].fill(i as u32);
+            }
+        }
+        let outlines = Outlines {
+            start,
+            screen: screen_pts,
+            values,
+            steps,
+            heads,
+            key,
+        };
         let tris: Vec<(Tri, TermCounts)> = list
             .par_iter()
             .map(|&t| {
@@ -592,7 +557,8 @@ impl Shader {
                     (DVec3::ZERO, DVec3::ZERO)
                 };
                 let degenerate = area2 == 0.0 || !area2.is_finite();
-                let screen_planes = (screen && projects(f) && !degenerate)
+                // (A triangle of an outline is interpolated over the outline.)
+                let screen_planes = (screen && polygon.is_none() && projects(f) && !degenerate)
                     .then(|| {
                         let s = v.map(|p| view.project(p));
                         // The screen barycentrics as planes over the image: with e1 = s1 - s0,
@@ -614,17 +580,18 @@ impl Shader {
                         ])
                     })
                     .flatten();
+                let plane = view.nearness_plane(v);
                 (
                     Tri {
                         material: scene.faces()[f as usize].material,
-                        nearness: view.nearness_plane(v).unwrap_or(ScreenPlane {
+                        nearness: plane.unwrap_or(ScreenPlane {
                             a: 0.0,
                             b: 0.0,
                             c: 0.0,
                         }),
                         // Edge-on or degenerate: no plane to intersect; its pixels (only
                         // ever a tie) are shaded at its first vertex.
-                        edge_on: (view.nearness_plane(v).is_none() || degenerate).then_some(v[0]),
+                        edge_on: (plane.is_none() || degenerate).then_some(v[0]),
                         g1,
                         h1: -v[0].dot(g1),
                         g2,
@@ -638,7 +605,6 @@ impl Shader {
                 )
             })
             .collect();
-        let mut counts = TermCounts::default();
         let tris = tris
             .into_iter()
             .map(|(t, tc)| {
@@ -646,15 +612,535 @@ impl Shader {
                 t
             })
             .collect();
-        let polys = polys
-            .into_iter()
-            .map(|(p, tc)| {
-                counts.add(&tc);
-                p
-            })
-            .collect();
-        (slot, tris, polys, counts)
+        (slot, tris, outlines, counts)
     }
+}
+
+/// Rows per band of the Gouraud and Phong pass: each band starts its edges afresh (by the
+/// closed form at its first row), so a face's edges are stepped at most `STEP_BAND - 1`
+/// times in a row, and the image does not depend on the thread count.
+const STEP_BAND: u32 = 32;
+
+/// The outlines of the faces interpolated by scanlines, in flat arrays: outline `i` has
+/// the corners `start[i]..start[i + 1]`, in the face's order, and as many edges (corner
+/// `j` to the next), each corner with its projection and the value interpolated (Gouraud's
+/// colour, Phong's normal).
+#[derive(Debug, Clone, Default)]
+struct Outlines {
+    start: Vec<u32>,
+    screen: Vec<DVec2>,
+    values: Vec<[f32; 3]>,
+    // Incremental screen interpolation only: per corner the increments of the edge from
+    // it to the next corner, per outline its extent and triangles, per scene triangle its
+    // outline ([`NO_OUTLINE`] for none).
+    steps: Vec<Step>,
+    heads: Vec<Head>,
+    key: Vec<u32>,
+}
+
+/// No outline: a triangle whose face is not interpolated by scanlines.
+const NO_OUTLINE: u32 = u32::MAX;
+
+impl Outlines {
+    fn count(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+    fn range(&self, i: u32) -> std::ops::Range<usize> {
+        self.start[i as usize] as usize..self.start[i as usize + 1] as usize
+    }
+    /// Edge `k` of the outline whose corners are `r` (corner `k` to the next).
+    #[inline]
+    fn edge(&self, r: &std::ops::Range<usize>, k: usize) -> Edge {
+        let (a, b) = (
+            r.start + k,
+            if r.start + k + 1 == r.end {
+                r.start
+            } else {
+                r.start + k + 1
+            },
+        );
+        Edge {
+            a: self.screen[a],
+            b: self.screen[b],
+            va: Vec3::from(self.values[a]),
+            vb: Vec3::from(self.values[b]),
+            step: self.steps[a],
+        }
+    }
+}
+
+/// Per outline: its extent in y, its triangles (the first id and the count: a face's
+/// triangles are consecutive), and its top corner where it is monotone in y
+/// ([`NO_OUTLINE`] where it is not).
+#[derive(Debug, Clone, Copy, Default)]
+struct Head {
+    ymin: f64,
+    ymax: f64,
+    t0: u32,
+    nt: u32,
+    top: u32,
+}
+
+/// The increments of an edge from one scanline to the next: of the crossing's x, and of
+/// its value.
+#[derive(Debug, Clone, Copy, Default)]
+struct Step {
+    dxdy: f64,
+    dvdy: Vec3,
+}
+
+impl Step {
+    fn new(a: DVec2, b: DVec2, va: Vec3, vb: Vec3) -> Self {
+        let dy = b.y - a.y;
+        Self {
+            dxdy: (b.x - a.x) / dy,
+            dvdy: (vb - va) * (1.0 / dy) as f32,
+        }
+    }
+}
+
+/// One polygon edge from corner `a` to corner `b` (pixel coordinates), with the values
+/// there and its increments: its crossing of the scanline through `y` is `a.x + (b.x -
+/// a.x) t` with value `va + (vb - va) t`, `t = (y - a.y) / (b.y - a.y)` (the closed form,
+/// exactly what [`scanline_interpolate`] computes), and one scanline further down
+/// `step.dxdy` and `step.dvdy` more.
+#[derive(Debug, Clone, Copy)]
+struct Edge {
+    a: DVec2,
+    b: DVec2,
+    va: Vec3,
+    vb: Vec3,
+    step: Step,
+}
+
+impl Edge {
+    /// The edge crosses the scanline through `yc` (ends included; never a horizontal edge).
+    #[inline]
+    fn crosses(&self, yc: f64) -> bool {
+        self.a.y != self.b.y && yc >= self.a.y.min(self.b.y) && yc <= self.a.y.max(self.b.y)
+    }
+    /// The crossing with the scanline through `yc` and its value, by the closed form.
+    #[inline]
+    fn at(&self, yc: f64) -> (f64, Vec3) {
+        let t = (yc - self.a.y) / (self.b.y - self.a.y);
+        (
+            self.a.x + (self.b.x - self.a.x) * t,
+            self.va + (self.vb - self.va) * t as f32,
+        )
+    }
+}
+
+/// Where an edge's crossing is in the current face walk: the row it was last at
+/// (`u32::MAX`: not yet), the crossing's x and value there.
+#[derive(Debug, Clone, Copy)]
+struct EdgeState {
+    row: u32,
+    x: f64,
+    v: Vec3,
+}
+
+/// Per worker, reused from band to band: which outlines the current band has met
+/// (`stamp`, the band's first row plus one) in order (`faces`), the edge states of the
+/// face being walked, the crossings of one scanline, and which pixels of the band the
+/// walks have shaded.
+struct BandScratch {
+    stamp: Vec<u32>,
+    faces: Vec<u32>,
+    state: Vec<EdgeState>,
+    cross: Vec<(f64, Vec3)>,
+    done: Vec<bool>,
+}
+
+impl BandScratch {
+    fn new(outlines: usize) -> Self {
+        Self {
+            stamp: vec![0; outlines],
+            faces: Vec::new(),
+            state: Vec::new(),
+            cross: Vec::new(),
+            done: Vec::new(),
+        }
+    }
+}
+
+/// What the bands of a pass add up.
+#[derive(Debug, Clone, Copy, Default)]
+struct PassCounts {
+    pixels: u64,
+    terms: TermCounts,
+    span_steps: u64,
+    edge_steps: u64,
+}
+
+impl PassCounts {
+    fn sum(mut self, o: PassCounts) -> PassCounts {
+        self.pixels += o.pixels;
+        self.terms.add(&o.terms);
+        self.span_steps += o.span_steps;
+        self.edge_steps += o.edge_steps;
+        self
+    }
+}
+
+/// Everything the bands of a Gouraud or Phong pass share.
+struct Pass<'a> {
+    view: &'a View<'a>,
+    model: &'a LocalModel,
+    slot: &'a [u32],
+    tris: &'a [Tri],
+    outlines: &'a Outlines,
+    tri_ids: &'a [u32],
+    width: u32,
+    hx: f64,
+    hy: f64,
+    ax: f64,
+    ay: f64,
+    persp: bool,
+    phong: bool,
+    incremental: bool,
+}
+
+impl Pass<'_> {
+    /// Shades the band of rows from `y0` into `out`: under incremental interpolation each
+    /// outline the band meets is walked (scanline by scanline, span by span) and writes its
+    /// own pixels; every pixel left (no outline, or a centre outside the float crossings by
+    /// the rasterizer's snapping and tie rules) by the closed form; then, for Phong, the
+    /// model at every pixel with the interpolated normal there.
+    fn band(&self, y0: u32, out: &mut [[f32; 3]], s: &mut BandScratch) -> PassCounts {
+        let w = self.width as usize;
+        let ids = &self.tri_ids[y0 as usize * w..][..out.len()];
+        let mut c = PassCounts::default();
+        s.done.clear();
+        s.done.resize(out.len(), false);
+        if self.incremental {
+            // The outlines of the band's pixels, in order of first appearance.
+            let stamp = y0 + 1;
+            s.faces.clear();
+            let mut last = NO_TRIANGLE;
+            for &t in ids {
+                if t == last || t == NO_TRIANGLE {
+                    continue;
+                }
+                last = t;
+                let k = self.outlines.key[t as usize];
+                if k != NO_OUTLINE && s.stamp[k as usize] != stamp {
+                    s.stamp[k as usize] = stamp;
+                    s.faces.push(k);
+                }
+            }
+            // Walked in outline order, their data in memory order (the image does not
+            // depend on the order: each pixel is written by its own face's walk only).
+            s.faces.sort_unstable();
+            for f in 0..s.faces.len() {
+                let k = s.faces[f];
+                if self.outlines.heads[k as usize].top == NO_OUTLINE {
+                    self.walk(k, y0, ids, out, s, &mut c);
+                } else {
+                    self.walk_monotone(k, y0, ids, out, s, &mut c);
+                }
+            }
+        }
+        for (i, px) in out.iter_mut().enumerate() {
+            let t = ids[i];
+            if t == NO_TRIANGLE {
+                continue;
+            }
+            c.pixels += 1;
+            if !s.done[i] {
+                let (x, y) = ((i % w) as u32, y0 + (i / w) as u32);
+                *px = self
+                    .closed(&self.tris[self.slot[t as usize] as usize], x, y)
+                    .to_array();
+            }
+        }
+        if self.phong {
+            for (i, px) in out.iter_mut().enumerate() {
+                let t = ids[i];
+                if t == NO_TRIANGLE {
+                    continue;
+                }
+                let (x, y) = ((i % w) as u32, y0 + (i / w) as u32);
+                let td = &self.tris[self.slot[t as usize] as usize];
+                let n = Vec3::from(*px).as_dvec3().normalize_or_zero();
+                let v = if self.persp {
+                    let q = self.ray(x, y);
+                    -DVec3::new(q.x, q.y, -1.0).normalize()
+                } else {
+                    DVec3::Z
+                };
+                *px = self
+                    .model
+                    .evaluate_rgb(td.material, self.point(td, x, y), n, v, &mut c.terms)
+                    .to_array();
+            }
+        }
+        c
+    }
+
+    /// Walks outline `k` over the rows of the band from `y0` (Gouraud 1971's scan
+    /// conversion, for any outline): per scanline the crossings of the edges that cross
+    /// it, each stepped down from the row above by its constant increment (or, on the
+    /// edge's first row in the band, by the closed form), sorted; between each two
+    /// consecutive crossings a span ([`Pass::span`]).
+    fn walk(
+        &self,
+        k: u32,
+        y0: u32,
+        ids: &[u32],
+        out: &mut [[f32; 3]],
+        s: &mut BandScratch,
+        c: &mut PassCounts,
+    ) {
+        let w = self.width as usize;
+        let Some((first, last)) = self.rows(k, y0, (out.len() / w) as u32) else {
+            return;
+        };
+        let r = self.outlines.range(k);
+        let head = self.outlines.heads[k as usize];
+        s.state.clear();
+        s.state.resize(
+            r.len(),
+            EdgeState {
+                row: u32::MAX,
+                x: 0.0,
+                v: Vec3::ZERO,
+            },
+        );
+        for y in first..=last {
+            let yc = f64::from(y) + 0.5;
+            s.cross.clear();
+            for (j, st) in s.state.iter_mut().enumerate() {
+                let e = self.outlines.edge(&r, j);
+                if !e.crosses(yc) {
+                    continue;
+                }
+                if st.row != u32::MAX && st.row + 1 == y {
+                    // Down the edge, one constant increment per scanline.
+                    st.x += e.step.dxdy;
+                    st.v += e.step.dvdy;
+                    c.edge_steps += 1;
+                } else {
+                    (st.x, st.v) = e.at(yc);
+                }
+                st.row = y;
+                s.cross.push((st.x, st.v));
+            }
+            s.cross.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+            let row = (y - y0) as usize * w;
+            for i in 1..s.cross.len() {
+                let ((xl, vl), (xr, vr)) = (s.cross[i - 1], s.cross[i]);
+                self.span(xl, vl, xr, vr, row, head, ids, out, &mut s.done, c);
+            }
+        }
+    }
+
+    /// The band rows (first, last) whose centre `y + 0.5` lies within outline `k`'s extent.
+    #[inline]
+    fn rows(&self, k: u32, y0: u32, rows: u32) -> Option<(u32, u32)> {
+        let h = &self.outlines.heads[k as usize];
+        let first = ceil(h.ymin - 0.5).max(f64::from(y0));
+        let last = floor(h.ymax - 0.5).min(f64::from(y0 + rows - 1));
+        // (NaN, from an outline at infinity, walks nothing.)
+        first
+            .partial_cmp(&last)
+            .is_some_and(std::cmp::Ordering::is_le)
+            .then_some((first as u32, last as u32))
+    }
+
+    /// [`Pass::walk`] for an outline that is monotone in y (every triangle; most polygons):
+    /// exactly two edges cross each scanline, one of the chain from the top corner forward
+    /// and one of the chain from it backward, so each chain keeps one current edge and its
+    /// crossing, stepped from row to row, and moves on to the next edge where one ends (the
+    /// next edge's first crossing by the closed form).
+    fn walk_monotone(
+        &self,
+        k: u32,
+        y0: u32,
+        ids: &[u32],
+        out: &mut [[f32; 3]],
+        s: &mut BandScratch,
+        c: &mut PassCounts,
+    ) {
+        let w = self.width as usize;
+        let Some((first, last)) = self.rows(k, y0, (out.len() / w) as u32) else {
+            return;
+        };
+        let r = self.outlines.range(k);
+        let n = r.len();
+        let head = self.outlines.heads[k as usize];
+        let top = head.top as usize;
+        // Each chain: its current edge, the row it was last at (none yet), the crossing.
+        let mut chains = [
+            (
+                top,
+                self.outlines.edge(&r, top),
+                u32::MAX,
+                0.0f64,
+                Vec3::ZERO,
+            ),
+            {
+                let j = (top + n - 1) % n;
+                (j, self.outlines.edge(&r, j), u32::MAX, 0.0, Vec3::ZERO)
+            },
+        ];
+        for y in first..=last {
+            let yc = f64::from(y) + 0.5;
+            let mut cross = [(0.0f64, Vec3::ZERO); 2];
+            let mut found = 0;
+            for (ci, ch) in chains.iter_mut().enumerate() {
+                // On to the chain's next edge while the current one is horizontal or ends
+                // above this scanline (at most once round the outline).
+                for _ in 0..n {
+                    if ch.1.a.y != ch.1.b.y && yc <= ch.1.a.y.max(ch.1.b.y) {
+                        break;
+                    }
+                    ch.0 = if ci == 0 {
+                        (ch.0 + 1) % n
+                    } else {
+                        (ch.0 + n - 1) % n
+                    };
+                    ch.1 = self.outlines.edge(&r, ch.0);
+                    ch.2 = u32::MAX;
+                }
+                if !ch.1.crosses(yc) {
+                    continue;
+                }
+                if ch.2 != u32::MAX && ch.2 + 1 == y {
+                    // Down the edge, one constant increment per scanline.
+                    ch.3 += ch.1.step.dxdy;
+                    ch.4 += ch.1.step.dvdy;
+                    c.edge_steps += 1;
+                } else {
+                    (ch.3, ch.4) = ch.1.at(yc);
+                }
+                ch.2 = y;
+                cross[found] = (ch.3, ch.4);
+                found += 1;
+            }
+            if found < 2 {
+                continue;
+            }
+            if cross[1].0 < cross[0].0 {
+                cross.swap(0, 1);
+            }
+            let row = (y - y0) as usize * w;
+            let ((xl, vl), (xr, vr)) = (cross[0], cross[1]);
+            self.span(xl, vl, xr, vr, row, head, ids, out, &mut s.done, c);
+        }
+    }
+
+    /// One span of an outline's walk, from crossing `xl` (value `vl`) to `xr` (`vr`) on
+    /// the band row starting at `row`: the pixels whose centre lies in `[xl, xr]` within
+    /// the image, the first by the closed form and each further one by the span's constant
+    /// increment; written where the pixel's triangle is one of the face's.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn span(
+        &self,
+        xl: f64,
+        vl: Vec3,
+        xr: f64,
+        vr: Vec3,
+        row: usize,
+        head: Head,
+        ids: &[u32],
+        out: &mut [[f32; 3]],
+        done: &mut [bool],
+        c: &mut PassCounts,
+    ) {
+        if !xr.partial_cmp(&xl).is_some_and(std::cmp::Ordering::is_gt) {
+            return;
+        }
+        let w = self.width as usize;
+        let xa = ceil(xl - 0.5).max(0.0);
+        let xb = floor(xr - 0.5).min((w - 1) as f64);
+        if !xa.partial_cmp(&xb).is_some_and(std::cmp::Ordering::is_le) {
+            return;
+        }
+        let t = ((xa + 0.5 - xl) / (xr - xl)) as f32;
+        let per = (1.0 / (xr - xl)) as f32;
+        let step = (vr - vl) * per;
+        let mut v = vl + (vr - vl) * t;
+        let (xa, xb) = (xa as usize, xb as usize);
+        for x in xa..=xb {
+            let i = row + x;
+            if ids[i].wrapping_sub(head.t0) < head.nt && !done[i] {
+                out[i] = v.to_array();
+                done[i] = true;
+                c.span_steps += u64::from(x > xa);
+            }
+            v += step;
+        }
+    }
+
+    /// The view-space ray through the centre of pixel `(x, y)` at unit depth (its
+    /// direction in a perspective view, its origin in an orthographic one).
+    #[inline]
+    fn ray(&self, x: u32, y: u32) -> DVec2 {
+        DVec2::new(
+            (f64::from(x) + 0.5) * self.ax - self.hx,
+            (f64::from(y) + 0.5) * self.ay + self.hy,
+        )
+    }
+
+    /// The exact point of `td`'s plane under the centre of pixel `(x, y)`, in view space.
+    #[inline]
+    fn point(&self, td: &Tri, x: u32, y: u32) -> DVec3 {
+        if let Some(v0) = td.edge_on {
+            return v0;
+        }
+        let depth = self.view.nearness_to_depth(td.nearness.at_centre(x, y));
+        let q = self.ray(x, y);
+        if self.persp {
+            DVec3::new(q.x * depth, q.y * depth, -depth)
+        } else {
+            DVec3::new(q.x, q.y, -depth)
+        }
+    }
+
+    /// The interpolated value (Gouraud's colour, Phong's normal) at pixel `(x, y)` of `td`
+    /// by the closed form: over an outline by [`scanline_interpolate`], over a triangle by
+    /// its screen barycentrics, or perspective-correct.
+    fn closed(&self, td: &Tri, x: u32, y: u32) -> Vec3 {
+        if let Some(i) = td.polygon {
+            let r = self.outlines.range(i);
+            let c = DVec2::new(f64::from(x) + 0.5, f64::from(y) + 0.5);
+            return Vec3::from(scanline_interpolate(
+                &self.outlines.screen[r.clone()],
+                &self.outlines.values[r],
+                c,
+            ));
+        }
+        let (b1, b2) = match td.screen {
+            Some([s1, s2]) => (s1.at_centre(x, y), s2.at_centre(x, y)),
+            None => {
+                let p = self.point(td, x, y);
+                (td.g1.dot(p) + td.h1, td.g2.dot(p) + td.h2)
+            }
+        };
+        let b0 = 1.0 - b1 - b2;
+        let corners = if self.phong { &td.normals } else { &td.colours };
+        corners[0] * b0 as f32 + corners[1] * b1 as f32 + corners[2] * b2 as f32
+    }
+}
+
+/// `v.ceil()` without a call into libm (the baseline x86-64 target has no rounding
+/// instruction): exact for every `|v| < 2^52`, and `v` itself beyond (already whole), NaN
+/// for NaN.
+#[inline]
+fn ceil(v: f64) -> f64 {
+    if v.abs() < 4_503_599_627_370_496.0 {
+        let t = v as i64 as f64;
+        if t < v { t + 1.0 } else { t }
+    } else {
+        v
+    }
+}
+
+/// `v.floor()` as [`ceil`] does it.
+#[inline]
+fn floor(v: f64) -> f64 {
+    -ceil(-v)
 }
 
 /// Rows per band of the parallel passes.
