@@ -29,7 +29,8 @@ pub mod spectrum;
 
 pub use model::{LocalModel, ModelOptions, Needs, SpecularModel, TermCounts, specular_power};
 pub use shade::{
-    Interpolation, ShadeOptions, Shaded, Shader, Shading, scanline_interpolate, scanline_span,
+    Interpolation, STEP_BAND, ShadeOptions, Shaded, Shader, Shading, scanline_interpolate,
+    scanline_span,
 };
 pub use spectrum::{SampleCountError, SpectralBasis, Spectrum};
 

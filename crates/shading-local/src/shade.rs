@@ -502,12 +502,29 @@ impl Shader {
                     turns += i32::from(prev != first_dir);
                     let t0 = tf.partition_point(|&g| g < f);
                     let t1 = tf.partition_point(|&g| g <= f);
+                    // A triangle's gradient along x: with e1 = s1 - s0, e2 = s2 - s0 and
+                    // d = e1 x e2, dv/dx = ((v1 - v0) e2.y - (v2 - v0) e1.y) / d.
+                    let (e1, e2, d) = if len == 3 {
+                        let (e1, e2) = (sc[o + 1] - sc[o], sc[o + 2] - sc[o]);
+                        (e1, e2, e1.perp_dot(e2))
+                    } else {
+                        (DVec2::ZERO, DVec2::ZERO, 0.0)
+                    };
+                    let linear = d != 0.0 && d.is_finite();
+                    let dvdx = if linear {
+                        let v = |j: usize| Vec3::from(va[o + j]).as_dvec3();
+                        ((v(1) - v(0)) * e2.y - (v(2) - v(0)) * e1.y) / d
+                    } else {
+                        DVec3::ZERO
+                    };
                     hd[i] = Head {
                         ymin,
                         ymax,
                         t0: t0 as u32,
                         nt: (t1 - t0) as u32,
                         top: if turns == 2 { top as u32 } else { NO_OUTLINE },
+                        linear,
+                        dvdx: dvdx.as_vec3(),
                     };
                 }
                 tc
@@ -539,7 +556,19 @@ impl Shader {
                 let idx = scene.triangles()[t as usize];
                 let corners = scene.triangle_corners()[t as usize];
                 let mut tc = TermCounts::default();
-                let polygon = poly_faces.binary_search(&f).ok().map(|i| i as u32);
+                let polygon = if incremental {
+                    let k = outlines.key[t as usize];
+                    (k != NO_OUTLINE).then_some(k)
+                } else {
+                    poly_faces.binary_search(&f).ok().map(|i| i as u32)
+                };
+                if gouraud && incremental && polygon.is_some() {
+                    // Gouraud over an outline needs nothing else of the triangle.
+                    return (
+                        Tri::of_outline(scene.faces()[f as usize].material, polygon),
+                        tc,
+                    );
+                }
                 let mut normals = [Vec3::ZERO; 3];
                 let mut colours = [Vec3::ZERO; 3];
                 if polygon.is_none() {
@@ -619,7 +648,7 @@ impl Shader {
 /// Rows per band of the Gouraud and Phong pass: each band starts its edges afresh (by the
 /// closed form at its first row), so a face's edges are stepped at most `STEP_BAND - 1`
 /// times in a row, and the image does not depend on the thread count.
-const STEP_BAND: u32 = 32;
+pub const STEP_BAND: u32 = 32;
 
 /// The outlines of the faces interpolated by scanlines, in flat arrays: outline `i` has
 /// the corners `start[i]..start[i + 1]`, in the face's order, and as many edges (corner
@@ -636,6 +665,30 @@ struct Outlines {
     steps: Vec<Step>,
     heads: Vec<Head>,
     key: Vec<u32>,
+}
+
+impl Tri {
+    /// A triangle known only by its material and its outline.
+    fn of_outline(material: u32, polygon: Option<u32>) -> Self {
+        let zero = ScreenPlane {
+            a: 0.0,
+            b: 0.0,
+            c: 0.0,
+        };
+        Self {
+            material,
+            nearness: zero,
+            g1: DVec3::ZERO,
+            h1: 0.0,
+            g2: DVec3::ZERO,
+            h2: 0.0,
+            screen: None,
+            normals: [Vec3::ZERO; 3],
+            colours: [Vec3::ZERO; 3],
+            polygon,
+            edge_on: None,
+        }
+    }
 }
 
 /// No outline: a triangle whose face is not interpolated by scanlines.
@@ -679,6 +732,10 @@ struct Head {
     t0: u32,
     nt: u32,
     top: u32,
+    // A triangle: the value's increment per pixel along x, the same on every scanline
+    // (interpolation over a triangle is linear in the image).
+    linear: bool,
+    dvdx: Vec3,
 }
 
 /// The increments of an edge from one scanline to the next: of the crossing's x, and of
@@ -1057,10 +1114,14 @@ impl Pass<'_> {
         if !xa.partial_cmp(&xb).is_some_and(std::cmp::Ordering::is_le) {
             return;
         }
-        let t = ((xa + 0.5 - xl) / (xr - xl)) as f32;
-        let per = (1.0 / (xr - xl)) as f32;
-        let step = (vr - vl) * per;
-        let mut v = vl + (vr - vl) * t;
+        let (mut v, step) = if head.linear {
+            // A triangle: its one increment, no division per span.
+            (vl + head.dvdx * (xa + 0.5 - xl) as f32, head.dvdx)
+        } else {
+            let t = ((xa + 0.5 - xl) / (xr - xl)) as f32;
+            let per = (1.0 / (xr - xl)) as f32;
+            (vl + (vr - vl) * t, (vr - vl) * per)
+        };
         let (xa, xb) = (xa as usize, xb as usize);
         for x in xa..=xb {
             let i = row + x;

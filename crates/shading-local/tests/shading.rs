@@ -3,7 +3,8 @@
 //! for bit; skipping never changes an image; every hidden-surface method is shaded alike;
 //! screen-space interpolation over a triangle is the seed's scanline interpolation; Phong's
 //! interpolated normal is the closed form on a sphere of exact corner normals; Gouraud over
-//! a rectangle is bilinear in its corners.
+//! a rectangle is bilinear in its corners; incremental interpolation is the closed form within
+//! a derived rounding bound; images do not depend on the thread count.
 
 use glam::{DVec2, DVec3, Vec3};
 use raster_core::{
@@ -789,17 +790,121 @@ fn gouraud_over_a_rectangle_is_bilinear_in_its_corners() {
     assert_eq!(checked, 45 * 30);
 }
 
-/// Incremental interpolation along spans ([`Interpolation::Screen`]) is the closed form
-/// ([`Interpolation::ScreenClosed`]) within rounding, on triangles and on polygon faces (the
-/// Cornell box's quads, Spot's). The bound: a span's k-th pixel adds k increments to the
-/// closed form at its first pixel; each addition rounds by at most u |value| (u = 2^-24),
-/// and the increment, computed in f32 from the corners, is off by at most 4 u of the range
-/// of the corner values R over the span (k |increment| is within R), so the k-th pixel
-/// differs from its closed form by at most (k + 4 k u + 8) u V with V the largest corner
-/// magnitude and R <= 2 V, k at most the image width. For Phong the difference is in the
-/// interpolated normal (the same bound, V = 1, before normalising a vector of length at
-/// least cos(max corner angle)), and the model's colour changes by at most (I + 2 n I) per
-/// unit change of a unit normal for lights of total intensity I and exponent n.
+/// A wavy height field of 2 x 24 x 24 small triangles (a dense mesh: faces of a few pixels),
+/// and, beside it, polygons of many sides: a regular 40-gon (monotone in y), a ten-pointed
+/// star of 20 corners and a comb of 11 (neither monotone), all tilted in perspective and lit
+/// close by, so that the corner values differ.
+fn dense_and_many_sided(width: u32, height: u32) -> raster_core::Shot {
+    let mut b = raster_core::SceneBuilder::new();
+    let m = b.material(raster_core::Material {
+        ka: Vec3::splat(0.1),
+        kd: Vec3::new(0.7, 0.6, 0.5),
+        ks: Vec3::splat(0.4),
+        ns: 16.0,
+        illum: 2,
+        ..raster_core::Material::default()
+    });
+    let n = 24;
+    let at = |i: usize, j: usize| {
+        let (x, y) = (
+            i as f32 / n as f32 * 2.0 - 2.2,
+            j as f32 / n as f32 * 2.0 - 1.0,
+        );
+        Vec3::new(x, y, 0.25 * (3.0 * x).sin() * (2.0 * y).cos())
+    };
+    let mut grid = vec![0u32; (n + 1) * (n + 1)];
+    for j in 0..=n {
+        for i in 0..=n {
+            grid[j * (n + 1) + i] = b.position(at(i, j));
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let v = |di: usize, dj: usize| grid[(j + dj) * (n + 1) + i + di];
+            b.face(&[v(0, 0), v(1, 0), v(1, 1)], m);
+            b.face(&[v(0, 0), v(1, 1), v(0, 1)], m);
+        }
+    }
+    let place = |b: &mut raster_core::SceneBuilder, pts: &[[f32; 2]], c: [f32; 2], z: f32| {
+        let ids: Vec<u32> = pts
+            .iter()
+            .map(|p| b.position(Vec3::new(c[0] + p[0], c[1] + p[1], z + 0.3 * p[1])))
+            .collect();
+        b.face(&ids, m);
+    };
+    let gon: Vec<[f32; 2]> = (0..40)
+        .map(|k| {
+            let a = k as f32 / 40.0 * std::f32::consts::TAU;
+            [0.45 * a.cos(), 0.45 * a.sin()]
+        })
+        .collect();
+    place(&mut b, &gon, [0.9, 0.5], 0.1);
+    let star: Vec<[f32; 2]> = (0..20)
+        .map(|k| {
+            let a = k as f32 / 20.0 * std::f32::consts::TAU + 0.1;
+            let r = if k % 2 == 0 { 0.5 } else { 0.2 };
+            [r * a.cos(), r * a.sin()]
+        })
+        .collect();
+    place(&mut b, &star, [0.9, -0.5], 0.0);
+    let comb = [
+        [-0.25, 0.1],
+        [-0.15, 0.5],
+        [-0.5, 0.5],
+        [-0.5, -0.5],
+        [0.5, -0.5],
+        [0.5, 0.5],
+        [0.15, 0.5],
+        [0.25, 0.1],
+        [0.05, 0.1],
+        [0.0, 0.5],
+        [-0.05, 0.1],
+    ];
+    place(&mut b, &comb, [1.9, 0.0], -0.2);
+    b.light(Light::Point {
+        position: Vec3::new(0.3, 0.6, 1.2),
+        intensity: Vec3::splat(0.9),
+        attenuation: Vec3::new(0.2, 0.0, 0.8),
+    });
+    b.ambient(Vec3::splat(0.1));
+    raster_core::Shot {
+        scene: b.build().unwrap(),
+        camera: raster_core::Camera::new(
+            DVec3::new(-0.2, -1.2, 3.2),
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::Y,
+            raster_core::Projection::Perspective { fovy_deg: 60.0 },
+            0.5,
+            20.0,
+        )
+        .unwrap(),
+        width,
+        height,
+    }
+}
+
+/// Incremental interpolation ([`Interpolation::Screen`]: each face's outline walked scanline
+/// by scanline, the edge crossings stepped down the edges, the spans along x) is the closed
+/// form ([`Interpolation::ScreenClosed`]) within rounding, on the Cornell box's quads, on
+/// dense meshes (Spot; a height field of small triangles), on the platonic solids and on
+/// polygons of 11 to 40 sides, concave ones among them.
+///
+/// The bound. Let u = 2^-24 (f32 rounding) and V the largest magnitude of the interpolated
+/// values (the corner colours for Gouraud, the unit corner normals for Phong: V = 1). An edge
+/// crossing's value is the closed form at the edge's first row in its band (the same
+/// operations as the closed form's: equal), then j <= `STEP_BAND` - 1 additions of the
+/// edge's increment; the increment `(vb - va) * (1 / dy)` is off by at most 3 u of its
+/// magnitude and each addition rounds by at most u V, so the crossing is within
+/// (j + 3 + 2) u V of the closed form's (whose own rounding is at most 2 u V), its x within
+/// j 2^-52 |x| (f64: nothing at this scale). A span's first pixel is the closed form of the
+/// two crossings (4 more roundings), and its k-th pixel k additions of the span's increment,
+/// off by 3 u of the range over the span (at most 2 V, reached within the span: k |step| <=
+/// 2 V) and each rounding by u V: within (k + 6) u V more. So the k-th pixel of a span is
+/// within (k + j + 16) u 2V of the closed form, k at most the image width. For Phong the
+/// difference is in the interpolated normal (V = 1, before normalising a vector of length at
+/// least cos of the largest corner angle, taken here as 1/8), and the model's colour changes
+/// by at most (I + 2 n I) per unit change of a unit normal for lights of total intensity I and
+/// exponent n.
 #[test]
 fn incremental_spans_are_the_closed_form_within_rounding() {
     let u = f64::from(f32::EPSILON) / 2.0;
@@ -810,10 +915,22 @@ fn incremental_spans_are_the_closed_form_within_rounding() {
             "platonic",
             testkit::scenes::embedded("platonic_solids", 96, 64).unwrap(),
         ),
+        ("dense_and_many_sided", dense_and_many_sided(200, 120)),
+        ("concave_face", testkit::scenes::concave_face(96, 96)),
     ] {
         let view = shot.view().unwrap();
         let vis = ZBuffer::default().render(&view).visible;
+        if name == "dense_and_many_sided" {
+            // The 40-gon, the star and the comb (the last three faces) are in sight, and
+            // large.
+            let faces = shot.scene.face_count() as u32;
+            for f in faces - 3..faces {
+                let px = vis.ids().as_slice().iter().filter(|&&i| i == f).count();
+                assert!(px > 250, "face {f}: {px} pixels");
+            }
+        }
         let k = f64::from(view.width());
+        let j = f64::from(shading_local::STEP_BAND);
         for shading in [Shading::Gouraud, Shading::Phong] {
             let run = |interpolation| {
                 Shader::new(
@@ -829,7 +946,7 @@ fn incremental_spans_are_the_closed_form_within_rounding() {
             };
             let (inc, closed) = (run(Interpolation::Screen), run(Interpolation::ScreenClosed));
             // Most pixels are one increment from their left neighbour where faces are large
-            // (the Cornell box); on meshes of small faces, still many.
+            // (the Cornell box); on meshes of small faces, still many; and edges are stepped.
             let steps = inc.report.get("span_steps").unwrap();
             let least = if name == "cornell_box" { 9 } else { 3 };
             assert!(
@@ -837,7 +954,9 @@ fn incremental_spans_are_the_closed_form_within_rounding() {
                 "{name} {shading:?}: {}",
                 inc.report
             );
+            assert!(inc.report.get("edge_steps").unwrap() > 0, "{}", inc.report);
             assert_eq!(closed.report.get("span_steps"), Some(0));
+            assert_eq!(closed.report.get("edge_steps"), Some(0));
             let (a, b) = (inc.image.as_slice(), closed.image.as_slice());
             let v_max = b.iter().flatten().fold(0f32, |m, &c| m.max(c.abs())) as f64;
             let lights: f64 = shot
@@ -857,10 +976,10 @@ fn incremental_spans_are_the_closed_form_within_rounding() {
                 .map(|m| f64::from(m.ns))
                 .fold(0.0, f64::max);
             let per_unit = match shading {
-                Shading::Phong => 8.0 * (lights + 2.0 * ns * lights),
+                Shading::Phong => 8.0 * 2.0 * (lights + 2.0 * ns * lights),
                 _ => 2.0 * v_max.max(1.0),
             };
-            let bound = (k + 4.0 * k * u + 8.0) * u * per_unit;
+            let bound = (k + j + 16.0) * u * per_unit;
             let worst = a
                 .iter()
                 .zip(b)
@@ -869,6 +988,49 @@ fn incremental_spans_are_the_closed_form_within_rounding() {
             assert!(
                 worst <= bound,
                 "{name} {shading:?}: worst {worst:e} against the bound {bound:e}"
+            );
+            eprintln!("{name} {shading:?}: worst {worst:e}, bound {bound:e}");
+        }
+    }
+}
+
+/// The incremental walk restarts every band of [`shading_local::STEP_BAND`] rows (and the
+/// closed form has no state): the image is the same, bit for bit, for 1, 2 or 3 threads.
+#[test]
+fn images_do_not_depend_on_the_thread_count() {
+    let shot = dense_and_many_sided(200, 120);
+    let view = shot.view().unwrap();
+    let vis = ZBuffer::default().render(&view).visible;
+    for shading in [Shading::Gouraud, Shading::Phong] {
+        for interpolation in [Interpolation::Screen, Interpolation::ScreenClosed] {
+            let shader = Shader::new(
+                &shot.scene,
+                ShadeOptions {
+                    shading,
+                    interpolation,
+                    ..ShadeOptions::default()
+                },
+            )
+            .unwrap();
+            let images: Vec<Vec<u32>> = [1, 2, 3]
+                .into_iter()
+                .map(|n| {
+                    let pool = rayon::ThreadPoolBuilder::new()
+                        .num_threads(n)
+                        .build()
+                        .unwrap();
+                    let s = pool.install(|| shader.shade(&view, &vis));
+                    s.image
+                        .as_slice()
+                        .iter()
+                        .flatten()
+                        .map(|c| c.to_bits())
+                        .collect()
+                })
+                .collect();
+            assert!(
+                images.windows(2).all(|w| w[0] == w[1]),
+                "{shading:?} {interpolation:?}"
             );
         }
     }
