@@ -4,26 +4,53 @@
 //! Flat (Bouknight 1970): the model once per face, at its centroid, with its face normal.
 //! Gouraud (1971): the model at every corner of a face, with that corner's normal, and the
 //! intensities interpolated. Phong (1975): the corner normals interpolated, renormalised, and
-//! the model evaluated at every pixel centre. Interpolation is in screen space, as the seed
-//! does it: over a triangle, linearly in the image (what incremental interpolation along
-//! the edges and then along each span computes), and over a polygon of more vertices along
-//! the edges that cross the pixel's scanline and then along the span between the two
-//! crossings around the pixel ([`scanline_interpolate`], which depends on how the polygon
-//! lies in the image: the seed's known weakness). Along a span this is computed
-//! incrementally (Gouraud's and Phong's constant increment per pixel, [`scanline_span`]): the
-//! closed form at the span's first pixel, then one addition per pixel, within (k + 8) u V of
-//! the closed form at the k-th pixel ([`Interpolation::ScreenClosed`] is the closed form at
-//! every pixel; a span's first pixel is not stepped down the edges from the row above). Or,
-//! as an option, perspective-correct
-//! over the triangles of the shared triangulation. Faces that cross the plane of the eye
-//! (in a perspective view) are interpolated perspective-correctly whatever the option, on
-//! all their triangles alike (their vertices have no projection). The shaded point of a pixel is the exact point of its face under the pixel
-//! centre (the intersection of the centre ray with the triangle's plane, in f64), never an
-//! interpolated depth; so Phong shading with face normals is the model evaluated exactly at
-//! every visible point. Faces are two-sided: a face seen from behind ([`View::facing`]) is
-//! shaded with its normals turned toward the eye. Cost: O(visible faces or corners) model
-//! evaluations for flat and Gouraud, O(pixels) for Phong, in parallel; the result does not
-//! depend on the thread count.
+//! the model evaluated at every pixel centre.
+//!
+//! Interpolation in screen space is the seed's scanline rule: along the edges of the face's
+//! polygon (its corners projected) that cross the pixel's scanline, then along the span
+//! between the crossings nearest left and right of the pixel centre ([`scanline_interpolate`]:
+//! over a triangle linear in the image; over a polygon of more corners it depends on how the
+//! polygon lies in the image, the seed's known weakness). [`Interpolation::Screen`] computes
+//! it incrementally, as Gouraud 1971 and Phong 1975 do: per band of [`STEP_BAND`] rows, each
+//! face met is walked scanline by scanline; each edge crossing the scanline has its x and its
+//! value (colour, or normal) stepped down from the row above by a constant increment per
+//! scanline (on its first row in the band, the closed form), and along each span between two
+//! consecutive crossings the first pixel centre is the closed form and every further one one
+//! constant increment more (over a triangle the increment is the triangle's own, the same on
+//! every scanline). An outline monotone in y (every triangle, every convex polygon) is walked
+//! by its two edge chains from the top corner, one current edge each; any other (concave,
+//! star-shaped) by all its edges with the crossings sorted per scanline. A walk writes only
+//! the pixels whose visible triangle is one of its face's; the pixels it misses (a centre
+//! that the rasterizer's snapping and tie rules gave the face outside its float crossings;
+//! faces that do not project) are the closed form. Counters: `edge_steps` (crossings found
+//! by one increment down their edge) and `span_steps` (pixels by one increment along their
+//! span). The result is within (k + j + 16) u 2V of the closed form at a span's k-th pixel
+//! and an edge's j-th step (u = 2^-24, V the largest value; derived in the test),
+//! [`Interpolation::ScreenClosed`] is the closed form at every pixel (the reference), and
+//! [`Interpolation::Perspective`] is perspective-correct over the triangles of the shared
+//! triangulation.
+//!
+//! Polygons, ties and degenerate input: a face is interpolated over its own corners, whether
+//! or not they are coplanar (a non-planar face's outline is its corners' projection, the
+//! outline the seed scan-converts; the point shaded is on the triangle of the shared
+//! triangulation under the centre). Crossings are inclusive at both ends of an edge (a
+//! scanline through a corner meets both its edges there, at one x); horizontal edges cross
+//! nothing; a span of zero width (a sliver, a corner) is skipped and its pixels, if any, are
+//! the closed form's. Faces that cross the plane of the eye (in a perspective view) have
+//! corners with no projection: they are interpolated perspective-correctly whatever the
+//! option, on all their triangles alike; a face clipped only by the sides or the far plane is
+//! interpolated on its unclipped outline (only the rows and columns inside the image are
+//! walked), which is what the clipped polygon's interpolated corners would give. The shaded
+//! point of a pixel is the exact point of its face under the pixel centre (the intersection
+//! of the centre ray with the triangle's plane, in f64), never an interpolated depth; so Phong
+//! shading with face normals is the model evaluated exactly at every visible point. Faces are
+//! two-sided: a face seen from behind ([`View::facing`]) is shaded with its normals turned
+//! toward the eye.
+//!
+//! Cost: O(visible faces or corners) model evaluations for flat and Gouraud, O(pixels) for
+//! Phong; the incremental walk O(rows + pixels) per face and band, with O(1) work per
+//! scanline for a monotone outline (O(e log e) for e crossings otherwise); in parallel over
+//! bands, and the result does not depend on the thread count.
 
 use glam::{DVec2, DVec3, Vec3};
 use rayon::prelude::*;
