@@ -17,7 +17,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let scene = args.first().map_or("cornell_box", String::as_str);
     let number = |i: usize, default: u32| -> Result<u32, Box<dyn std::error::Error>> {
-        Ok(args.get(i).map(|s| s.parse()).transpose()?.unwrap_or(default))
+        Ok(args
+            .get(i)
+            .map(|s| s.parse())
+            .transpose()?
+            .unwrap_or(default))
     };
     let (width, height, rounds) = (number(1, 1920)?, number(2, 1080)?, number(3, 25)?.max(1));
     let mut shot = match testkit::scenes::embedded(scene, width, height) {
@@ -31,9 +35,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut passes = Vec::new();
     for (shading, interpolation, name) in [
         (Shading::Gouraud, Interpolation::Screen, "gouraud screen"),
-        (Shading::Gouraud, Interpolation::ScreenClosed, "gouraud screen-closed"),
+        (
+            Shading::Gouraud,
+            Interpolation::ScreenClosed,
+            "gouraud screen-closed",
+        ),
         (Shading::Phong, Interpolation::Screen, "phong screen"),
-        (Shading::Phong, Interpolation::ScreenClosed, "phong screen-closed"),
+        (
+            Shading::Phong,
+            Interpolation::ScreenClosed,
+            "phong screen-closed",
+        ),
     ] {
         let options = ShadeOptions {
             shading,
