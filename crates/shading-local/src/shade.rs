@@ -79,8 +79,10 @@ pub enum Shading {
 /// How attributes are interpolated across a face.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Interpolation {
-    /// Linearly in the image, over polygons by scanlines (the seed's), incrementally along
-    /// each span: the value at a span's first pixel, then one constant increment per pixel.
+    /// Linearly in the image, over polygons by scanlines (the seed's), incrementally: each
+    /// face's edge crossings stepped down its edges by a constant increment per scanline,
+    /// and along each span the value at its first pixel, then one constant increment per
+    /// pixel.
     #[default]
     Screen,
     /// The same interpolation with every pixel by its closed form (the reference the
