@@ -78,8 +78,9 @@ pub use raster::{
     SUBPIXEL_BITS, ScreenPlane, ScreenPolygon,
 };
 pub use ray::{
-    BuildPreset, Bvh, Frustum, Hit, LeafList, PrimaryBounds, RayGroup, SurfacePoint,
-    TraversalStats, TriangleHit, TriangleSet, WatertightRay,
+    BuildPreset, Bvh, Frustum, Hit, LeafList, LightBufferStats, LightEntry, LightOBuffer,
+    LightSource, PrimaryBounds, RayGroup, SurfacePoint, TraversalStats, TriangleHit, TriangleSet,
+    WatertightRay,
 };
 pub use scene::{
     BACKGROUND, CornerNormals, Csg, CsgOp, Edge, EdgeClass, EdgeFace, EdgeList, Face,

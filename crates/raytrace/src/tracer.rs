@@ -687,14 +687,9 @@ impl Tracer {
         };
         if self.options.shadow_transmission {
             // Each face once: a ray through a face's own diagonal meets both its triangles.
-            let mut faces: Vec<u32> = Vec::new();
-            ctx.bvh.all_hits(o, sdir, 0.0, tmax, |h| faces.push(h.face));
-            faces.sort_unstable();
-            faces.dedup();
-            return faces
-                .iter()
-                .map(|&f| self.face_transmit[f as usize])
-                .product();
+            return ctx
+                .bvh
+                .transmittance(o, sdir, 0.0, tmax, |f| self.face_transmit[f as usize]);
         }
         let blocked = match shadows.and_then(|s| s.get(i)).and_then(Option::as_ref) {
             Some(list) => {

@@ -9,6 +9,9 @@
 //!   3 samples are RGB exactly.
 //! - [`shade`]: flat, Gouraud and Phong shading of any visible set ([`Shader`]), screen-space
 //!   (the seed's) or perspective-correct.
+//! - [`shadow`]: shadows over any visible set ([`Shader::shade_shadowed`], [`Shadows`]): a
+//!   shadow ray per light per pixel through the BVH, or the light's own O-buffer, whose
+//!   transparent surfaces tint the shadow by their `d`.
 //!
 //! ```
 //! use raster_core::HiddenSurface;
@@ -25,12 +28,14 @@
 
 pub mod model;
 pub mod shade;
+pub mod shadow;
 pub mod spectrum;
 
 pub use model::{LocalModel, ModelOptions, Needs, SpecularModel, TermCounts, specular_power};
 pub use shade::{
     Interpolation, ShadeOptions, Shaded, Shader, Shading, scanline_interpolate, scanline_span,
 };
+pub use shadow::{LightFactors, Shadows, light_factors};
 pub use spectrum::{SampleCountError, SpectralBasis, Spectrum};
 
 /// The shared vocabulary this crate's API speaks (scenes, cameras, views, visible sets),

@@ -268,6 +268,37 @@ impl LocalModel {
         m
     }
 
+    /// One part of the model, for shading each light's contribution apart (shadows):
+    /// `Some(i)` keeps light `i` alone and drops the ambient and emitted term, `None` keeps
+    /// that term and no light. The parts add up to the whole model (to rounding); what the
+    /// scene needs (the specular term) is decided as for the whole.
+    ///
+    /// # Panics
+    /// When light `i` does not exist.
+    #[must_use]
+    pub fn only_light(&self, light: Option<usize>) -> LocalModel {
+        let n = self.lights.len();
+        let mut m = self.clone();
+        match light {
+            Some(i) => {
+                assert!(i < n, "light {i} of {n}");
+                let samples = self.basis.samples();
+                m.lights = vec![self.lights[i].clone()];
+                m.base = vec![Spectrum::zero(samples); self.materials.len()];
+                m.kd_ip = self.kd_ip.iter().skip(i).step_by(n).copied().collect();
+                m.ks_ip = self.ks_ip.iter().skip(i).step_by(n).copied().collect();
+            }
+            None => {
+                m.lights.clear();
+                m.kd_ip.clear();
+                m.ks_ip.clear();
+                m.needs.lights = false;
+                m.needs.specular = false;
+            }
+        }
+        m
+    }
+
     /// The spectral basis.
     #[must_use]
     pub fn basis(&self) -> &SpectralBasis {

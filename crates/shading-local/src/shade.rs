@@ -179,6 +179,14 @@ impl Shader {
         })
     }
 
+    /// The same shading with another model (one light's part of it, for shadows).
+    pub(crate) fn with_model(&self, model: LocalModel) -> Self {
+        Self {
+            model,
+            ..self.clone()
+        }
+    }
+
     /// The model.
     #[must_use]
     pub fn model(&self) -> &LocalModel {

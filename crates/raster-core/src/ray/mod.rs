@@ -8,11 +8,12 @@
 //!
 //! The files split the BVH by operation: `bvh` (the tree, its build and the shared leaf
 //! tests), `single` (single rays), `leaves` (tile leaf lists and shadow rays against them),
-//! `bundle` (ray bundles with occlusion), `frustum` (bundle frusta), `primary` (projected
+//! `bundle` (ray bundles with occlusion), `light_buffer` (a light's O-buffer sampled at
+//! given points: every surface on each point's shadow ray), `frustum` (bundle frusta), `primary` (projected
 //! bounds of primary rays), `slab` (boxes and slab tests), `triangles` (triangle sets, hits,
 //! brute force) and `watertight` (the ray–triangle test). Within the folder a file imports
 //! only files below it in that list's dependency order (watertight ← triangles ← slab ←
-//! primary ← bvh ← single, frustum ← leaves ← bundle), never through this module's re-exports.
+//! primary ← bvh ← single, frustum ← leaves ← bundle, watertight ← light_buffer), never through this module's re-exports.
 //!
 //! Build O(n log n), query O(log n) expected. Ties: among hits at exactly the same `t` the
 //! smallest face id wins (then the smallest triangle index), so every query path and the
@@ -23,6 +24,7 @@ mod bundle;
 mod bvh;
 mod frustum;
 mod leaves;
+mod light_buffer;
 mod primary;
 mod single;
 mod slab;
@@ -35,6 +37,7 @@ pub use bundle::{RayGroup, TraversalStats};
 pub use bvh::{BuildPreset, Bvh};
 pub use frustum::Frustum;
 pub use leaves::LeafList;
+pub use light_buffer::{LightBufferStats, LightEntry, LightOBuffer, LightSource};
 pub use primary::PrimaryBounds;
 pub(crate) use triangles::brute;
 pub use triangles::{Hit, TriangleSet};

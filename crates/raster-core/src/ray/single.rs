@@ -185,4 +185,26 @@ impl Bvh {
             false
         });
     }
+
+    /// The light that passes along a shadow ray: the product of `transmit(face)` over every
+    /// face hit with `t` in `[tmin, tmax]`, each face once (a ray through a face's own
+    /// diagonal meets both its triangles), in increasing face id order; 1 where nothing is
+    /// hit. The per-surface attenuation of ray tracing's transmissive shadows and the
+    /// reference of [`LightOBuffer::transmittance`](crate::ray::LightOBuffer::transmittance),
+    /// which multiplies in the same order.
+    #[must_use]
+    pub fn transmittance(
+        &self,
+        origin: DVec3,
+        dir: DVec3,
+        tmin: f64,
+        tmax: f64,
+        transmit: impl Fn(u32) -> f32,
+    ) -> f32 {
+        let mut faces: Vec<u32> = Vec::new();
+        self.all_hits(origin, dir, tmin, tmax, |h| faces.push(h.face));
+        faces.sort_unstable();
+        faces.dedup();
+        faces.iter().map(|&f| transmit(f)).product()
+    }
 }

@@ -13,7 +13,9 @@ use glam::{DVec2, DVec3, DVec4};
 use rayon::prelude::*;
 
 use crate::raster::fixed::ScreenPlane;
-use crate::ray::{BuildPreset, Bvh, Frustum, Hit, TriangleSet, brute};
+use crate::ray::{
+    BuildPreset, Bvh, Frustum, Hit, SurfacePoint, TriangleHit, TriangleSet, WatertightRay, brute,
+};
 use crate::scene::world::Scene;
 use crate::view::camera::Camera;
 
@@ -385,6 +387,38 @@ impl<'s> View<'s> {
             vertices: (0..n).into_par_iter().map(|t| self.triangle(t)).collect(),
             faces: self.scene.triangle_faces().to_vec(),
         }
+    }
+
+    /// The point of scene triangle `t` under the centre of pixel `(x, y)`, in view space,
+    /// with its error bound and geometric normal, for spawning rays from a visible surface
+    /// (shadow rays of the local model): the watertight hit of the pixel's ray on the
+    /// triangle, or, where that test misses it (a centre on or just past an edge, which the
+    /// visible set may still give the triangle: a tie), the ray's intersection with the
+    /// triangle's plane, its barycentrics a little outside. None where the triangle has no
+    /// plane or lies edge-on to the ray.
+    #[must_use]
+    pub fn surface_at(&self, x: u32, y: u32, t: u32) -> Option<SurfacePoint> {
+        let v = self.triangle(t);
+        let (o, d) = self.pixel_ray(x, y);
+        let wr = WatertightRay::new(o, d);
+        if let Some(h) = wr.intersect(v[0], v[1], v[2], f64::NEG_INFINITY, f64::INFINITY) {
+            return Some(h.surface(v));
+        }
+        let (e1, e2) = (v[1] - v[0], v[2] - v[0]);
+        let n = e1.cross(e2);
+        let (area2, denom) = (n.length_squared(), n.dot(d));
+        if area2 == 0.0 || denom == 0.0 || !area2.is_finite() || !denom.is_finite() {
+            return None;
+        }
+        let s = n.dot(v[0] - o) / denom;
+        let r = o + d * s - v[0];
+        let hit = TriangleHit {
+            t: s,
+            u: e2.cross(n).dot(r) / area2,
+            v: n.cross(e1).dot(r) / area2,
+        };
+        let sp = hit.surface(v);
+        sp.point.is_finite().then_some(sp)
     }
 
     /// The closest hit by testing every triangle of the view: the reference for [`Bvh`]
