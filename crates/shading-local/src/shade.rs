@@ -444,6 +444,16 @@ impl Shader {
     /// When a layer is not the size of `view`.
     #[must_use]
     pub fn shade_layers(&self, view: &View<'_>, layers: &[VisibleSet]) -> Shaded {
+        self.composite_layers(view, layers, |layer| self.shade(view, layer))
+    }
+
+    /// [`Shader::shade_layers`] with each layer shaded by `shade` (shadows hook in here).
+    pub(crate) fn composite_layers(
+        &self,
+        view: &View<'_>,
+        layers: &[VisibleSet],
+        shade: impl Fn(&VisibleSet) -> Shaded,
+    ) -> Shaded {
         let Some(first) = layers.first() else {
             let (w, h) = (view.width(), view.height());
             return Shaded {
@@ -467,7 +477,7 @@ impl Shader {
                 break;
             }
             shaded_layers += 1;
-            let s = self.shade(view, layer);
+            let s = shade(layer);
             for (p, &id) in ids.iter().enumerate() {
                 if id == BACKGROUND || transmit[p] == 0.0 {
                     continue;

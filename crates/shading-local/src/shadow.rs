@@ -234,4 +234,22 @@ impl Shader {
         report.counters.extend(lf.report.counters);
         Shaded { image, report }
     }
+
+    /// [`Shader::shade_layers`] (transparency through the O-buffer's layers) with every
+    /// layer shaded by [`Shader::shade_shadowed`]: each layer's surfaces get their own
+    /// shadows.
+    ///
+    /// # Panics
+    /// When a layer is not the size of `view`.
+    #[must_use]
+    pub fn shade_layers_shadowed(
+        &self,
+        view: &View<'_>,
+        layers: &[VisibleSet],
+        shadows: Shadows,
+    ) -> Shaded {
+        self.composite_layers(view, layers, |layer| {
+            self.shade_shadowed(view, layer, shadows)
+        })
+    }
 }

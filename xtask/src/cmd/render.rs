@@ -60,6 +60,13 @@ pub struct RenderArgs {
     /// (`--method obuffer` only: its lists hold every surface along each ray).
     #[arg(long)]
     transparency: bool,
+    /// Shadows in the local model: `raycast`, a shadow ray per light per pixel through the
+    /// BVH (any surface blocks); `obuffer`, the light's own O-buffer at the shading points
+    /// (a transparent surface tints its shadow by its `d`; equal to `raycast` where every
+    /// material is opaque). Any hidden-surface method and shading; with `--transparency`
+    /// every layer is shadowed.
+    #[arg(long, value_enum, default_value = "none")]
+    shadows: ShadowsArg,
     /// Antialias by Warnock's subdivision below the pixel, down to 2^LEVEL x 2^LEVEL
     /// sub-pixels (1 to 4; `--method warnock` only): each visible face weighted by the part
     /// of the pixel it covers. PNG or linear EXR.
@@ -225,6 +232,30 @@ pub enum ShadingArg {
     Phong,
 }
 
+/// `--shadows`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum ShadowsArg {
+    /// No shadows (every light reaches every point).
+    #[default]
+    None,
+    /// A shadow ray per light per pixel through the BVH.
+    Raycast,
+    /// The light's O-buffer at the shading points (transparent surfaces tint).
+    Obuffer,
+}
+
+impl ShadowsArg {
+    /// The library's value.
+    #[must_use]
+    pub fn shadows(self) -> shading_local::Shadows {
+        match self {
+            ShadowsArg::None => shading_local::Shadows::None,
+            ShadowsArg::Raycast => shading_local::Shadows::Raycast,
+            ShadowsArg::Obuffer => shading_local::Shadows::OBuffer,
+        }
+    }
+}
+
 /// `--normals`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum NormalsArg {
@@ -328,8 +359,8 @@ fn run_lines(a: &RenderArgs, lm: LineMethod) -> Result<ExitCode> {
         "a line drawing is written as SVG (-o FILE.svg) or as an image of it (-o FILE.png)",
     )?;
     anyhow::ensure!(
-        a.svg.is_none() && !a.transparency,
-        "--svg and --transparency draw surfaces; --lines draws lines"
+        a.svg.is_none() && !a.transparency && a.shadows == ShadowsArg::None,
+        "--svg, --transparency and --shadows draw surfaces; --lines draws lines"
     );
     let s = resolve(&a.scene)?.sized(a.width, a.height);
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
@@ -404,6 +435,11 @@ fn run_raytrace(a: &RenderArgs) -> Result<ExitCode> {
     anyhow::ensure!(
         a.svg.is_none() && !a.transparency && a.ids.is_none() && a.depth.is_none(),
         "--svg, --transparency, --ids and --depth belong to surface methods, not to --global raytrace"
+    );
+    anyhow::ensure!(
+        a.shadows == ShadowsArg::None,
+        "--shadows belongs to the local model over a visible set; --global raytrace traces its own \
+         shadow rays (see --shadow-transmission)"
     );
     let s = resolve(&a.scene)?.sized(a.width, a.height);
     let out = image_output(a, &s.name)?;
@@ -582,6 +618,10 @@ fn run_radiosity(a: &RenderArgs) -> Result<ExitCode> {
     anyhow::ensure!(
         a.svg.is_none() && !a.transparency && a.ids.is_none() && a.depth.is_none(),
         "--svg, --transparency, --ids and --depth belong to surface methods, not to --global radiosity"
+    );
+    anyhow::ensure!(
+        a.shadows == ShadowsArg::None,
+        "--shadows belongs to the local model over a visible set, not to --global radiosity"
     );
     let mut s = resolve(&a.scene)?.sized(a.width, a.height);
     let out = image_output(a, &s.name)?;
@@ -793,16 +833,18 @@ fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
     });
     let out = output_path(a, &s.name, "png")?;
     let shade_start = Instant::now();
+    let shadows = a.shadows.shadows();
     let shaded = if let Some(level) = a.antialias {
-        let (image, report) =
-            visibility_image::Warnock::antialias(&view, level, |v, vis| shader.shade(v, vis).image)
-                .with_context(|| {
-                    format!(
-                        "--antialias {level}: the image {}x{} times 2^{level} passes the size caps",
-                        view.width(),
-                        view.height()
-                    )
-                })?;
+        let (image, report) = visibility_image::Warnock::antialias(&view, level, |v, vis| {
+            shader.shade_shadowed(v, vis, shadows).image
+        })
+        .with_context(|| {
+            format!(
+                "--antialias {level}: the image {}x{} times 2^{level} passes the size caps",
+                view.width(),
+                view.height()
+            )
+        })?;
         shading_local::Shaded { image, report }
     } else if a.transparency {
         let lists =
@@ -810,9 +852,9 @@ fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
         let layers: Vec<raster_core::VisibleSet> = (0..lists.depth_complexity())
             .map(|k| lists.layer(&view, k))
             .collect();
-        shader.shade_layers(&view, &layers)
+        shader.shade_layers_shadowed(&view, &layers, shadows)
     } else {
-        shader.shade(&view, &rendered.visible)
+        shader.shade_shadowed(&view, &rendered.visible, shadows)
     };
     let shade_ms = shade_start.elapsed().as_secs_f64() * 1e3;
     raster_io::write_image(&out, &shaded.image)?;

@@ -342,6 +342,11 @@ fn verify_scene(
         }
         bar.inc(1);
     }
+    if methods.contains(&Method::ZBuffer)
+        && let Some(row) = shadow_row(s, &mut renders)
+    {
+        results.rows.push(row);
+    }
     if !line_methods.is_empty() {
         bar.set_message(format!("{} lines", s.name));
         let z = |v: &View<'_>| Method::ZBuffer.instance().render(v).visible;
@@ -411,6 +416,58 @@ fn verify_method(
         }
     }
     Ok(row)
+}
+
+/// The row comparing the local model's shadows by the lights' O-buffers with ray-cast
+/// shadows (`--shadows obuffer` against `--shadows raycast`) over the z-buffer's visible set:
+/// one sample per pixel and light, equal only bit for bit. None where the scene has no
+/// lights; skipped where some material transmits (there the O-buffer tints by `1 - d` and ray
+/// casting blocks, by design).
+fn shadow_row(s: &NamedShot, renders: &mut Renders<'_, '_>) -> Option<Row> {
+    let scene = &s.shot.scene;
+    if scene.lights().is_empty() {
+        return None;
+    }
+    let mut row = Row {
+        scene: s.name.clone(),
+        method: "shadows-obuffer",
+        reference: "shadows-raycast",
+        status: String::new(),
+        equal: 0,
+        ties: 0,
+        mismatches: 0,
+        ms: 0.0,
+        core: false,
+    };
+    if (0..scene.face_count() as u32).any(|f| scene.face_material(f).dissolve < 1.0) {
+        row.status = "skipped: outside domain (a transmissive material: obuffer tints)".into();
+        return Some(row);
+    }
+    let view = renders.view;
+    let i = renders.get(Method::ZBuffer);
+    renders.bar.set_message(format!("{} shadows", s.name));
+    let mut visible = renders.done[i].1.clone();
+    visible.attach_surface(view);
+    let model = shading_local::LocalModel::new(
+        scene,
+        shading_local::SpectralBasis::new(3).expect("3 samples"),
+        shading_local::ModelOptions::default(),
+    );
+    let ray = shading_local::light_factors(view, &visible, &model, shading_local::Shadows::Raycast);
+    let t = Instant::now();
+    let ob = shading_local::light_factors(view, &visible, &model, shading_local::Shadows::OBuffer);
+    row.ms = t.elapsed().as_secs_f64() * 1e3;
+    for (a, b) in ray.factors.iter().zip(&ob.factors) {
+        for (x, y) in a.as_slice().iter().zip(b.as_slice()) {
+            if x.to_bits() == y.to_bits() {
+                row.equal += 1;
+            } else {
+                row.mismatches += 1;
+            }
+        }
+    }
+    row.status = status(row.mismatches, true, false, false).into();
+    Some(row)
 }
 
 /// The reference name of the rows that compare a CSG method with testkit's closed-form
