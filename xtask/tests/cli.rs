@@ -185,7 +185,117 @@ fn verify_passes_on_an_embedded_scene() {
             "{method} against {reference}"
         );
     }
+    // The lights' O-buffer shadows against ray-cast shadows: one sample per pixel and light
+    // (the Cornell box has one light), all equal.
+    let (equal, ties, mismatches) =
+        verify_row(&stdout, "cornell_box", "shadows-obuffer", "shadows-raycast");
+    assert_eq!((equal, ties, mismatches), (96 * 64, 0, 0));
     assert!(dir.path().join("report.md").exists());
+}
+
+/// `--shadows raycast|obuffer`: on the embedded Cornell box (opaque) the two PNGs are the
+/// same and the library's shadowed image, with shadows where the plain image has none; on a
+/// scene file (the mirror-and-glass box) each is the library's image; the flag is refused
+/// where no local model shades a visible set.
+#[test]
+fn render_shades_shadows_by_ray_casting_and_by_the_lights_obuffer() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../scenes/cornell_mirror_glass.toml"
+    );
+    for (scene, method) in [
+        ("cornell_box", "zbuffer"),
+        ("cornell_box", "scanline"),
+        (file, "zbuffer"),
+    ] {
+        let mut pngs = Vec::new();
+        for mode in ["none", "raycast", "obuffer"] {
+            let p = dir.path().join(format!("{method}-{mode}.png"));
+            let o = xtask(&[
+                "render",
+                scene,
+                "--width",
+                "64",
+                "--height",
+                "48",
+                "--method",
+                method,
+                "--shading",
+                "phong",
+                "--shadows",
+                mode,
+                "-o",
+                p.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            pngs.push(p);
+        }
+        let mut shot = if scene == file {
+            raster_io::load_scene(std::path::Path::new(file))
+                .unwrap()
+                .shot
+        } else {
+            testkit::scenes::cornell_box(64, 48)
+        };
+        (shot.width, shot.height) = (64, 48);
+        let view = shot.view().unwrap();
+        let vis = raster_core::HiddenSurface::render(&visibility_image::ZBuffer::default(), &view)
+            .visible;
+        let shader = shading_local::Shader::new(
+            &shot.scene,
+            shading_local::ShadeOptions {
+                shading: shading_local::Shading::Phong,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        for (p, mode) in pngs[1..].iter().zip([
+            shading_local::Shadows::Raycast,
+            shading_local::Shadows::OBuffer,
+        ]) {
+            assert_png_is(p, &shader.shade_shadowed(&view, &vis, mode).image);
+        }
+        let read = |p: &std::path::Path| raster_io::read_png_rgb8(p).unwrap();
+        let (plain, ray, ob) = (read(&pngs[0]), read(&pngs[1]), read(&pngs[2]));
+        let darker = plain
+            .as_slice()
+            .iter()
+            .zip(ray.as_slice())
+            .filter(|(a, b)| {
+                a.iter()
+                    .zip(b.iter())
+                    .any(|(x, y)| u16::from(*y) + 8 < u16::from(*x))
+            })
+            .count();
+        assert!(darker > 100, "{scene}: {darker} pixels in shadow");
+        if scene != file {
+            assert_eq!(ray, ob, "{scene} {method}: raycast and obuffer differ");
+        }
+    }
+    for (args, why) in [
+        (
+            &["--global", "raytrace"][..],
+            "--global raytrace traces its own",
+        ),
+        (&["--lines", "appel"][..], "--lines draws lines"),
+    ] {
+        let mut all = vec![
+            "render",
+            "cornell_box",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--shadows",
+            "obuffer",
+        ];
+        all.extend_from_slice(args);
+        let o = xtask(&all);
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(why), "{err}");
+    }
 }
 
 #[test]

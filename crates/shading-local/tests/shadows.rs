@@ -344,3 +344,37 @@ fn shadowed_images_do_not_depend_on_the_thread_count() {
         );
     }
 }
+
+#[test]
+fn the_models_parts_add_up_to_the_whole_with_several_lights() {
+    // Two lights (a point and a directional one), four materials; points and normals around.
+    let shot = testkit::scenes::random_triangles(3, 20, 16, 16);
+    let m = model(&shot);
+    assert_eq!(m.lights().len(), 2);
+    let parts: Vec<LocalModel> = [None, Some(0), Some(1)]
+        .into_iter()
+        .map(|l| m.only_light(l))
+        .collect();
+    let mut tc = shading_local::TermCounts::default();
+    let mut lit_by_both = 0;
+    for mat in 0..shot.scene.materials().len() as u32 {
+        for k in 0..50 {
+            let a = f64::from(k) * 0.37;
+            let p = DVec3::new(a.sin(), a.cos() * 0.5, (a * 1.3).sin());
+            let n = DVec3::new((a * 0.7).cos(), 1.0, (a * 0.9).sin()).normalize();
+            let v = DVec3::new(0.2, 0.4, 1.0).normalize();
+            let whole = m.evaluate_rgb(mat, p, n, v, &mut tc);
+            let sum: Vec3 = parts
+                .iter()
+                .map(|q| q.evaluate_rgb(mat, p, n, v, &mut tc))
+                .sum();
+            assert!(
+                (whole - sum).abs().max_element() <= 1e-5,
+                "{mat} {k}: {whole} {sum}"
+            );
+            let mut one = |i: usize| parts[i + 1].evaluate_rgb(mat, p, n, v, &mut tc);
+            lit_by_both += usize::from(one(0).max_element() > 1e-3 && one(1).max_element() > 1e-3);
+        }
+    }
+    assert!(lit_by_both > 20, "{lit_by_both}");
+}
