@@ -5,11 +5,24 @@ use std::path::Path;
 
 #[test]
 fn the_mirror_and_glass_cornell_box_file_is_the_generated_scene() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes/cornell_mirror_glass.toml");
+    file_is_generated(
+        "cornell_mirror_glass",
+        &testkit::scenes::cornell_mirror_glass(512, 512),
+    );
+}
+
+#[test]
+fn the_tinted_shadows_file_is_the_generated_scene() {
+    file_is_generated("tinted_shadows", &testkit::scenes::tinted_shadows(384, 384));
+}
+
+/// `scenes/NAME.toml` (with its OBJ and MTL) is `generated`: the same faces, materials,
+/// objects, lights, camera and size, and the OBJ and MTL are what raster-io writes for it.
+fn file_is_generated(name: &str, generated: &raster_core::Shot) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../scenes/{name}.toml"));
     let loaded = raster_io::load_scene(&path)
         .expect("the repository's scene loads")
         .shot;
-    let generated = testkit::scenes::cornell_mirror_glass(512, 512);
     let (a, b) = (&loaded.scene, &generated.scene);
     // The loader numbers positions in its own order: compare faces by their corners.
     assert_eq!(a.face_count(), b.face_count());
@@ -32,14 +45,14 @@ fn the_mirror_and_glass_cornell_box_file_is_the_generated_scene() {
         (generated.width, generated.height)
     );
     // And the file is what raster-io writes for it, byte for byte.
-    let (obj, mtl) = raster_io::obj_text(b, "cornell_mirror_glass.mtl");
+    let (obj, mtl) = raster_io::obj_text(b, &format!("{name}.mtl"));
     let dir = path.parent().unwrap();
     assert_eq!(
-        std::fs::read_to_string(dir.join("cornell_mirror_glass.obj")).unwrap(),
+        std::fs::read_to_string(dir.join(format!("{name}.obj"))).unwrap(),
         obj
     );
     assert_eq!(
-        std::fs::read_to_string(dir.join("cornell_mirror_glass.mtl")).unwrap(),
+        std::fs::read_to_string(dir.join(format!("{name}.mtl"))).unwrap(),
         mtl
     );
 }

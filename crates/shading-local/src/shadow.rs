@@ -111,7 +111,9 @@ pub fn light_factors(
     let transmit: Vec<f32> = (0..scene.face_count() as u32)
         .map(|f| 1.0 - scene.face_material(f).dissolve.clamp(0.0, 1.0))
         .collect();
-    let bvh = view.bvh();
+    // Ray casting needs the view's BVH (built here, outside the parallel passes); the
+    // O-buffer only the triangles.
+    let bvh = (shadows == Shadows::Raycast).then(|| view.bvh());
     let set = (shadows == Shadows::OBuffer).then(|| view.triangle_set());
     let (mut rays, mut entries, mut tests, mut skipped, mut pairs) = (0u64, 0u64, 0u64, 0u64, 0u64);
     let mut factors = Vec::with_capacity(n_lights);
@@ -150,6 +152,7 @@ pub fn light_factors(
                 }
             }
             _ => {
+                let bvh = bvh.expect("built for ray casting");
                 let lit: Vec<(u32, bool)> = points
                     .par_iter()
                     .zip(&origins)

@@ -670,6 +670,51 @@ pub fn transparent_panes(width: u32, height: u32) -> Shot {
     )
 }
 
+/// A floor under a blue glass pane (MTL `d` 0.4) and an opaque red card, lit by one point
+/// light above them: shadows through the lights' O-buffers (the pane's lets 1 - d = 0.6 of
+/// the light through, the card's none). The same scene is in the repository as
+/// `scenes/tinted_shadows.toml` (with its OBJ and MTL).
+///
+/// # Panics
+/// Never: the scene is valid by construction (a failure is a bug in testkit).
+#[must_use]
+pub fn tinted_shadows(width: u32, height: u32) -> Shot {
+    let mut b = SceneBuilder::new();
+    let material = |b: &mut SceneBuilder, name: &str, c: Vec3, dissolve: f32| {
+        b.material(Material {
+            name: name.into(),
+            ka: c,
+            kd: c,
+            dissolve,
+            ..Material::default()
+        })
+    };
+    let floor = material(&mut b, "floor", Vec3::new(0.8, 0.8, 0.75), 1.0);
+    let glass = material(&mut b, "glass", Vec3::new(0.2, 0.35, 0.9), 0.4);
+    let card = material(&mut b, "card", Vec3::new(0.9, 0.25, 0.15), 1.0);
+    let quad = |b: &mut SceneBuilder, name: &str, x: [f32; 2], y: f32, z: [f32; 2], m: u32| {
+        b.object(name);
+        let v = [[x[0], z[0]], [x[1], z[0]], [x[1], z[1]], [x[0], z[1]]]
+            .map(|p| b.position(Vec3::new(p[0], y, p[1])));
+        b.face(&v, m);
+    };
+    quad(&mut b, "floor", [-4.0, 4.0], 0.0, [-4.0, 4.0], floor);
+    quad(&mut b, "glass", [-2.0, 0.0], 1.5, [-1.0, 1.0], glass);
+    quad(&mut b, "card", [0.5, 2.0], 1.0, [-0.5, 1.5], card);
+    b.ambient(Vec3::splat(0.1));
+    b.light(Light::Point {
+        position: Vec3::new(0.0, 5.0, 0.0),
+        intensity: Vec3::ONE,
+        attenuation: Vec3::new(1.0, 0.0, 0.0),
+    });
+    shot(
+        b,
+        persp([0.0, 6.0, -9.0], [0.0, 0.0, 0.5], 45.0, 1.0, 40.0),
+        width,
+        height,
+    )
+}
+
 /// The embedded Cornell box with Spot flying around inside it: `t` in [0, 1) goes once
 /// round a circle under the light. The Cornell box's objects come first (the static part:
 /// [`cornell_box_objects`]), Spot is the last object.

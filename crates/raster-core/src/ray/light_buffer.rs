@@ -12,12 +12,14 @@
 //!
 //! Conservative rasterization: for a point light, the triangle (relative to the light) is
 //! clipped to each cube face's pyramid widened by 1e-6, projected, and its bounding box
-//! widened by 1e-6 (face units, the face spanning 2) and one cell on every side; a clipped
-//! vertex within 1e-9 of the light's distance scale, or any non-finite coordinate, covers the
-//! whole face. For a directional light the triangle's projection across the direction is
-//! boxed and widened alike (1e-7 of the coordinates' magnitude, and one cell). Grids are
-//! about square-root-of-points cells a side over the points' own box per face, so a cell
-//! holds about one point.
+//! widened by 1e-6 (face units, the face spanning 2: far beyond the rounding of the
+//! projection, which within the pyramid is well conditioned); a clipped vertex within 1e-9
+//! of the light's distance scale, or any non-finite coordinate, covers the whole face. For a
+//! directional light the triangle's projection across the direction is boxed and widened by
+//! 1e-7 of the coordinates' magnitude. Points and boxes map to cells by the same monotone
+//! rounding, so a point inside a widened box lies in one of its cells. Grids have about
+//! 4 cells per point (2 x the square root of the points a side, at most 2048) over the
+//! points' own box per face.
 //!
 //! Cost: O(points + covered cells + tests) per light, where tests is the sum over points of
 //! the triangles whose boxes cover its cell (the depth complexity seen from the light);
@@ -99,6 +101,8 @@ const CUBE_SLACK: f64 = 1e-6;
 const NEAR_LIGHT: f64 = 1e-9;
 /// The directional box margin, relative to the coordinates' magnitude.
 const ORTHO_SLACK: f64 = 1e-7;
+/// Cells per point of a grid: finer than the points, so a cell's box meets fewer triangles.
+const CELLS_PER_POINT: f64 = 4.0;
 /// Most cells a side of one grid.
 const MAX_GRID: usize = 2048;
 
@@ -173,7 +177,7 @@ impl LightOBuffer {
             let side = if count == 0 {
                 0
             } else {
-                ((count as f64).sqrt().ceil() as usize).clamp(1, MAX_GRID)
+                ((CELLS_PER_POINT * count as f64).sqrt().ceil() as usize).clamp(1, MAX_GRID)
             };
             let ext = hi - lo;
             let inv = DVec2::new(
@@ -246,8 +250,6 @@ impl LightOBuffer {
                     }
                     let (x0, x1) = (grid.cell_1d(lo.x, 0), grid.cell_1d(hi.x, 0));
                     let (y0, y1) = (grid.cell_1d(lo.y, 1), grid.cell_1d(hi.y, 1));
-                    let (x0, y0) = (x0.saturating_sub(1), y0.saturating_sub(1));
-                    let (x1, y1) = ((x1 + 1).min(grid.n - 1), (y1 + 1).min(grid.n - 1));
                     for y in y0..=y1 {
                         for x in x0..=x1 {
                             let c = grid.base + y * grid.n + x;
@@ -414,8 +416,7 @@ fn project_point(light: LightSource, o: DVec3) -> Option<(usize, DVec2)> {
     }
 }
 
-/// The conservative box of triangle `v` in grid `g` of the light's buffer (before the one
-/// cell of slack), or None where it cannot cover any of the grid's rays.
+/// The conservative box of triangle `v` in grid `g` of the light's buffer, or None where it cannot cover any of the grid's rays.
 fn footprint(light: LightSource, g: usize, v: &[DVec3; 3], grid: &Grid) -> Option<(DVec2, DVec2)> {
     let whole = Some((grid.lo, grid.hi));
     if !v.iter().all(|p| p.is_finite()) {
@@ -433,15 +434,28 @@ fn footprint(light: LightSource, g: usize, v: &[DVec3; 3], grid: &Grid) -> Optio
                 })
                 .collect();
             let w = 1.0 + CUBE_SLACK;
-            for plane in [
+            let planes = [
                 |c: DVec3, w: f64| w * c.z - c.x,
                 |c: DVec3, w: f64| w * c.z + c.x,
                 |c: DVec3, w: f64| w * c.z - c.y,
                 |c: DVec3, w: f64| w * c.z + c.y,
-            ] {
-                poly = clip(&poly, |c| plane(c, w));
-                if poly.is_empty() {
+            ];
+            // All three corners outside one plane: the triangle misses the face's pyramid;
+            // all inside every plane: nothing to clip.
+            let mut inside = true;
+            for plane in planes {
+                let h = poly.iter().map(|&c| plane(c, w));
+                if h.clone().all(|x| x < 0.0) {
                     return None;
+                }
+                inside &= h.into_iter().all(|x| x >= 0.0);
+            }
+            if !inside {
+                for plane in planes {
+                    poly = clip(&poly, |c| plane(c, w));
+                    if poly.is_empty() {
+                        return None;
+                    }
                 }
             }
             let mut lo = DVec2::splat(f64::INFINITY);
