@@ -570,7 +570,7 @@ mod tests {
     }
 
     #[test]
-    fn points_on_cube_face_boundaries_and_shared_edges_agree_with_brute_force() {
+    fn rays_along_cube_face_boundaries_and_through_shared_edges_agree_with_brute_force() {
         // A grid of quads (two triangles per face) below a point light, points sampled on
         // the diagonals between cube faces and on the quads' shared edges.
         let mut tris = Vec::new();
@@ -609,6 +609,28 @@ mod tests {
                 "point {i} sees the light: the test is void"
             );
             assert_eq!(got, want, "point {i}");
+        }
+        // Directional lights, straight down and slanted: rays through the shared edges
+        // x = k of the quads (the points placed below the edges along the light).
+        for l in [DVec3::Y, DVec3::new(0.3, 1.0, 0.2).normalize()] {
+            let light = LightSource::Directional(l);
+            let points: Vec<DVec3> = (0..800)
+                .map(|k| {
+                    let s = f64::from(k) / 800.0 * 6.8 - 3.4;
+                    DVec3::new(s.round(), 1.0, s) - l * 2.0
+                })
+                .collect();
+            let ob = LightOBuffer::build(light, &points, &tris, &faces, |_| false);
+            for (i, &o) in points.iter().enumerate() {
+                let mut got: Vec<u32> = ob.list(i).iter().map(|e| e.face).collect();
+                got.sort_unstable();
+                let want = brute(light, o, &tris, &faces);
+                assert!(
+                    !want.is_empty(),
+                    "{l}: point {i} sees the light: the test is void"
+                );
+                assert_eq!(got, want, "{l}: point {i}");
+            }
         }
     }
 
