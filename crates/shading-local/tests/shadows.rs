@@ -2,7 +2,8 @@
 //! for bit on every opaque scene of the suite (and a seeded random scene), and the BVH's
 //! transmittance on transmissive ones; ray casting equals a brute-force loop over every
 //! triangle; a transmissive pane tints its shadow by exactly `1 - d`; the shadowed image is
-//! the unshadowed one where nothing is blocked, and the same for 1 and 4 threads.
+//! the unshadowed one where nothing is blocked, and the same for 1 and 4 threads; the
+//! model's per-light parts add up to the whole; with transparency each layer is shadowed.
 
 use glam::{DVec3, Vec3};
 use raster_core::visible::NO_TRIANGLE;
@@ -377,4 +378,64 @@ fn the_models_parts_add_up_to_the_whole_with_several_lights() {
         }
     }
     assert!(lit_by_both > 20, "{lit_by_both}");
+}
+
+/// `--transparency --shadows obuffer`: each layer of the O-buffer's lists is shadowed. On the
+/// tinted-shadows scene seen from above, a pixel whose nearest surface is opaque is that layer's shadowed
+/// colour exactly; through the glass pane the floor behind is composited with its own
+/// shadows (darker than unshadowed where the card's or the pane's shadow falls).
+#[test]
+fn transparency_layers_are_each_shadowed() {
+    let mut shot = testkit::scenes::tinted_shadows(96, 96);
+    // From above, so the floor seen through the pane lies in the pane's own shadow.
+    shot.camera = raster_core::Camera::new(
+        DVec3::new(-0.3, 9.0, -1.0),
+        DVec3::new(-0.5, 0.0, 0.0),
+        DVec3::Z,
+        raster_core::Projection::Perspective { fovy_deg: 40.0 },
+        1.0,
+        20.0,
+    )
+    .unwrap();
+    let view = shot.view().unwrap();
+    let lists =
+        visibility_image::OBufferLists::build(&view, visibility_image::obuffer::DEFAULT_CAP)
+            .unwrap();
+    let layers: Vec<VisibleSet> = (0..lists.depth_complexity())
+        .map(|k| lists.layer(&view, k))
+        .collect();
+    assert!(layers.len() >= 2);
+    let shader = Shader::new(&shot.scene, ShadeOptions::default()).unwrap();
+    let plain = shader.shade_layers(&view, &layers).image;
+    assert_eq!(
+        shader
+            .shade_layers_shadowed(&view, &layers, Shadows::None)
+            .image,
+        plain
+    );
+    let img = shader
+        .shade_layers_shadowed(&view, &layers, Shadows::OBuffer)
+        .image;
+    let first = shader
+        .shade_shadowed(&view, &layers[0], Shadows::OBuffer)
+        .image;
+    let ids = layers[0].ids().as_slice();
+    let (mut opaque, mut through_darker) = (0, 0);
+    for p in 0..ids.len() {
+        if ids[p] == raster_core::BACKGROUND {
+            continue;
+        }
+        if shot.scene.face_material(ids[p]).dissolve >= 1.0 {
+            assert_eq!(img.as_slice()[p], first.as_slice()[p], "pixel {p}");
+            opaque += 1;
+        } else {
+            // Through the pane: the floor's own shadow darkens the composite.
+            let (a, b) = (img.as_slice()[p], plain.as_slice()[p]);
+            through_darker += usize::from(a[1] < b[1] - 1e-3);
+        }
+    }
+    assert!(
+        opaque > 1000 && through_darker > 50,
+        "{opaque} opaque, {through_darker} darker through the pane"
+    );
 }
