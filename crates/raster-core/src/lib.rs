@@ -84,7 +84,8 @@ pub use ray::{
 pub use scene::{
     BACKGROUND, CornerNormals, Csg, CsgOp, Edge, EdgeClass, EdgeFace, EdgeList, Face,
     Intersections, Light, Material, Mesh, NormalSource, NormalWeighting, Object, Scene,
-    SceneBuilder, SceneError, SceneTraits, face_normals,
+    SceneBuilder, SceneError, SceneTraits, SectionError, SectionPlane, Sectioned,
+    default_cap_material, face_normals,
 };
 #[allow(deprecated)]
 pub use view::Fragment;

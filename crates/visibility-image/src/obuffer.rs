@@ -65,7 +65,7 @@ pub struct OBufferError {
 pub const DEFAULT_CAP: u64 = 2 << 30;
 
 /// Per triangle of `tris`, whether its scene triangle faces the eye.
-fn facing(view: &View<'_>, tris: &[RasterTriangle]) -> Vec<bool> {
+pub(crate) fn facing(view: &View<'_>, tris: &[RasterTriangle]) -> Vec<bool> {
     tris.par_iter()
         .map(|t| !view.is_back_facing(&view.triangle(t.triangle)))
         .collect()
@@ -101,7 +101,7 @@ fn band_fragments(
 }
 
 /// Per-pixel lists of one band, sorted: `start[p]..start[p + 1]` in `entries`.
-fn band_lists(
+pub(crate) fn band_lists(
     tris: &[RasterTriangle],
     front: &[bool],
     bins: &Bins,

@@ -7,7 +7,7 @@
 //! May import: the layers below ([`crate::numeric`], [`crate::geom`], [`crate::raster`],
 //! [`crate::ray`]). The analyses take a [`Mesh`], so they never depend on [`Scene`], which
 //! caches them: `mesh` ← `normals`, `topology`, `convex`, `intersections` ← `properties` ←
-//! `world` ← `builder`. Files import one another directly, never through these re-exports.
+//! `world` ← `builder` ← `section`. Files import one another directly, never through these re-exports.
 
 pub(crate) mod builder;
 pub(crate) mod convex;
@@ -15,6 +15,7 @@ pub(crate) mod intersections;
 pub(crate) mod mesh;
 pub(crate) mod normals;
 pub(crate) mod properties;
+pub(crate) mod section;
 #[cfg(test)]
 mod tests;
 pub(crate) mod topology;
@@ -26,5 +27,8 @@ pub use intersections::{Intersections, crossing_segment, intersecting_pairs, tri
 pub use mesh::{BACKGROUND, Face, Material, Mesh, Object};
 pub use normals::{CornerNormals, NormalSource, NormalWeighting, face_normals};
 pub use properties::SceneTraits;
+pub use section::{
+    Cap, SectionError, SectionPlane, SectionReport, Sectioned, default_cap_material,
+};
 pub use topology::{Edge, EdgeClass, EdgeFace, EdgeList};
 pub use world::{Csg, CsgOp, Light, Scene};

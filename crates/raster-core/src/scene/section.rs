@@ -1,0 +1,489 @@
+//! Section views ("retall"): a cutting plane ([`SectionPlane`]) removes the half-space in
+//! front of it, and [`Scene::sectioned`] builds the scene that is left, each closed object
+//! capped where the plane cuts it.
+//!
+//! Sign convention: a point `x` with `normal . x + offset > 0` is in front of the plane and
+//! removed; `normal . x + offset <= 0` is kept (a point on the plane is kept). The plane is
+//! given in world space and need not be normalised.
+//!
+//! The construction is the geometric one of the section view in Foley, van Dam, Feiner and
+//! Hughes (1990, clipping a solid by a half-space, then closing it): every face is clipped to
+//! the kept half-space (Sutherland and Hodgman 1974, one plane), the crossing point of an
+//! edge computed once from its two welded endpoints in a fixed order, so the two faces that
+//! share the edge get the same point and the cut has no cracks. For every closed, outward
+//! object ([`crate::SceneTraits::outward_objects`]) the cap is closed from the kept faces'
+//! topology: the directed edges that only one kept face of the object walks (the cut, which
+//! the plane made) are reversed and chained into loops, so each cap faces the removed side
+//! (`+normal`) and the cut object is closed and outward again. Each loop winding
+//! counter-clockwise about `+normal` is a cap polygon, one new face in the cap material;
+//! loops winding the other way are holes ([`SectionError::CapWithHole`]: a cap with a hole
+//! is not built). Open objects are cut, not capped (counted). Faces keep their order, their
+//! material and their object; each object's caps follow its kept faces, in loop order, so
+//! face ids are deterministic; [`Sectioned::face_of`] maps every face of the scene to its id
+//! in the sectioned scene.
+//!
+//! Cost: O(V + F + E log E) for F faces, E edges. Ties and degenerate input: vertices are
+//! classified by the sign of `normal . x + offset` evaluated in f64 on the f32 positions
+//! (exact for axis-aligned planes through vertices given as integers), a vertex on the plane
+//! is kept, a face lying in the plane is kept whole and makes no cap there; a clipped face
+//! with fewer than three distinct points is dropped; an object wholly in front disappears,
+//! wholly behind is unchanged. A chain of cut edges that does not close (a non-manifold cut)
+//! is left out and counted.
+
+use std::collections::HashMap;
+
+use glam::{DVec3, Vec3};
+
+use crate::geom::triangulate::newell_normal;
+use crate::scene::builder::{SceneBuilder, SceneError};
+use crate::scene::mesh::{BACKGROUND, Material};
+use crate::scene::world::Scene;
+
+/// A cutting plane `normal . x + offset = 0` in world space; points with
+/// `normal . x + offset > 0` are in front of it and removed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SectionPlane {
+    normal: DVec3,
+    offset: f64,
+}
+
+/// Why a section could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SectionError {
+    /// The text is not four comma-separated numbers.
+    #[error("a section plane is four comma-separated numbers \"nx,ny,nz,d\", not `{0}`")]
+    Syntax(String),
+    /// A coefficient is NaN or infinite.
+    #[error("the section plane's coefficients must be finite, not {0:?}")]
+    NonFinite([f64; 4]),
+    /// The normal is zero.
+    #[error("the section plane's normal (nx, ny, nz) must not be zero")]
+    ZeroNormal,
+    /// The scene has a boolean operation (its operands would change under the cut).
+    #[error("a section of a scene with a boolean operation (csg) is not supported")]
+    Csg,
+    /// A cap would have a hole (a loop of the cut inside another).
+    #[error(
+        "object {object} ({name}): its cut has a loop inside another; caps with holes are not supported"
+    )]
+    CapWithHole {
+        /// The object.
+        object: u32,
+        /// Its name.
+        name: String,
+    },
+    /// The sectioned scene could not be built (everything removed: no face left).
+    #[error("the sectioned scene: {0}")]
+    Scene(#[from] SceneError),
+}
+
+impl SectionPlane {
+    /// The plane `normal . x + offset = 0`.
+    ///
+    /// # Errors
+    /// [`SectionError::NonFinite`] or [`SectionError::ZeroNormal`].
+    pub fn new(normal: DVec3, offset: f64) -> Result<Self, SectionError> {
+        let all = [normal.x, normal.y, normal.z, offset];
+        if !all.iter().all(|c| c.is_finite()) {
+            return Err(SectionError::NonFinite(all));
+        }
+        if normal == DVec3::ZERO {
+            return Err(SectionError::ZeroNormal);
+        }
+        Ok(Self { normal, offset })
+    }
+
+    /// Parses `"nx,ny,nz,d"` (spaces around the numbers allowed).
+    ///
+    /// # Errors
+    /// [`SectionError`]: not four numbers, a non-finite one, or a zero normal.
+    pub fn parse(s: &str) -> Result<Self, SectionError> {
+        let v: Vec<f64> = s
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| SectionError::Syntax(s.to_owned()))?;
+        match v[..] {
+            [x, y, z, d] => Self::new(DVec3::new(x, y, z), d),
+            _ => Err(SectionError::Syntax(s.to_owned())),
+        }
+    }
+
+    /// The normal (as given, not normalised).
+    #[must_use]
+    pub fn normal(&self) -> DVec3 {
+        self.normal
+    }
+
+    /// The offset `d`.
+    #[must_use]
+    pub fn offset(&self) -> f64 {
+        self.offset
+    }
+
+    /// `normal . p + offset`: positive in front (removed), zero on the plane.
+    #[must_use]
+    #[inline]
+    pub fn value(&self, p: DVec3) -> f64 {
+        self.normal.dot(p) + self.offset
+    }
+}
+
+impl std::str::FromStr for SectionPlane {
+    type Err = SectionError;
+    fn from_str(s: &str) -> Result<Self, SectionError> {
+        Self::parse(s)
+    }
+}
+
+/// The default cap material: a saturated red, matte, named `section-cap`.
+#[must_use]
+pub fn default_cap_material() -> Material {
+    Material {
+        name: "section-cap".to_owned(),
+        ka: Vec3::new(0.85, 0.12, 0.1),
+        kd: Vec3::new(0.85, 0.12, 0.1),
+        ks: Vec3::ZERO,
+        ..Material::default()
+    }
+}
+
+/// One cap polygon: a loop of the cut of a closed object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cap {
+    /// The object it closes (an index into the original scene's objects).
+    pub object: u32,
+    /// Its face id in the sectioned scene.
+    pub face: u32,
+    /// Its vertices (world space), counter-clockwise about the plane's normal.
+    pub points: Vec<DVec3>,
+}
+
+/// Counters of a section.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SectionReport {
+    /// Faces split by the plane.
+    pub split_faces: u64,
+    /// Faces wholly in front, removed.
+    pub removed_faces: u64,
+    /// Cap polygons made.
+    pub caps: u64,
+    /// Open (or inward) objects the plane cuts, which get no cap.
+    pub uncapped_objects: u64,
+    /// Chains of cut edges that did not close, left out.
+    pub open_chains: u64,
+}
+
+/// A scene cut by a plane, with its caps.
+#[derive(Debug)]
+pub struct Sectioned {
+    /// The scene that is left, capped.
+    pub scene: Scene,
+    /// The plane.
+    pub plane: SectionPlane,
+    /// Per face of the original scene: its id in [`Sectioned::scene`], or BACKGROUND when
+    /// it lay wholly in front and was removed.
+    pub face_of: Vec<u32>,
+    /// The caps, in face id order.
+    pub caps: Vec<Cap>,
+    /// Counters.
+    pub report: SectionReport,
+}
+
+/// The two coordinates kept when projecting along the largest component of `n`.
+fn drop_axis(n: DVec3) -> impl Fn(DVec3) -> (f64, f64) {
+    let a = n.abs();
+    let axis = if a.x >= a.y && a.x >= a.z {
+        0
+    } else if a.y >= a.z {
+        1
+    } else {
+        2
+    };
+    move |p: DVec3| match axis {
+        0 => (p.y, p.z),
+        1 => (p.z, p.x),
+        _ => (p.x, p.y),
+    }
+}
+
+impl Sectioned {
+    /// The cap of `object` whose polygon contains the point `p` of the plane (even-odd, in
+    /// the plane's projection), or the object's first cap when none does (a point at a cap's
+    /// edge), or None when the object has no cap.
+    #[must_use]
+    pub fn cap_at(&self, object: u32, p: DVec3) -> Option<u32> {
+        let proj = drop_axis(self.plane.normal);
+        let (px, py) = proj(p);
+        let mut first = None;
+        for c in self.caps.iter().filter(|c| c.object == object) {
+            first.get_or_insert(c.face);
+            let mut inside = false;
+            let n = c.points.len();
+            for i in 0..n {
+                let (ax, ay) = proj(c.points[i]);
+                let (bx, by) = proj(c.points[(i + 1) % n]);
+                if (ay > py) != (by > py) && px < ax + (py - ay) * (bx - ax) / (by - ay) {
+                    inside = !inside;
+                }
+            }
+            if inside {
+                return Some(c.face);
+            }
+        }
+        first
+    }
+}
+
+/// The bits of an f32 point, +0 and -0 alike (the builder's welding key).
+fn key(p: Vec3) -> [u32; 3] {
+    [p.x + 0.0, p.y + 0.0, p.z + 0.0].map(f32::to_bits)
+}
+
+impl Scene {
+    /// The scene cut by `plane`: the part behind it (module doc), every closed, outward object
+    /// capped in `cap` (a material added to the scene's, or the scene's own material of the
+    /// same name).
+    ///
+    /// # Errors
+    /// [`SectionError`]: a scene with a boolean operation, a cap with a hole, or nothing left.
+    pub fn sectioned(
+        &self,
+        plane: &SectionPlane,
+        cap: &Material,
+    ) -> Result<Sectioned, SectionError> {
+        if self.csg().is_some() {
+            return Err(SectionError::Csg);
+        }
+        let traits = self.traits();
+        let mut report = SectionReport::default();
+        let mut b = SceneBuilder::new();
+        for m in self.materials() {
+            b.material(m.clone());
+        }
+        let cap_material = match self.materials().iter().position(|m| m.name == cap.name) {
+            Some(i) => i as u32,
+            None => b.material(cap.clone()),
+        };
+        for l in self.lights() {
+            b.light(*l);
+        }
+        b.ambient(self.ambient());
+        let side: Vec<f64> = (0..self.positions().len() as u32)
+            .map(|i| plane.value(self.position(i)))
+            .collect();
+        // The crossing point of edge (i, j), the same from either face.
+        let crossing = |i: u32, j: u32| -> DVec3 {
+            let (i, j) = if i < j { (i, j) } else { (j, i) };
+            let (si, sj) = (side[i as usize], side[j as usize]);
+            let (p, q) = (self.position(i), self.position(j));
+            p + (q - p) * (si / (si - sj))
+        };
+        let mut face_of = vec![BACKGROUND; self.face_count()];
+        let mut caps = Vec::new();
+        let mut next_face = 0u32;
+        for (o, obj) in self.objects().iter().enumerate() {
+            let faces = obj.first_face..obj.first_face + obj.face_count;
+            // Clip every face of the object to the kept half-space.
+            let mut kept: Vec<(u32, Vec<Vec3>, Option<Vec<Vec3>>, u32)> = Vec::new();
+            let mut cut = false;
+            for f in faces {
+                let v = self.face_vertices(f);
+                let normals = self.obj_normals(f);
+                let front = v.iter().filter(|&&i| side[i as usize] > 0.0).count();
+                if front > 0 {
+                    cut = true;
+                }
+                if front == v.len() {
+                    report.removed_faces += 1;
+                    continue;
+                }
+                let back = v.iter().filter(|&&i| side[i as usize] < 0.0).count();
+                if front == 0 {
+                    kept.push((
+                        f,
+                        v.iter().map(|&i| self.positions()[i as usize]).collect(),
+                        normals.map(<[Vec3]>::to_vec),
+                        self.faces()[f as usize].material,
+                    ));
+                    continue;
+                }
+                if back > 0 {
+                    report.split_faces += 1;
+                }
+                let mut pts: Vec<Vec3> = Vec::with_capacity(v.len() + 1);
+                let mut nrm: Vec<Vec3> = Vec::with_capacity(v.len() + 1);
+                for k in 0..v.len() {
+                    let (i, j) = (v[k], v[(k + 1) % v.len()]);
+                    let (si, sj) = (side[i as usize], side[j as usize]);
+                    if si <= 0.0 {
+                        pts.push(self.positions()[i as usize]);
+                        if let Some(n) = normals {
+                            nrm.push(n[k]);
+                        }
+                    }
+                    if (si < 0.0 && sj > 0.0) || (si > 0.0 && sj < 0.0) {
+                        pts.push(crossing(i, j).as_vec3());
+                        if let Some(n) = normals {
+                            let t = (si / (si - sj)) as f32;
+                            nrm.push(n[k] + (n[(k + 1) % v.len()] - n[k]) * t);
+                        }
+                    }
+                }
+                // Drop points that rounding made equal to the one before.
+                let mut keep: Vec<bool> = (0..pts.len())
+                    .map(|k| key(pts[k]) != key(pts[(k + pts.len() - 1) % pts.len()]))
+                    .collect();
+                if pts.len() == 1 {
+                    keep = vec![true];
+                }
+                let mut it = keep.iter();
+                pts.retain(|_| *it.next().expect("one flag a point"));
+                if normals.is_some() {
+                    let mut it = keep.iter();
+                    nrm.retain(|_| *it.next().expect("one flag a normal"));
+                }
+                if pts.len() < 3 {
+                    report.removed_faces += 1;
+                    continue;
+                }
+                kept.push((
+                    f,
+                    pts,
+                    normals.is_some().then_some(nrm),
+                    self.faces()[f as usize].material,
+                ));
+            }
+            if kept.is_empty() {
+                continue;
+            }
+            b.object(obj.name.clone());
+            for (f, pts, nrm, m) in &kept {
+                let idx: Vec<u32> = pts.iter().map(|&p| b.position(p)).collect();
+                match nrm {
+                    Some(n) => b.face_with_normals(&idx, n, *m),
+                    None => b.face(&idx, *m),
+                };
+                face_of[*f as usize] = next_face;
+                next_face += 1;
+            }
+            if !cut {
+                continue;
+            }
+            if !traits.outward_objects[o] {
+                report.uncapped_objects += 1;
+                continue;
+            }
+            // The cut: directed edges walked by one kept face only, reversed.
+            let loops = cut_loops(&kept, &mut report);
+            for points in loops {
+                let area = newell_normal(&points).dot(plane.normal);
+                if area < 0.0 {
+                    return Err(SectionError::CapWithHole {
+                        object: o as u32,
+                        name: obj.name.clone(),
+                    });
+                }
+                if area == 0.0 {
+                    continue;
+                }
+                let idx: Vec<u32> = points.iter().map(|p| b.position(p.as_vec3())).collect();
+                b.face(&idx, cap_material);
+                caps.push(Cap {
+                    object: o as u32,
+                    face: next_face,
+                    points,
+                });
+                next_face += 1;
+                report.caps += 1;
+            }
+        }
+        let scene = b.build()?;
+        Ok(Sectioned {
+            scene,
+            plane: *plane,
+            face_of,
+            caps,
+            report,
+        })
+    }
+}
+
+type Kept = (u32, Vec<Vec3>, Option<Vec<Vec3>>, u32);
+
+/// The loops of the cut of one object's kept faces: every directed edge `a -> b` that no
+/// kept face walks `b -> a`, reversed, chained in the order the faces give them.
+fn cut_loops(kept: &[Kept], report: &mut SectionReport) -> Vec<Vec<DVec3>> {
+    // Net count of each undirected edge's directions (keys ordered: +1 for the walk a -> b
+    // with a < b).
+    let mut net: HashMap<([u32; 3], [u32; 3]), i32> = HashMap::new();
+    let mut order: Vec<(Vec3, Vec3)> = Vec::new();
+    for (_, pts, _, _) in kept {
+        for k in 0..pts.len() {
+            let (p, q) = (pts[k], pts[(k + 1) % pts.len()]);
+            let (kp, kq) = (key(p), key(q));
+            if kp == kq {
+                continue;
+            }
+            let (e, d) = if kp < kq {
+                ((kp, kq), 1)
+            } else {
+                ((kq, kp), -1)
+            };
+            *net.entry(e).or_insert(0) += d;
+            order.push((p, q));
+        }
+    }
+    // Cap edges: the reversal of each unmatched walk, in face order.
+    let mut edges: Vec<(Vec3, Vec3)> = Vec::new();
+    for &(p, q) in &order {
+        let (kp, kq) = (key(p), key(q));
+        let (e, d) = if kp < kq {
+            ((kp, kq), 1)
+        } else {
+            ((kq, kp), -1)
+        };
+        let n = net.get_mut(&e).expect("counted above");
+        if *n * d > 0 {
+            *n -= d;
+            edges.push((q, p));
+        }
+    }
+    let mut out_of: HashMap<[u32; 3], Vec<usize>> = HashMap::new();
+    for (i, &(a, _)) in edges.iter().enumerate() {
+        out_of.entry(key(a)).or_default().push(i);
+    }
+    let mut used = vec![false; edges.len()];
+    let mut loops = Vec::new();
+    for s in 0..edges.len() {
+        if used[s] {
+            continue;
+        }
+        used[s] = true;
+        let start = key(edges[s].0);
+        let mut chain = vec![edges[s].0.as_dvec3()];
+        let mut at = edges[s].1;
+        let closed = loop {
+            if key(at) == start {
+                break true;
+            }
+            chain.push(at.as_dvec3());
+            let next = out_of
+                .get(&key(at))
+                .and_then(|v| v.iter().copied().find(|&i| !used[i]));
+            match next {
+                Some(i) => {
+                    used[i] = true;
+                    at = edges[i].1;
+                }
+                None => break false,
+            }
+        };
+        if closed && chain.len() >= 3 {
+            loops.push(chain);
+        } else {
+            report.open_chains += 1;
+        }
+    }
+    loops
+}

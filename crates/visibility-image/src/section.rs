@@ -1,0 +1,247 @@
+//! Section views from the O-buffer's lists ("retall", the seed's third use of the O-buffer):
+//! per pixel, every surface along the ray, those in front of the cutting plane dropped, and
+//! the cap where the ray meets the plane inside a closed object.
+//!
+//! [`OBufferSection`] renders the *original* scene's view: each pixel's list (the O-buffer's,
+//! [`crate::obuffer`]) in depth order; an entry whose point along the pixel ray lies in front
+//! of the plane (`normal . x + offset > 0`, the convention of [`raster_core::SectionPlane`])
+//! is dropped. Where the ray crosses the plane at a depth `t_p` in `[near, far]`, it is inside
+//! a closed, outward object there when, looking from the plane into the kept half-space
+//! along the ray, the object's first surface is one the ray leaves it by (a back face beyond
+//! the plane, or a front face before it: the in/out rule of the boolean operations,
+//! [`crate::obuffer::csg_first`]); the cap is then a candidate at `t_p`. The nearest of the
+//! kept surfaces and the caps is visible; equal depths go to the smaller face id. Face ids
+//! are those of the geometric construction ([`raster_core::Scene::sectioned`]): its
+//! `face_of` for the scene's faces and its caps' ids (the cap polygon that contains the
+//! crossing point: labels only; where the caps are is decided here, from the lists), so the
+//! two constructions compare pixel for pixel (verify).
+//!
+//! Cost: the O-buffer's, O(fragments log depth), plus O(depth) per pixel; in parallel over
+//! bands of rows, the same for any thread count. Ties and degenerate input: a point within
+//! `1e-9` (relative) of the plane counts as on it and is kept, like a vertex on the plane; a
+//! ray parallel to the plane crosses it nowhere and makes no cap; a surface the
+//! geometric construction removed whole (wholly in front) that a pixel keeps by rounding
+//! shows as BACKGROUND, so it is counted as a mismatch, never hidden.
+
+use raster_core::bands::{BAND, Bins, render_face_bands};
+use raster_core::{BACKGROUND, Rendered, Report, Sectioned, View};
+
+use crate::obuffer::{band_lists, facing};
+
+/// The section view of [`Sectioned`] from the O-buffer's lists of the original scene.
+#[derive(Debug, Clone, Copy)]
+pub struct OBufferSection<'a> {
+    /// The geometric section: the plane, and the face ids of what is left and of the caps.
+    pub sectioned: &'a Sectioned,
+}
+
+/// Relative tolerance of "on the plane".
+const ON_PLANE: f64 = 1e-9;
+
+impl OBufferSection<'_> {
+    /// The visible set of the sectioned scene (ids of [`Sectioned::scene`]) from `view`, a
+    /// view of the original scene.
+    #[must_use]
+    pub fn render(&self, view: &View<'_>) -> Rendered {
+        let sec = self.sectioned;
+        let scene = view.scene();
+        let cam = view.camera();
+        let objects: Vec<u32> = scene.faces().iter().map(|f| f.object).collect();
+        let outward = &scene.traits().outward_objects;
+        // The plane in view space: n_v . q + d_v, for q = R (p - eye).
+        let n_v = cam.dir_to_view(sec.plane.normal());
+        let d_v = sec.plane.value(cam.eye());
+        let scale = sec.plane.normal().length() * cam.eye().length() + sec.plane.offset().abs();
+        let n_len = n_v.length();
+        let (near, far) = (cam.near(), cam.far());
+        let h = view.height();
+        let (tris, _) = view.raster_triangles();
+        let front = facing(view, &tris);
+        let bins = Bins::new(&tris, h);
+        let range = view.nearness_range();
+        let nearness = |t: f64| if cam.is_perspective() { 1.0 / t } else { -t };
+        let (visible, c) = render_face_bands(view, |b, out| {
+            let geom = (out.y0, (out.y0 + BAND).min(h), out.width);
+            let (start, entries) = band_lists(&tris, &front, &bins, b, geom, range);
+            let mut c = Counts::default();
+            // Per entry of one list: (depth, side value, tolerance).
+            let mut sides: Vec<(f64, f64, f64)> = Vec::new();
+            for p in 0..start.len() - 1 {
+                let list = &entries[start[p] as usize..start[p + 1] as usize];
+                let (x, y) = (p as u32 % out.width, out.y0 + p as u32 / out.width);
+                let (o, d) = view.pixel_ray(x, y);
+                let s0 = n_v.dot(o) + d_v;
+                let ds = n_v.dot(d);
+                sides.clear();
+                sides.extend(list.iter().map(|e| {
+                    let t = view.nearness_to_depth(e.nearness);
+                    let q = o + d * t;
+                    let tol = ON_PLANE * (n_len * q.length() + scale);
+                    (t, n_v.dot(q) + d_v, tol)
+                }));
+                // The nearest kept surface.
+                let mut best: Option<(f64, u32)> = None;
+                for (e, &(t, s, tol)) in list.iter().zip(&sides) {
+                    if s > tol {
+                        c.dropped += 1;
+                        continue;
+                    }
+                    let id = sec.face_of[e.face as usize];
+                    best = Some((t, id));
+                    break;
+                }
+                // The caps where the ray crosses the plane.
+                if ds != 0.0 {
+                    let tp = -s0 / ds;
+                    // Along the ray the kept side lies beyond the plane when s decreases.
+                    let kept_beyond = ds < 0.0;
+                    if tp >= near && tp <= far && best.is_none_or(|(t, _)| tp <= t) {
+                        let at = o + d * tp;
+                        let world = cam.eye() + cam.dir_to_world(at);
+                        let mut seen: Vec<u32> = Vec::new();
+                        for e in list {
+                            let obj = objects[e.face as usize];
+                            if !outward[obj as usize] || seen.contains(&obj) {
+                                continue;
+                            }
+                            seen.push(obj);
+                            if inside_at_plane(list, &sides, &objects, obj, kept_beyond)
+                                && let Some(cap) = sec.cap_at(obj, world)
+                            {
+                                c.caps += 1;
+                                if best.is_none_or(|(t, id)| tp < t || (tp == t && cap < id)) {
+                                    best = Some((tp, cap));
+                                }
+                            }
+                        }
+                    }
+                }
+                if let Some((t, id)) = best
+                    && id != BACKGROUND
+                {
+                    out.put(x, y, id, nearness(t));
+                }
+            }
+            c.entries += entries.len() as u64;
+            c
+        });
+        let mut report = Report::default();
+        report.add("entries", c.entries);
+        report.add("dropped_in_front", c.dropped);
+        report.add("cap_candidates", c.caps);
+        Rendered { visible, report }
+    }
+}
+
+/// Whether the ray is inside object `obj` where it meets the plane: the winding number of
+/// the object's surfaces on the kept side of the plane along the ray (entries on the plane
+/// included), counted from the plane outwards, is positive. Beyond the plane a back face is
+/// one the ray leaves the object by (+1) and a front face one it enters by (-1); before the
+/// plane, counted from the eye, the reverse. For one closed shell this is the first surface's
+/// facing; for shells that overlap it is their union.
+fn inside_at_plane(
+    list: &[crate::obuffer::Entry],
+    sides: &[(f64, f64, f64)],
+    objects: &[u32],
+    obj: u32,
+    kept_beyond: bool,
+) -> bool {
+    let winding: i64 = list
+        .iter()
+        .zip(sides)
+        .filter(|(e, (_, s, tol))| objects[e.face as usize] == obj && s <= tol)
+        .map(|(e, _)| if e.front != kept_beyond { 1 } else { -1 })
+        .sum();
+    winding > 0
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Counts {
+    entries: u64,
+    dropped: u64,
+    caps: u64,
+}
+
+impl std::ops::AddAssign for Counts {
+    fn add_assign(&mut self, o: Counts) {
+        self.entries += o.entries;
+        self.dropped += o.dropped;
+        self.caps += o.caps;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::zbuffer::ZBuffer;
+    use glam::DVec3;
+    use raster_core::{Framebuffer, HiddenSurface, SectionPlane, Shot, default_cap_material};
+
+    /// Planes through the middle of a shot's scene: the three axes, towards the eye, oblique,
+    /// and an axis plane through a vertex.
+    fn planes(shot: &Shot) -> Vec<SectionPlane> {
+        let (lo, hi) = shot.scene.bounds();
+        let c = ((lo + hi) / 2.0).as_dvec3();
+        let v = shot.scene.position(shot.scene.face_vertices(0)[0]);
+        let eye = shot.camera.eye();
+        let mut out: Vec<SectionPlane> = [
+            DVec3::X,
+            DVec3::Y,
+            -DVec3::Z,
+            (eye - c).normalize(),
+            DVec3::new(1.0, 2.0, -3.0),
+        ]
+        .into_iter()
+        .map(|n| SectionPlane::new(n, -n.dot(c)).unwrap())
+        .collect();
+        out.push(SectionPlane::new(DVec3::X, -v.x).unwrap());
+        out
+    }
+
+    /// The O-buffer's per-pixel section of the original scene and the z-buffer (and ray
+    /// casting) on the geometrically sectioned scene: `(mismatches, cap pixels)`.
+    fn agreement(shot: &Shot, plane: &SectionPlane) -> (u64, u64) {
+        let Ok(sec) = shot.scene.sectioned(plane, &default_cap_material()) else {
+            return (0, 0);
+        };
+        let view = shot.view().unwrap();
+        let cut = Shot {
+            scene: sec.scene.clone(),
+            ..shot.clone()
+        };
+        let cut_view = cut.view().unwrap();
+        let o = OBufferSection { sectioned: &sec }.render(&view);
+        let z = ZBuffer {
+            cull_backfaces: false,
+            ..ZBuffer::default()
+        }
+        .render(&cut_view);
+        let cmp = o.visible.compare(&z.visible, &cut_view);
+        let caps: Vec<u32> = sec.caps.iter().map(|c| c.face).collect();
+        let cap_px = o
+            .visible
+            .ids()
+            .as_slice()
+            .iter()
+            .filter(|f| caps.contains(f))
+            .count() as u64;
+        (cmp.mismatches, cap_px)
+    }
+
+    #[test]
+    fn the_obuffer_section_is_the_zbuffer_of_the_sectioned_scene() {
+        let mut any_caps = 0;
+        for case in testkit::scenes::suite(64, 48) {
+            // Non-planar faces: the cut follows each face's chord, not its triangles.
+            if case.shot.scene.csg().is_some() || case.shot.scene.traits().non_planar_faces > 0 {
+                continue;
+            }
+            for plane in planes(&case.shot) {
+                let (m, caps) = agreement(&case.shot, &plane);
+                assert_eq!(m, 0, "{} {plane:?}", case.name);
+                any_caps += caps;
+            }
+        }
+        assert!(any_caps > 0);
+    }
+}
