@@ -244,4 +244,55 @@ mod tests {
         }
         assert!(any_caps > 0);
     }
+
+    /// A cube `[0, 2]^3` seen along -x in an orthographic view 4 units high on 64 rows (16
+    /// pixels a unit, the cap's edges on pixel boundaries), cut by `x = 1`: the cap is the
+    /// 2 x 2 square, 32 x 32 pixels, by either construction.
+    #[test]
+    fn the_cap_of_a_cut_cube_covers_its_analytic_area() {
+        let mut b = raster_core::SceneBuilder::new();
+        testkit::meshes::add_box(&mut b, glam::Vec3::ZERO, glam::Vec3::splat(2.0), 0);
+        let camera = raster_core::Camera::new(
+            DVec3::new(10.0, 1.0, 1.0),
+            DVec3::new(0.0, 1.0, 1.0),
+            DVec3::Y,
+            raster_core::Projection::Orthographic { height: 4.0 },
+            1.0,
+            20.0,
+        )
+        .unwrap();
+        let shot = Shot {
+            scene: b.build().unwrap(),
+            camera,
+            width: 64,
+            height: 64,
+        };
+        let plane = SectionPlane::new(DVec3::X, -1.0).unwrap();
+        let sec = shot
+            .scene
+            .sectioned(&plane, &default_cap_material())
+            .unwrap();
+        assert_eq!(sec.caps.len(), 1);
+        let cap = sec.caps[0].face;
+        let o = OBufferSection { sectioned: &sec }.render(&shot.view().unwrap());
+        let count =
+            |v: &raster_core::VisibleSet| v.ids().as_slice().iter().filter(|&&f| f == cap).count();
+        assert_eq!(count(&o.visible), 32 * 32);
+        let cut = Shot {
+            scene: sec.scene.clone(),
+            ..shot.clone()
+        };
+        let z = ZBuffer::default().render(&cut.view().unwrap());
+        assert_eq!(count(&z.visible), 32 * 32);
+        assert_eq!(o.visible.ids(), z.visible.ids());
+        // At the depth of the plane: 9 units from the eye.
+        assert!(
+            o.visible
+                .depth()
+                .as_slice()
+                .iter()
+                .zip(o.visible.ids().as_slice())
+                .all(|(&d, &f)| f != cap || d == 9.0)
+        );
+    }
 }

@@ -60,6 +60,16 @@ pub struct RenderArgs {
     /// (`--method obuffer` only: its lists hold every surface along each ray).
     #[arg(long)]
     transparency: bool,
+    /// Section view: the world-space plane "NX,NY,NZ,D" removes every point x in front of it
+    /// (NX x + NY y + NZ z + D > 0; on the plane is kept) and caps each closed object where it
+    /// cuts it. `--method obuffer` decides it per pixel from its lists; every other method
+    /// renders the geometrically sectioned scene. Ids and depths are the sectioned scene's.
+    #[arg(long, value_name = "NX,NY,NZ,D", allow_hyphen_values = true, value_parser = parse_section)]
+    section: Option<raster_core::SectionPlane>,
+    /// The material of the section's caps: a material of the scene, by name (default: a red
+    /// `section-cap`).
+    #[arg(long, value_name = "NAME")]
+    section_material: Option<String>,
     /// Antialias by Warnock's subdivision below the pixel, down to 2^LEVEL x 2^LEVEL
     /// sub-pixels (1 to 4; `--method warnock` only): each visible face weighted by the part
     /// of the pixel it covers. PNG or linear EXR.
@@ -163,6 +173,10 @@ fn parse_point(s: &str) -> Result<glam::DVec3, String> {
         [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(glam::DVec3::new(x, y, z)),
         _ => Err("expected three finite numbers X,Y,Z".into()),
     }
+}
+
+fn parse_section(s: &str) -> Result<raster_core::SectionPlane, String> {
+    raster_core::SectionPlane::parse(s).map_err(|e| e.to_string())
 }
 
 /// `--global`.
@@ -768,6 +782,9 @@ pub fn run(a: &RenderArgs) -> Result<ExitCode> {
 /// shaded (composited with `--transparency`) into the image, then the files asked for.
 fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
     check_surface_args(a)?;
+    if let Some(plane) = &a.section {
+        return run_section(a, plane);
+    }
     let s = resolve(&a.scene)?.sized(a.width, a.height);
     let shader = shading_local::Shader::new(&s.shot.scene, a.shade_options())
         .map_err(|e| anyhow::anyhow!("--spectral: {e}"))?;
@@ -914,4 +931,83 @@ fn write_maps(
         out!("wrote {} (depth, f32 little-endian)", p.display());
     }
     Ok(())
+}
+
+/// `render --section`: the sectioned scene's visible set (per pixel from the O-buffer's
+/// lists with `--method obuffer`, else the method on the geometrically sectioned scene),
+/// shaded, then the files asked for.
+fn run_section(a: &RenderArgs, plane: &raster_core::SectionPlane) -> Result<ExitCode> {
+    anyhow::ensure!(
+        !a.transparency && a.antialias.is_none() && a.svg.is_none() && a.time.is_none(),
+        "--section draws one opaque image: not with --transparency, --antialias, --svg or --time"
+    );
+    let s = resolve(&a.scene)?.sized(a.width, a.height);
+    let cap = match &a.section_material {
+        None => raster_core::default_cap_material(),
+        Some(name) => s
+            .shot
+            .scene
+            .materials()
+            .iter()
+            .find(|m| &m.name == name)
+            .cloned()
+            .with_context(|| {
+                let names: Vec<&str> = s
+                    .shot
+                    .scene
+                    .materials()
+                    .iter()
+                    .map(|m| m.name.as_str())
+                    .collect();
+                format!(
+                    "--section-material: {name:?} is not a material of {} ({names:?})",
+                    s.name
+                )
+            })?,
+    };
+    let sec = s
+        .shot
+        .scene
+        .sectioned(plane, &cap)
+        .with_context(|| format!("--section on {}", s.name))?;
+    let cut = raster_core::Shot {
+        scene: sec.scene.clone(),
+        ..s.shot.clone()
+    };
+    let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
+    let cut_view = cut.view().with_context(|| format!("scene {}", s.name))?;
+    let shader = shading_local::Shader::new(&cut.scene, a.shade_options())
+        .map_err(|e| anyhow::anyhow!("--spectral: {e}"))?;
+    let start = Instant::now();
+    let (name, rendered) = if a.method == Method::OBuffer {
+        let r = visibility_image::OBufferSection { sectioned: &sec }.render(&view);
+        ("obuffer-section", r)
+    } else {
+        let m = a.method.instance();
+        (m.name(), m.render_checked(&cut_view)?)
+    };
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    let shaded = shader.shade(&cut_view, &rendered.visible);
+    let out = output_path(a, &s.name, "png")?;
+    raster_io::write_image(&out, &shaded.image)?;
+    let r = sec.report;
+    out!(
+        "sectioned {}: {} faces split, {} removed, {} caps, {} cut objects uncapped (open), {} open chains",
+        s.name,
+        r.split_faces,
+        r.removed_faces,
+        r.caps,
+        r.uncapped_objects,
+        r.open_chains
+    );
+    out!(
+        "rendered {} with {name} at {}x{} in {ms:.1} ms: {}",
+        s.name,
+        view.width(),
+        view.height(),
+        rendered.report
+    );
+    out!("wrote {}", out.display());
+    write_maps(a, &cut_view, &rendered.visible)?;
+    Ok(ExitCode::SUCCESS)
 }

@@ -487,3 +487,156 @@ fn cut_loops(kept: &[Kept], report: &mut SectionReport) -> Vec<Vec<DVec3>> {
     }
     loops
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Polygon;
+
+    /// Cubes `[lo, lo + 2]^3`, one object each, faces outward.
+    fn cubes(los: &[Vec3]) -> Scene {
+        let mut b = SceneBuilder::new();
+        for (k, &lo) in los.iter().enumerate() {
+            b.object(format!("cube{k}"));
+            let c: Vec<u32> = (0..8)
+                .map(|i| {
+                    let o = Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32);
+                    b.position(lo + 2.0 * o)
+                })
+                .collect();
+            for f in [
+                [0, 4, 6, 2],
+                [1, 3, 7, 5],
+                [0, 1, 5, 4],
+                [2, 6, 7, 3],
+                [0, 2, 3, 1],
+                [4, 5, 7, 6],
+            ] {
+                b.face(&f.map(|i| c[i]), 0);
+            }
+        }
+        b.build().unwrap()
+    }
+
+    fn plane(n: [f64; 3], d: f64) -> SectionPlane {
+        SectionPlane::new(DVec3::from(n), d).unwrap()
+    }
+
+    /// One case: the plane, the caps' areas, whether the kept cube is closed and outward.
+    fn check(p: SectionPlane, areas: &[f64]) -> Sectioned {
+        let scene = cubes(&[Vec3::ZERO]);
+        let s = scene.sectioned(&p, &default_cap_material()).unwrap();
+        let got: Vec<f64> = s
+            .caps
+            .iter()
+            .map(|c| {
+                Polygon {
+                    face: c.face,
+                    split: false,
+                    points: c.points.clone(),
+                }
+                .area()
+            })
+            .collect();
+        assert_eq!(got.len(), areas.len(), "{p:?}: {got:?}");
+        for (g, a) in got.iter().zip(areas) {
+            assert!((g - a).abs() < 1e-5 * a, "{p:?}: cap area {g}, not {a}");
+        }
+        let t = s.scene.traits();
+        assert!(t.closed && t.outward_objects == [true], "{p:?}: {t:?}");
+        for c in &s.caps {
+            // Caps face the removed side.
+            let n = newell_normal(&c.points);
+            assert!(n.dot(p.normal()) > 0.0, "{p:?}");
+            assert!(c.points.iter().all(|&q| p.value(q).abs() < 1e-6), "{p:?}");
+        }
+        s
+    }
+
+    #[test]
+    fn a_cube_cut_by_planes_gets_caps_of_the_analytic_area() {
+        // Axis plane through the middle: a 2 x 2 square; the x = 2 face is removed.
+        let s = check(plane([1.0, 0.0, 0.0], -1.0), &[4.0]);
+        assert_eq!((s.report.split_faces, s.report.removed_faces), (4, 1));
+        assert_eq!(s.face_of[1], BACKGROUND);
+        // Oblique, through the centre, normal to the diagonal: a regular hexagon, 3 sqrt 3.
+        check(plane([1.0, 1.0, 1.0], -3.0), &[3.0 * 3f64.sqrt()]);
+        // Through three vertices: an equilateral triangle of side 2 sqrt 2.
+        check(plane([1.0, 1.0, 1.0], -2.0), &[2.0 * 3f64.sqrt()]);
+        // Through two opposite edges: a 2 x 2 sqrt 2 rectangle.
+        check(plane([1.0, 0.0, -1.0], 0.0), &[4.0 * 2f64.sqrt()]);
+        // Scaled normal and offset: the same plane.
+        check(plane([-3.0, 0.0, 0.0], 3.0), &[4.0]);
+    }
+
+    #[test]
+    fn planes_through_a_face_or_an_edge_or_behind_leave_the_cube_whole() {
+        for p in [
+            plane([1.0, 0.0, 0.0], -2.0),
+            plane([1.0, 1.0, 0.0], -4.0),
+            plane([0.0, 0.0, 1.0], -7.0),
+        ] {
+            let s = check(p, &[]);
+            assert_eq!(s.scene.face_count(), 6);
+            assert_eq!(s.face_of, (0..6).collect::<Vec<u32>>());
+            let whole = cubes(&[Vec3::ZERO]);
+            for f in 0..6 {
+                assert_eq!(s.scene.face_points(f), whole.face_points(f));
+            }
+        }
+    }
+
+    #[test]
+    fn an_object_wholly_in_front_disappears() {
+        let scene = cubes(&[Vec3::ZERO, Vec3::new(5.0, 0.0, 0.0)]);
+        let s = scene
+            .sectioned(&plane([1.0, 0.0, 0.0], -4.0), &default_cap_material())
+            .unwrap();
+        assert_eq!(s.scene.face_count(), 6);
+        assert_eq!(s.scene.objects().len(), 1);
+        assert!(s.face_of[6..].iter().all(|&f| f == BACKGROUND));
+        // Everything in front: nothing left is a clear error.
+        let e = scene
+            .sectioned(&plane([1.0, 0.0, 0.0], 10.0), &default_cap_material())
+            .unwrap_err();
+        assert_eq!(e, SectionError::Scene(SceneError::Empty));
+    }
+
+    #[test]
+    fn open_objects_are_cut_not_capped() {
+        let mut b = SceneBuilder::new();
+        let v = [
+            [0.0, 0.0, 0.0],
+            [2.0, 0.0, 0.0],
+            [2.0, 2.0, 0.0],
+            [0.0, 2.0, 0.0],
+        ]
+        .map(|p| b.position(Vec3::from(p)));
+        b.face(&v, 0);
+        let s = b
+            .build()
+            .unwrap()
+            .sectioned(&plane([1.0, 0.0, 0.0], -1.0), &default_cap_material())
+            .unwrap();
+        assert_eq!((s.caps.len(), s.report.uncapped_objects), (0, 1));
+        assert_eq!(s.scene.face_points(0).len(), 4);
+    }
+
+    #[test]
+    fn bad_planes_are_clear_errors() {
+        for (text, want) in [
+            ("1,2,3", "four comma-separated numbers"),
+            ("a,b,c,d", "four comma-separated numbers"),
+            ("1,0,0,0,5", "four comma-separated numbers"),
+            ("", "four comma-separated numbers"),
+            ("0,0,0,1", "must not be zero"),
+            ("1,0,0,inf", "must be finite"),
+            ("NaN,0,0,1", "must be finite"),
+        ] {
+            let e = SectionPlane::parse(text).unwrap_err().to_string();
+            assert!(e.contains(want), "{text}: {e}");
+        }
+        let p: SectionPlane = " 1, 0 ,0, -2.5".parse().unwrap();
+        assert_eq!((p.normal(), p.offset()), (DVec3::X, -2.5));
+    }
+}
