@@ -175,7 +175,7 @@ mod tests {
     use super::*;
     use crate::zbuffer::ZBuffer;
     use glam::DVec3;
-    use raster_core::{Framebuffer, HiddenSurface, SectionPlane, Shot, default_cap_material};
+    use raster_core::{HiddenSurface, SectionPlane, Shot, default_cap_material};
 
     /// Planes through the middle of a shot's scene: the three axes, towards the eye, oblique,
     /// and an axis plane through a vertex.
@@ -232,8 +232,7 @@ mod tests {
     fn the_obuffer_section_is_the_zbuffer_of_the_sectioned_scene() {
         let mut any_caps = 0;
         for case in testkit::scenes::suite(64, 48) {
-            // Non-planar faces: the cut follows each face's chord, not its triangles.
-            if case.shot.scene.csg().is_some() || case.shot.scene.traits().non_planar_faces > 0 {
+            if case.shot.scene.csg().is_some() {
                 continue;
             }
             for plane in planes(&case.shot) {

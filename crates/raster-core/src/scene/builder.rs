@@ -68,6 +68,16 @@ pub enum SceneError {
         /// Number of materials.
         count: usize,
     },
+    /// A face's given triangles refer to a corner it does not have.
+    #[error("face {face}: a given triangle refers to corner {corner} of {len}")]
+    BadTriangle {
+        /// Face id.
+        face: usize,
+        /// The bad corner.
+        corner: u32,
+        /// Its number of corners.
+        len: usize,
+    },
     /// A boolean operation names objects that do not exist, or one object twice.
     #[error("csg: objects {a} and {b} must be two different objects of the {count}")]
     BadCsg {
@@ -95,6 +105,8 @@ pub struct SceneBuilder {
     lights: Vec<Light>,
     ambient: Vec3,
     csg: Option<Csg>,
+    // Faces with their own triangulation: face id -> triangles of corner positions.
+    given_triangles: HashMap<u32, Vec<[u32; 3]>>,
 }
 
 impl SceneBuilder {
@@ -140,6 +152,23 @@ impl SceneBuilder {
     pub fn face_with_normals(&mut self, vertices: &[u32], normals: &[Vec3], material: u32) -> u32 {
         let id = self.face(vertices, material);
         self.normals[id as usize] = Some(normals.to_vec());
+        id
+    }
+    /// Adds a face with its own triangulation: `triangles` are corner positions in
+    /// `vertices` (used as given, never re-triangulated), and `normals` one per corner where
+    /// given.
+    pub fn face_with_triangles(
+        &mut self,
+        vertices: &[u32],
+        normals: Option<&[Vec3]>,
+        triangles: &[[u32; 3]],
+        material: u32,
+    ) -> u32 {
+        let id = match normals {
+            Some(n) => self.face_with_normals(vertices, n, material),
+            None => self.face(vertices, material),
+        };
+        self.given_triangles.insert(id, triangles.to_vec());
         id
     }
     /// Adds a light.
@@ -254,6 +283,15 @@ impl SceneBuilder {
                     None => corner_normals.extend(std::iter::repeat_n(Vec3::ZERO, verts.len())),
                 }
             }
+            if let Some(t) = self.given_triangles.get(&(f as u32))
+                && let Some(&corner) = t.iter().flatten().find(|&&k| k as usize >= verts.len())
+            {
+                return Err(SceneError::BadTriangle {
+                    face: f,
+                    corner,
+                    len: verts.len(),
+                });
+            }
             faces.push(Face {
                 start,
                 len: verts.len() as u32,
@@ -268,6 +306,7 @@ impl SceneBuilder {
             materials,
             self.objects,
             corner_normals,
+            self.given_triangles,
         );
         Ok(Scene::new(mesh, self.lights, self.ambient, self.csg))
     }
@@ -292,9 +331,11 @@ impl Scene {
             if b.objects.len() <= face.object as usize {
                 b.object(self.objects()[face.object as usize].name.clone());
             }
-            match self.obj_normals(id as u32) {
-                Some(n) => b.face_with_normals(self.face_vertices(id as u32), n, face.material),
-                None => b.face(self.face_vertices(id as u32), face.material),
+            let id = id as u32;
+            match (self.given_triangles(id), self.obj_normals(id)) {
+                (Some(t), n) => b.face_with_triangles(self.face_vertices(id), n, t, face.material),
+                (None, Some(n)) => b.face_with_normals(self.face_vertices(id), n, face.material),
+                (None, None) => b.face(self.face_vertices(id), face.material),
             };
         }
         b.build()

@@ -8,6 +8,8 @@
 //! computed once, O(n) per face of n vertices. The analyses of the scene layer (topology,
 //! properties, intersections, convexity, normals) take a [`Mesh`], never the lit scene.
 
+use std::collections::HashMap;
+
 use glam::{DVec3, Vec3};
 
 use crate::geom::polygon::{Polygon, is_convex};
@@ -121,6 +123,9 @@ pub struct Mesh {
     triangle_face: Vec<u32>,
     triangle_corners: Vec<[u32; 3]>,
     concave_faces: usize,
+    // Faces triangulated as given (a sectioned face keeps its original triangles' pieces):
+    // face id -> triangles of corner positions in the face.
+    given_triangles: HashMap<u32, Vec<[u32; 3]>>,
 }
 
 impl Mesh {
@@ -132,8 +137,10 @@ impl Mesh {
         materials: Vec<Material>,
         objects: Vec<Object>,
         corner_normals: Vec<Vec3>,
+        given_triangles: HashMap<u32, Vec<[u32; 3]>>,
     ) -> Self {
         let mut mesh = Mesh {
+            given_triangles,
             positions,
             face_indices,
             faces,
@@ -157,6 +164,14 @@ impl Mesh {
         let mut poly = Vec::new();
         for (id, f) in self.faces.iter().enumerate() {
             let idx = &self.face_indices[f.start as usize..(f.start + f.len) as usize];
+            if let Some(given) = self.given_triangles.get(&(id as u32)) {
+                for t in given {
+                    tris.push(t.map(|k| idx[k as usize]));
+                    tf.push(id as u32);
+                    corners.push(t.map(|k| f.start + k));
+                }
+                continue;
+            }
             poly.clear();
             poly.extend(idx.iter().map(|&i| self.positions[i as usize]));
             let kind = triangulate_polygon(&poly, |a, b, c| {
@@ -226,6 +241,12 @@ impl Mesh {
     #[must_use]
     pub fn triangle_corners(&self) -> &[[u32; 3]] {
         &self.triangle_corners
+    }
+    /// The triangles face `id` was given ([`crate::SceneBuilder::face_with_triangles`]), as
+    /// corner positions in the face, or None when the mesh triangulated it.
+    #[must_use]
+    pub fn given_triangles(&self, id: u32) -> Option<&[[u32; 3]]> {
+        self.given_triangles.get(&id).map(Vec::as_slice)
     }
     /// Number of faces that were ear-clipped because a fan would not cover them.
     #[must_use]

@@ -279,17 +279,86 @@ impl Scene {
             let (p, q) = (self.position(i), self.position(j));
             p + (q - p) * (si / (si - sj))
         };
+        // Clips the ring of welded vertices `v` (corner normals `n`) to the kept half-space.
+        let clip_ring = |v: &[u32], n: Option<&[Vec3]>| -> (Vec<Vec3>, Vec<Vec3>) {
+            let mut pts: Vec<Vec3> = Vec::with_capacity(v.len() + 1);
+            let mut nrm: Vec<Vec3> = Vec::with_capacity(v.len() + 1);
+            for k in 0..v.len() {
+                let l = (k + 1) % v.len();
+                let (i, j) = (v[k], v[l]);
+                let (si, sj) = (side[i as usize], side[j as usize]);
+                if si <= 0.0 {
+                    pts.push(self.positions()[i as usize]);
+                    nrm.push(n.map_or(Vec3::ZERO, |n| n[k]));
+                }
+                if (si < 0.0 && sj > 0.0) || (si > 0.0 && sj < 0.0) {
+                    pts.push(crossing(i, j).as_vec3());
+                    let t = (si / (si - sj)) as f32;
+                    nrm.push(n.map_or(Vec3::ZERO, |n| n[k] + (n[l] - n[k]) * t));
+                }
+            }
+            // Drop points that rounding made equal to the one before.
+            dedup_ring(&pts, &nrm)
+        };
+        // The first scene triangle of each face (they come in face order).
+        let mut tri_start = vec![0u32; self.face_count() + 1];
+        for &f in self.triangle_faces() {
+            tri_start[f as usize + 1] += 1;
+        }
+        for f in 0..self.face_count() {
+            tri_start[f + 1] += tri_start[f];
+        }
+        // A split face of more than three corners, cut along its own triangles (so a
+        // non-planar face keeps its surface): the boundary of its triangles' kept pieces and
+        // the pieces as its triangles; None when the pieces do not make one polygon.
+        let clip_by_triangles = |f: u32| -> Option<Ring> {
+            let start = self.faces()[f as usize].start;
+            let normals = self.obj_normals(f);
+            let tris = tri_start[f as usize] as usize..tri_start[f as usize + 1] as usize;
+            let pieces: Vec<(Vec<Vec3>, Vec<Vec3>)> = tris
+                .map(|t| {
+                    let corner = self.triangle_corners()[t].map(|c| (c - start) as usize);
+                    let n = normals.map(|n| corner.map(|k| n[k]));
+                    clip_ring(&self.triangles()[t], n.as_ref().map(<[Vec3; 3]>::as_slice))
+                })
+                .filter(|p| p.0.len() >= 3)
+                .collect();
+            let (loops, open) = unmatched_loops(pieces.iter().map(|p| p.0.as_slice()), false);
+            let [ring] = &loops[..] else { return None };
+            if open > 0 {
+                return None;
+            }
+            let at: HashMap<[u32; 3], u32> = ring
+                .iter()
+                .enumerate()
+                .map(|(i, &p)| (key(p), i as u32))
+                .collect();
+            let mut nrm = vec![Vec3::ZERO; ring.len()];
+            let mut out = Vec::new();
+            for (pts, ns) in &pieces {
+                let idx: Vec<u32> = pts
+                    .iter()
+                    .map(|p| at.get(&key(*p)).copied())
+                    .collect::<Option<_>>()?;
+                for (&i, &n) in idx.iter().zip(ns) {
+                    nrm[i as usize] = n;
+                }
+                out.extend((1..idx.len() - 1).map(|k| [idx[0], idx[k], idx[k + 1]]));
+            }
+            Some((ring.clone(), nrm, out))
+        };
         let mut face_of = vec![BACKGROUND; self.face_count()];
         let mut caps = Vec::new();
         let mut next_face = 0u32;
         for (o, obj) in self.objects().iter().enumerate() {
             let faces = obj.first_face..obj.first_face + obj.face_count;
             // Clip every face of the object to the kept half-space.
-            let mut kept: Vec<(u32, Vec<Vec3>, Option<Vec<Vec3>>, u32)> = Vec::new();
+            let mut kept: Vec<Kept> = Vec::new();
             let mut cut = false;
             for f in faces {
                 let v = self.face_vertices(f);
                 let normals = self.obj_normals(f);
+                let material = self.faces()[f as usize].material;
                 let front = v.iter().filter(|&&i| side[i as usize] > 0.0).count();
                 if front > 0 {
                     cut = true;
@@ -304,65 +373,42 @@ impl Scene {
                         f,
                         v.iter().map(|&i| self.positions()[i as usize]).collect(),
                         normals.map(<[Vec3]>::to_vec),
-                        self.faces()[f as usize].material,
+                        material,
+                        self.given_triangles(f).map(<[[u32; 3]]>::to_vec),
                     ));
                     continue;
                 }
                 if back > 0 {
                     report.split_faces += 1;
                 }
-                let mut pts: Vec<Vec3> = Vec::with_capacity(v.len() + 1);
-                let mut nrm: Vec<Vec3> = Vec::with_capacity(v.len() + 1);
-                for k in 0..v.len() {
-                    let (i, j) = (v[k], v[(k + 1) % v.len()]);
-                    let (si, sj) = (side[i as usize], side[j as usize]);
-                    if si <= 0.0 {
-                        pts.push(self.positions()[i as usize]);
-                        if let Some(n) = normals {
-                            nrm.push(n[k]);
-                        }
+                let by_triangles = if back > 0 && v.len() > 3 {
+                    clip_by_triangles(f)
+                } else {
+                    None
+                };
+                let (pts, nrm, tris) = match by_triangles {
+                    Some((p, n, t)) => (p, n, Some(t)),
+                    None => {
+                        let (p, n) = clip_ring(v, normals);
+                        (p, n, None)
                     }
-                    if (si < 0.0 && sj > 0.0) || (si > 0.0 && sj < 0.0) {
-                        pts.push(crossing(i, j).as_vec3());
-                        if let Some(n) = normals {
-                            let t = (si / (si - sj)) as f32;
-                            nrm.push(n[k] + (n[(k + 1) % v.len()] - n[k]) * t);
-                        }
-                    }
-                }
-                // Drop points that rounding made equal to the one before.
-                let mut keep: Vec<bool> = (0..pts.len())
-                    .map(|k| key(pts[k]) != key(pts[(k + pts.len() - 1) % pts.len()]))
-                    .collect();
-                if pts.len() == 1 {
-                    keep = vec![true];
-                }
-                let mut it = keep.iter();
-                pts.retain(|_| *it.next().expect("one flag a point"));
-                if normals.is_some() {
-                    let mut it = keep.iter();
-                    nrm.retain(|_| *it.next().expect("one flag a normal"));
-                }
+                };
                 if pts.len() < 3 {
                     report.removed_faces += 1;
                     continue;
                 }
-                kept.push((
-                    f,
-                    pts,
-                    normals.is_some().then_some(nrm),
-                    self.faces()[f as usize].material,
-                ));
+                kept.push((f, pts, normals.is_some().then_some(nrm), material, tris));
             }
             if kept.is_empty() {
                 continue;
             }
             b.object(obj.name.clone());
-            for (f, pts, nrm, m) in &kept {
+            for (f, pts, nrm, m, tris) in &kept {
                 let idx: Vec<u32> = pts.iter().map(|&p| b.position(p)).collect();
-                match nrm {
-                    Some(n) => b.face_with_normals(&idx, n, *m),
-                    None => b.face(&idx, *m),
+                match (tris, nrm) {
+                    (Some(t), n) => b.face_with_triangles(&idx, n.as_deref(), t, *m),
+                    (None, Some(n)) => b.face_with_normals(&idx, n, *m),
+                    (None, None) => b.face(&idx, *m),
                 };
                 face_of[*f as usize] = next_face;
                 next_face += 1;
@@ -375,8 +421,10 @@ impl Scene {
                 continue;
             }
             // The cut: directed edges walked by one kept face only, reversed.
-            let loops = cut_loops(&kept, &mut report);
+            let (loops, open) = unmatched_loops(kept.iter().map(|k| k.1.as_slice()), true);
+            report.open_chains += open;
             for points in loops {
+                let points: Vec<DVec3> = points.iter().map(|p| p.as_dvec3()).collect();
                 let area = newell_normal(&points).dot(plane.normal);
                 if area < 0.0 {
                     return Err(SectionError::CapWithHole {
@@ -388,6 +436,7 @@ impl Scene {
                     continue;
                 }
                 let idx: Vec<u32> = points.iter().map(|p| b.position(p.as_vec3())).collect();
+                // The points are f32 already: `as_vec3` is exact.
                 b.face(&idx, cap_material);
                 caps.push(Cap {
                     object: o as u32,
@@ -409,44 +458,54 @@ impl Scene {
     }
 }
 
-type Kept = (u32, Vec<Vec3>, Option<Vec<Vec3>>, u32);
+/// A face cut along its triangles: its points, corner normals and triangles.
+type Ring = (Vec<Vec3>, Vec<Vec3>, Vec<[u32; 3]>);
 
-/// The loops of the cut of one object's kept faces: every directed edge `a -> b` that no
-/// kept face walks `b -> a`, reversed, chained in the order the faces give them.
-fn cut_loops(kept: &[Kept], report: &mut SectionReport) -> Vec<Vec<DVec3>> {
-    // Net count of each undirected edge's directions (keys ordered: +1 for the walk a -> b
-    // with a < b).
+/// A kept face: its id, points, corner normals where it has them, material, and its own
+/// triangles where it was cut along its original triangles.
+type Kept = (
+    u32,
+    Vec<Vec3>,
+    Option<Vec<Vec3>>,
+    u32,
+    Option<Vec<[u32; 3]>>,
+);
+
+/// The closed loops of the directed edges of `polys` that no polygon walks the other way
+/// (reversed when `reverse`), chained in the order the polygons give them, and the number
+/// of chains that did not close.
+fn unmatched_loops<'p>(
+    polys: impl Iterator<Item = &'p [Vec3]> + Clone,
+    reverse: bool,
+) -> (Vec<Vec<Vec3>>, u64) {
+    // Net count of each undirected edge's walks (+1 for a -> b with key a < key b).
     let mut net: HashMap<([u32; 3], [u32; 3]), i32> = HashMap::new();
-    let mut order: Vec<(Vec3, Vec3)> = Vec::new();
-    for (_, pts, _, _) in kept {
-        for k in 0..pts.len() {
-            let (p, q) = (pts[k], pts[(k + 1) % pts.len()]);
-            let (kp, kq) = (key(p), key(q));
-            if kp == kq {
-                continue;
-            }
-            let (e, d) = if kp < kq {
-                ((kp, kq), 1)
-            } else {
-                ((kq, kp), -1)
-            };
-            *net.entry(e).or_insert(0) += d;
-            order.push((p, q));
-        }
-    }
-    // Cap edges: the reversal of each unmatched walk, in face order.
-    let mut edges: Vec<(Vec3, Vec3)> = Vec::new();
-    for &(p, q) in &order {
+    let walks = || {
+        polys.clone().flat_map(|pts| {
+            (0..pts.len())
+                .map(move |k| (pts[k], pts[(k + 1) % pts.len()]))
+                .filter(|&(p, q)| key(p) != key(q))
+        })
+    };
+    let undirected = |p: Vec3, q: Vec3| {
         let (kp, kq) = (key(p), key(q));
-        let (e, d) = if kp < kq {
+        if kp < kq {
             ((kp, kq), 1)
         } else {
             ((kq, kp), -1)
-        };
+        }
+    };
+    for (p, q) in walks() {
+        let (e, d) = undirected(p, q);
+        *net.entry(e).or_insert(0) += d;
+    }
+    let mut edges: Vec<(Vec3, Vec3)> = Vec::new();
+    for (p, q) in walks() {
+        let (e, d) = undirected(p, q);
         let n = net.get_mut(&e).expect("counted above");
         if *n * d > 0 {
             *n -= d;
-            edges.push((q, p));
+            edges.push(if reverse { (q, p) } else { (p, q) });
         }
     }
     let mut out_of: HashMap<[u32; 3], Vec<usize>> = HashMap::new();
@@ -455,19 +514,20 @@ fn cut_loops(kept: &[Kept], report: &mut SectionReport) -> Vec<Vec<DVec3>> {
     }
     let mut used = vec![false; edges.len()];
     let mut loops = Vec::new();
+    let mut open = 0;
     for s in 0..edges.len() {
         if used[s] {
             continue;
         }
         used[s] = true;
         let start = key(edges[s].0);
-        let mut chain = vec![edges[s].0.as_dvec3()];
+        let mut chain = vec![edges[s].0];
         let mut at = edges[s].1;
         let closed = loop {
             if key(at) == start {
                 break true;
             }
-            chain.push(at.as_dvec3());
+            chain.push(at);
             let next = out_of
                 .get(&key(at))
                 .and_then(|v| v.iter().copied().find(|&i| !used[i]));
@@ -482,10 +542,22 @@ fn cut_loops(kept: &[Kept], report: &mut SectionReport) -> Vec<Vec<DVec3>> {
         if closed && chain.len() >= 3 {
             loops.push(chain);
         } else {
-            report.open_chains += 1;
+            open += 1;
         }
     }
-    loops
+    (loops, open)
+}
+
+/// The points of `pts` without those that equal (as f32) the one before.
+fn dedup_ring<T: Copy>(pts: &[Vec3], extra: &[T]) -> (Vec<Vec3>, Vec<T>) {
+    let n = pts.len();
+    let keep = |k: usize| n == 1 || key(pts[k]) != key(pts[(k + n - 1) % n]);
+    let p = (0..n).filter(|&k| keep(k)).map(|k| pts[k]).collect();
+    let e = (0..extra.len())
+        .filter(|&k| keep(k))
+        .map(|k| extra[k])
+        .collect();
+    (p, e)
 }
 
 #[cfg(test)]
