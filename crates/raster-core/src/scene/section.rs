@@ -691,7 +691,13 @@ mod tests {
             .sectioned(&plane([1.0, 0.0, 0.0], -1.0), &default_cap_material())
             .unwrap();
         assert_eq!((s.caps.len(), s.report.uncapped_objects), (0, 1));
-        assert_eq!(s.scene.face_points(0).len(), 4);
+        // Cut along its two triangles: the diagonal's crossing (1, 1) is a corner of the cut;
+        // the pieces (a triangle and a quad) are its three triangles.
+        let kept = s.scene.face_points(0);
+        assert_eq!(kept.len(), 5);
+        assert!(kept.contains(&DVec3::new(1.0, 1.0, 0.0)));
+        assert_eq!(s.scene.face_polygon(0).area(), 2.0);
+        assert_eq!(s.scene.given_triangles(0).map(<[_]>::len), Some(3));
     }
 
     #[test]
