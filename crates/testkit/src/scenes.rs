@@ -963,6 +963,40 @@ pub fn generated(width: u32, height: u32) -> Vec<Case> {
     ]
 }
 
+/// Cutting planes for section views of `shot` (`raster_core::SectionPlane`), named: through
+/// the middle of the scene's bounds normal to x, to y, to z and towards the eye, an oblique
+/// one, and one normal to x through a vertex of the first face (a plane through vertices).
+///
+/// # Panics
+/// Never: every normal is non-zero and finite (a failure is a bug in testkit).
+#[must_use]
+pub fn section_planes(shot: &Shot) -> Vec<(&'static str, raster_core::SectionPlane)> {
+    let (lo, hi) = shot.scene.bounds();
+    let c = ((lo + hi) / 2.0).as_dvec3();
+    let v = shot.scene.position(shot.scene.face_vertices(0)[0]);
+    let towards_eye = (shot.camera.eye() - c).try_normalize().unwrap_or(DVec3::Z);
+    let mut out: Vec<(&'static str, raster_core::SectionPlane)> = [
+        ("x", DVec3::X),
+        ("y", DVec3::Y),
+        ("z", -DVec3::Z),
+        ("eye", towards_eye),
+        ("oblique", DVec3::new(1.0, 2.0, -3.0)),
+    ]
+    .into_iter()
+    .map(|(name, n)| {
+        (
+            name,
+            raster_core::SectionPlane::new(n, -n.dot(c)).expect("a valid plane"),
+        )
+    })
+    .collect();
+    out.push((
+        "vertex",
+        raster_core::SectionPlane::new(DVec3::X, -v.x).expect("a valid plane"),
+    ));
+    out
+}
+
 /// The embedded models and the generated cases, at one size.
 ///
 /// # Panics

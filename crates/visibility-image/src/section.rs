@@ -177,27 +177,6 @@ mod tests {
     use glam::DVec3;
     use raster_core::{HiddenSurface, SectionPlane, Shot, default_cap_material};
 
-    /// Planes through the middle of a shot's scene: the three axes, towards the eye, oblique,
-    /// and an axis plane through a vertex.
-    fn planes(shot: &Shot) -> Vec<SectionPlane> {
-        let (lo, hi) = shot.scene.bounds();
-        let c = ((lo + hi) / 2.0).as_dvec3();
-        let v = shot.scene.position(shot.scene.face_vertices(0)[0]);
-        let eye = shot.camera.eye();
-        let mut out: Vec<SectionPlane> = [
-            DVec3::X,
-            DVec3::Y,
-            -DVec3::Z,
-            (eye - c).normalize(),
-            DVec3::new(1.0, 2.0, -3.0),
-        ]
-        .into_iter()
-        .map(|n| SectionPlane::new(n, -n.dot(c)).unwrap())
-        .collect();
-        out.push(SectionPlane::new(DVec3::X, -v.x).unwrap());
-        out
-    }
-
     /// The O-buffer's per-pixel section of the original scene and the z-buffer (and ray
     /// casting) on the geometrically sectioned scene: `(mismatches, cap pixels)`.
     fn agreement(shot: &Shot, plane: &SectionPlane) -> (u64, u64) {
@@ -235,7 +214,7 @@ mod tests {
             if case.shot.scene.csg().is_some() {
                 continue;
             }
-            for plane in planes(&case.shot) {
+            for (_, plane) in testkit::scenes::section_planes(&case.shot) {
                 let (m, caps) = agreement(&case.shot, &plane);
                 assert_eq!(m, 0, "{} {plane:?}", case.name);
                 any_caps += caps;

@@ -2,7 +2,10 @@
 //! domain, compared with its reference ([`Method::verify_reference`]: a method of other
 //! visibility code, so rasterizers against ray casting, ray casting and the ray tracer's
 //! primary rays against brute force or the z-buffer); the CSG methods also against
-//! testkit's closed-form oracle wherever the operands are convex (`csg-oracle` rows); a
+//! testkit's closed-form oracle wherever the operands are convex (`csg-oracle` rows); section
+//! views (`obuffer-section` rows: the O-buffer's per-pixel section of each scene against the
+//! z-buffer and ray casting on the geometrically sectioned scene, six planes per scene, and
+//! every method on each core scene cut by the plane towards the eye, `SCENE-section-eye`); a
 //! table, diff images for mismatches, and a non-zero exit on any mismatch.
 
 use std::fmt::Write as _;
@@ -112,6 +115,14 @@ pub fn run(a: &VerifyArgs) -> Result<ExitCode> {
             &bar,
             &mut results,
         )?;
+        // Every method on a core scene cut by the plane towards the eye (the sectioned scene
+        // is an ordinary scene: its own domain decides which methods run).
+        if i < core
+            && let Some(cut) = sectioned_eye(&s)
+        {
+            bar.inc_length(methods.len() as u64);
+            verify_scene(&cut, false, &methods, &[], &out, &bar, &mut results)?;
+        }
     }
     // On a full run, two families of extra scenes: the dense polygon stacks for every method
     // but those left out of them (and the line methods), and the boolean operations of
@@ -342,6 +353,21 @@ fn verify_scene(
         }
         bar.inc(1);
     }
+    if methods.contains(&Method::OBuffer)
+        && s.shot.scene.csg().is_none()
+        && !s.name.contains("-section-")
+    {
+        bar.set_message(format!("{} sections", s.name));
+        for (plane_name, plane) in testkit::scenes::section_planes(&s.shot) {
+            results.rows.extend(section_rows(
+                s,
+                plane_name,
+                &plane,
+                out,
+                &mut results.written,
+            )?);
+        }
+    }
     if !line_methods.is_empty() {
         bar.set_message(format!("{} lines", s.name));
         let z = |v: &View<'_>| Method::ZBuffer.instance().render(v).visible;
@@ -411,6 +437,87 @@ fn verify_method(
         }
     }
     Ok(row)
+}
+
+/// Scene `s` cut by its plane towards the eye (`testkit::scenes::section_planes`), capped,
+/// as a scene of its own (`NAME-section-eye`); None where it has a boolean operation or the
+/// plane leaves nothing.
+fn sectioned_eye(s: &NamedShot) -> Option<NamedShot> {
+    if s.shot.scene.csg().is_some() {
+        return None;
+    }
+    let (_, plane) = testkit::scenes::section_planes(&s.shot)
+        .into_iter()
+        .find(|p| p.0 == "eye")?;
+    let sec = s
+        .shot
+        .scene
+        .sectioned(&plane, &raster_core::default_cap_material())
+        .ok()?;
+    Some(NamedShot {
+        name: format!("{}-section-eye", s.name),
+        shot: raster_core::Shot {
+            scene: sec.scene,
+            ..s.shot.clone()
+        },
+    })
+}
+
+/// The method name of the section rows.
+const SECTION: &str = "obuffer-section";
+
+/// The section of scene `s` by `plane`: the O-buffer's per-pixel section
+/// ([`visibility_image::OBufferSection`]) against the z-buffer and ray casting on the
+/// geometrically sectioned scene ([`raster_core::Scene::sectioned`]), a row each (scene
+/// `NAME-section-PLANE`); none where the plane leaves nothing. Mismatches fail the row and
+/// write its diff image.
+fn section_rows(
+    s: &NamedShot,
+    plane_name: &str,
+    plane: &raster_core::SectionPlane,
+    out: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<Vec<Row>> {
+    let Ok(sec) = s
+        .shot
+        .scene
+        .sectioned(plane, &raster_core::default_cap_material())
+    else {
+        return Ok(Vec::new());
+    };
+    let name = format!("{}-section-{plane_name}", s.name);
+    let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
+    let cut = raster_core::Shot {
+        scene: sec.scene.clone(),
+        ..s.shot.clone()
+    };
+    let cut_view = cut.view().with_context(|| format!("scene {name}"))?;
+    let t = Instant::now();
+    let o = visibility_image::OBufferSection { sectioned: &sec }.render(&view);
+    let ms = t.elapsed().as_secs_f64() * 1e3;
+    let mut rows = Vec::new();
+    for reference in [Method::ZBuffer, Method::RayCast] {
+        let r = reference.instance().render(&cut_view);
+        let cmp = o.visible.compare(&r.visible, &cut_view);
+        if cmp.mismatches > 0 {
+            std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+            let p = out.join(format!("{name}-{SECTION}-{}-diff.png", reference.name()));
+            raster_io::write_png_rgb8(&p, &cmp.diff_image(&o.visible))?;
+            written.push(p);
+        }
+        rows.push(Row {
+            scene: name.clone(),
+            method: SECTION,
+            reference: reference.name(),
+            status: status(cmp.mismatches, true, false, false).into(),
+            equal: cmp.equal,
+            ties: cmp.ties(),
+            mismatches: cmp.mismatches,
+            ms,
+            core: false,
+        });
+    }
+    Ok(rows)
 }
 
 /// The reference name of the rows that compare a CSG method with testkit's closed-form
