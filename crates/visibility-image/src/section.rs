@@ -1,15 +1,19 @@
 //! Section views from the O-buffer's lists ("retall", the seed's third use of the O-buffer):
 //! per pixel, every surface along the ray, those in front of the cutting plane dropped, and
-//! the cap where the ray meets the plane inside a closed object.
+//! the cap where the ray meets the plane inside an object.
 //!
 //! [`OBufferSection`] renders the *original* scene's view: each pixel's list (the O-buffer's,
 //! [`crate::obuffer`]) in depth order; an entry whose point along the pixel ray lies in front
 //! of the plane (`normal . x + offset > 0`, the convention of [`raster_core::SectionPlane`])
 //! is dropped. Where the ray crosses the plane at a depth `t_p` in `[near, far]`, it is inside
-//! a closed, outward object there when, looking from the plane into the kept half-space
-//! along the ray, the object's first surface is one the ray leaves it by (a back face beyond
-//! the plane, or a front face before it: the in/out rule of the boolean operations,
-//! [`crate::obuffer::csg_first`]); the cap is then a candidate at `t_p`. The nearest of the
+//! a closed, outward object there when the winding number of the object's kept surfaces along
+//! the ray, counted from the plane into the kept half-space, is positive (a back face beyond
+//! the plane is one the ray leaves it by: the in/out rule of the boolean operations,
+//! [`crate::obuffer::csg_first`]; for one shell, the first surface's facing decides; for
+//! overlapping shells, their union); inside an open object that the geometric construction
+//! capped, when the winding of all its surfaces between the eye and the plane (the removed
+//! ones included, which only the O-buffer still holds) is positive. The cap is then a
+//! candidate at `t_p`. The nearest of the
 //! kept surfaces and the caps is visible; equal depths go to the smaller face id. Face ids
 //! are those of the geometric construction ([`raster_core::Scene::sectioned`]): its
 //! `face_of` for the scene's faces and its caps' ids (the cap polygon that contains the
@@ -101,13 +105,16 @@ impl OBufferSection<'_> {
                         let mut seen: Vec<u32> = Vec::new();
                         for e in list {
                             let obj = objects[e.face as usize];
-                            if !outward[obj as usize] || seen.contains(&obj) {
+                            if seen.contains(&obj) {
                                 continue;
                             }
                             seen.push(obj);
-                            if inside_at_plane(list, &sides, &objects, obj, kept_beyond)
-                                && let Some(cap) = sec.cap_at(obj, world)
-                            {
+                            let inside = if outward[obj as usize] {
+                                inside_at_plane(list, &sides, &objects, obj, kept_beyond)
+                            } else {
+                                inside_from_eye(list, &sides, &objects, obj, tp)
+                            };
+                            if inside && let Some(cap) = sec.cap_at(obj, world) {
                                 c.caps += 1;
                                 if best.is_none_or(|(t, id)| tp < t || (tp == t && cap < id)) {
                                     best = Some((tp, cap));
@@ -151,6 +158,27 @@ fn inside_at_plane(
         .zip(sides)
         .filter(|(e, (_, s, tol))| objects[e.face as usize] == obj && s <= tol)
         .map(|(e, _)| if e.front != kept_beyond { 1 } else { -1 })
+        .sum();
+    winding > 0
+}
+
+/// Whether the ray is inside open object `obj` where it meets the plane at depth `tp`: the
+/// winding number of all the object's surfaces between the eye and the plane (removed ones
+/// included: the O-buffer holds them), a front face entered by (+1), a back face left by
+/// (-1), is positive. Right where the eye is outside the object and the ray meets none of
+/// its holes before the plane.
+fn inside_from_eye(
+    list: &[crate::obuffer::Entry],
+    sides: &[(f64, f64, f64)],
+    objects: &[u32],
+    obj: u32,
+    tp: f64,
+) -> bool {
+    let winding: i64 = list
+        .iter()
+        .zip(sides)
+        .filter(|(e, (t, _, _))| objects[e.face as usize] == obj && *t < tp)
+        .map(|(e, _)| if e.front { 1 } else { -1 })
         .sum();
     winding > 0
 }

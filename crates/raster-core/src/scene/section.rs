@@ -168,8 +168,11 @@ pub struct SectionReport {
     pub removed_faces: u64,
     /// Cap polygons made.
     pub caps: u64,
-    /// Open (or inward) objects the plane cuts, which get no cap.
+    /// Objects the plane cuts that get no cap: open ones whose cut does not close into loops
+    /// (it runs into the object's own boundary), and inward ones.
     pub uncapped_objects: u64,
+    /// Open objects capped: their cut on the plane closes into loops.
+    pub open_capped: u64,
     /// Chains of cut edges that did not close, left out.
     pub open_chains: u64,
 }
@@ -323,7 +326,8 @@ impl Scene {
                 })
                 .filter(|p| p.0.len() >= 3)
                 .collect();
-            let (loops, open) = unmatched_loops(pieces.iter().map(|p| p.0.as_slice()), false);
+            let (loops, open) =
+                unmatched_loops(pieces.iter().map(|p| p.0.as_slice()), false, |_, _| true);
             let [ring] = &loops[..] else { return None };
             if open > 0 {
                 return None;
@@ -416,16 +420,52 @@ impl Scene {
             if !cut {
                 continue;
             }
-            if !traits.outward_objects[o] {
-                report.uncapped_objects += 1;
-                continue;
+            // The cut: directed edges walked by one kept face only, reversed. A closed object's
+            // are all on the plane; an open object's also run along its own boundary, so only
+            // those on the plane count, and it is capped only where they all close into loops
+            // that face the removed side.
+            let closed = traits.outward_objects[o];
+            let on_plane = |p: Vec3| {
+                let q = p.as_dvec3();
+                plane.value(q).abs()
+                    <= 1e-6 * (plane.normal.length() * q.length() + plane.offset.abs())
+            };
+            // An open object's own boundary (its original faces' unmatched edges).
+            let boundary: std::collections::HashSet<([u32; 3], [u32; 3])> = if closed {
+                Default::default()
+            } else {
+                let faces: Vec<Vec<Vec3>> = (obj.first_face..obj.first_face + obj.face_count)
+                    .map(|f| {
+                        self.face_vertices(f)
+                            .iter()
+                            .map(|&i| self.positions()[i as usize])
+                            .collect()
+                    })
+                    .collect();
+                let (_, _, edges) =
+                    unmatched_edges(faces.iter().map(Vec::as_slice), false, |_, _| true);
+                edges.iter().map(|&(p, q)| undirected(p, q).0).collect()
+            };
+            let (loops, open) =
+                unmatched_loops(kept.iter().map(|k| k.1.as_slice()), true, |p, q| {
+                    closed
+                        || (on_plane(p) && on_plane(q) && !boundary.contains(&undirected(p, q).0))
+                });
+            let loops: Vec<Vec<DVec3>> = loops
+                .iter()
+                .map(|l| l.iter().map(|p| p.as_dvec3()).collect())
+                .collect();
+            let area = |points: &[DVec3]| newell_normal(points).dot(plane.normal);
+            if !closed {
+                if open > 0 || loops.is_empty() || loops.iter().any(|l| area(l) <= 0.0) {
+                    report.uncapped_objects += 1;
+                    continue;
+                }
+                report.open_capped += 1;
             }
-            // The cut: directed edges walked by one kept face only, reversed.
-            let (loops, open) = unmatched_loops(kept.iter().map(|k| k.1.as_slice()), true);
             report.open_chains += open;
             for points in loops {
-                let points: Vec<DVec3> = points.iter().map(|p| p.as_dvec3()).collect();
-                let area = newell_normal(&points).dot(plane.normal);
+                let area = area(&points);
                 if area < 0.0 {
                     return Err(SectionError::CapWithHole {
                         object: o as u32,
@@ -435,8 +475,8 @@ impl Scene {
                 if area == 0.0 {
                     continue;
                 }
-                let idx: Vec<u32> = points.iter().map(|p| b.position(p.as_vec3())).collect();
                 // The points are f32 already: `as_vec3` is exact.
+                let idx: Vec<u32> = points.iter().map(|p| b.position(p.as_vec3())).collect();
                 b.face(&idx, cap_material);
                 caps.push(Cap {
                     object: o as u32,
@@ -477,7 +517,30 @@ type Kept = (
 fn unmatched_loops<'p>(
     polys: impl Iterator<Item = &'p [Vec3]> + Clone,
     reverse: bool,
+    keep: impl Fn(Vec3, Vec3) -> bool,
 ) -> (Vec<Vec<Vec3>>, u64) {
+    let (loops, open, _) = unmatched_edges(polys, reverse, keep);
+    (loops, open)
+}
+
+/// An edge `p -> q` as the welding keys of its ends in order, and +1 where that is its
+/// direction, -1 where it runs the other way.
+fn undirected(p: Vec3, q: Vec3) -> (([u32; 3], [u32; 3]), i32) {
+    let (kp, kq) = (key(p), key(q));
+    if kp < kq {
+        ((kp, kq), 1)
+    } else {
+        ((kq, kp), -1)
+    }
+}
+
+/// [`unmatched_loops`], and the unmatched edges themselves.
+#[allow(clippy::type_complexity)]
+fn unmatched_edges<'p>(
+    polys: impl Iterator<Item = &'p [Vec3]> + Clone,
+    reverse: bool,
+    keep: impl Fn(Vec3, Vec3) -> bool,
+) -> (Vec<Vec<Vec3>>, u64, Vec<(Vec3, Vec3)>) {
     // Net count of each undirected edge's walks (+1 for a -> b with key a < key b).
     let mut net: HashMap<([u32; 3], [u32; 3]), i32> = HashMap::new();
     let walks = || {
@@ -503,7 +566,7 @@ fn unmatched_loops<'p>(
     for (p, q) in walks() {
         let (e, d) = undirected(p, q);
         let n = net.get_mut(&e).expect("counted above");
-        if *n * d > 0 {
+        if *n * d > 0 && keep(p, q) {
             *n -= d;
             edges.push(if reverse { (q, p) } else { (p, q) });
         }
@@ -545,7 +608,7 @@ fn unmatched_loops<'p>(
             open += 1;
         }
     }
-    (loops, open)
+    (loops, open, edges)
 }
 
 /// The points of `pts` without those that equal (as f32) the one before.
@@ -567,6 +630,11 @@ mod tests {
 
     /// Cubes `[lo, lo + 2]^3`, one object each, faces outward.
     fn cubes(los: &[Vec3]) -> Scene {
+        cubes_without(los, None)
+    }
+
+    /// [`cubes`], each without face `skip` (2: the bottom, y = lo.y) where given.
+    fn cubes_without(los: &[Vec3], skip: Option<usize>) -> Scene {
         let mut b = SceneBuilder::new();
         for (k, &lo) in los.iter().enumerate() {
             b.object(format!("cube{k}"));
@@ -576,15 +644,20 @@ mod tests {
                     b.position(lo + 2.0 * o)
                 })
                 .collect();
-            for f in [
+            for (k, f) in [
                 [0, 4, 6, 2],
                 [1, 3, 7, 5],
                 [0, 1, 5, 4],
                 [2, 6, 7, 3],
                 [0, 2, 3, 1],
                 [4, 5, 7, 6],
-            ] {
-                b.face(&f.map(|i| c[i]), 0);
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                if skip != Some(k) {
+                    b.face(&f.map(|i| c[i]), 0);
+                }
             }
         }
         b.build().unwrap()
@@ -698,6 +771,27 @@ mod tests {
         assert!(kept.contains(&DVec3::new(1.0, 1.0, 0.0)));
         assert_eq!(s.scene.face_polygon(0).area(), 2.0);
         assert_eq!(s.scene.given_triangles(0).map(<[_]>::len), Some(3));
+    }
+
+    /// A box without a bottom (the Cornell box's blocks): a cut that misses the open bottom
+    /// closes into a loop and is capped; one through the bottom is cut, not capped; a plane
+    /// through the bottom's own edges leaves it open.
+    #[test]
+    fn an_open_box_is_capped_where_its_cut_closes() {
+        let open = cubes_without(&[Vec3::ZERO], Some(2));
+        assert!(!open.traits().closed_objects[0]);
+        let cap = |p: SectionPlane| {
+            let s = open.sectioned(&p, &default_cap_material()).unwrap();
+            let areas: Vec<f64> = s
+                .caps
+                .iter()
+                .map(|c| newell_normal(&c.points).length() / 2.0)
+                .collect();
+            (areas, s.report.uncapped_objects, s.report.open_capped)
+        };
+        assert_eq!(cap(plane([0.0, 1.0, 0.0], -1.0)), (vec![4.0], 0, 1));
+        assert_eq!(cap(plane([1.0, 0.0, 0.0], -1.0)), (vec![], 1, 0));
+        assert_eq!(cap(plane([0.0, -1.0, 0.0], 0.0)), (vec![], 0, 0));
     }
 
     #[test]
