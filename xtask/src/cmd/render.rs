@@ -992,12 +992,14 @@ fn run_section(a: &RenderArgs, plane: &raster_core::SectionPlane) -> Result<Exit
     raster_io::write_image(&out, &shaded.image)?;
     let r = sec.report;
     out!(
-        "sectioned {}: {} faces split, {} removed, {} caps, {} cut objects uncapped (open), {} open chains",
+        "sectioned {}: {} faces split, {} removed, {} caps ({} open objects capped), {} cut objects uncapped, {} open chains, crossing points rounded by up to {:.1e}",
         s.name,
         r.split_faces,
         r.removed_faces,
         r.caps,
+        r.open_capped,
         r.uncapped_objects,
+        r.max_rounding,
         r.open_chains
     );
     out!(

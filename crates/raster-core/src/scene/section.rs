@@ -160,8 +160,12 @@ pub struct Cap {
 }
 
 /// Counters of a section.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SectionReport {
+    /// The farthest a crossing point moved when rounded to the scene's f32 positions (world
+    /// units): the cut of the sectioned scene lies this close to the plane's. Zero where
+    /// every crossing is representable; large far from the origin (about 0.03 at 1e6).
+    pub max_rounding: f64,
     /// Faces split by the plane.
     pub split_faces: u64,
     /// Faces wholly in front, removed.
@@ -282,6 +286,7 @@ impl Scene {
             let (p, q) = (self.position(i), self.position(j));
             p + (q - p) * (si / (si - sj))
         };
+        let rounding = std::cell::Cell::new(0.0f64);
         // Clips the ring of welded vertices `v` (corner normals `n`) to the kept half-space.
         let clip_ring = |v: &[u32], n: Option<&[Vec3]>| -> (Vec<Vec3>, Vec<Vec3>) {
             let mut pts: Vec<Vec3> = Vec::with_capacity(v.len() + 1);
@@ -295,7 +300,10 @@ impl Scene {
                     nrm.push(n.map_or(Vec3::ZERO, |n| n[k]));
                 }
                 if (si < 0.0 && sj > 0.0) || (si > 0.0 && sj < 0.0) {
-                    pts.push(crossing(i, j).as_vec3());
+                    let x = crossing(i, j);
+                    let r = (x - x.as_vec3().as_dvec3()).length();
+                    rounding.set(rounding.get().max(r));
+                    pts.push(x.as_vec3());
                     let t = (si / (si - sj)) as f32;
                     nrm.push(n.map_or(Vec3::ZERO, |n| n[k] + (n[l] - n[k]) * t));
                 }
@@ -487,6 +495,7 @@ impl Scene {
                 report.caps += 1;
             }
         }
+        report.max_rounding = rounding.get();
         let scene = b.build()?;
         Ok(Sectioned {
             scene,
