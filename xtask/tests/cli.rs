@@ -599,3 +599,107 @@ fn render_antialiases_by_warnock_below_the_pixel() {
         assert!(err.contains(why), "{err}");
     }
 }
+
+/// `--section`: on the embedded Cornell box and on a scene file, the O-buffer's per-pixel
+/// section and the z-buffer of the sectioned scene write the same id map, and it is the
+/// library's (caps included); bad planes and materials are clear errors that write nothing.
+#[test]
+fn render_sections_by_the_obuffer_and_by_the_sectioned_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let plane = "0,1,-0.6,-60";
+    for scene in ["cornell_box", "../scenes/cornell_mirror_glass.toml"] {
+        let scene_arg = if scene.ends_with(".toml") {
+            format!("{}/{scene}", env!("CARGO_MANIFEST_DIR"))
+        } else {
+            scene.to_owned()
+        };
+        let mut maps = Vec::new();
+        for method in ["obuffer", "zbuffer"] {
+            let ids = dir.path().join(format!("{method}.ids.png"));
+            let png = dir.path().join(format!("{method}.png"));
+            let o = xtask(&[
+                "render",
+                &scene_arg,
+                "--width",
+                "64",
+                "--height",
+                "48",
+                "--method",
+                method,
+                "--section",
+                plane,
+                "-o",
+                png.to_str().unwrap(),
+                "--ids",
+                ids.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            assert!(String::from_utf8_lossy(&o.stdout).contains("sectioned "));
+            maps.push(raster_io::read_ids_png(&ids).unwrap());
+        }
+        assert_eq!(maps[0], maps[1], "{scene}");
+        if scene == "cornell_box" {
+            let shot = testkit::scenes::cornell_box(64, 48);
+            let sec = shot
+                .scene
+                .sectioned(
+                    &plane.parse().unwrap(),
+                    &raster_core::default_cap_material(),
+                )
+                .unwrap();
+            let cut = raster_core::Shot {
+                scene: sec.scene.clone(),
+                ..shot.clone()
+            };
+            let want = raster_core::HiddenSurface::render(
+                &visibility_image::ZBuffer::default(),
+                &cut.view().unwrap(),
+            );
+            assert_eq!(&maps[1], want.visible.ids());
+            let caps = maps[0]
+                .as_slice()
+                .iter()
+                .filter(|f| sec.caps.iter().any(|c| c.face == **f))
+                .count();
+            assert!(caps > 20, "{caps} cap pixels");
+        }
+    }
+    let out = dir.path().join("bad.png");
+    for (args, why) in [
+        (&["--section", "1,2,3"][..], "four comma-separated numbers"),
+        (&["--section", "0,0,0,1"][..], "must not be zero"),
+        (&["--section", "1,0,0,inf"][..], "must be finite"),
+        (
+            &["--section", "0,1,0,-100", "--section-material", "nope"][..],
+            "is not a material",
+        ),
+        (
+            &[
+                "--section",
+                "0,1,0,-100",
+                "--transparency",
+                "--method",
+                "obuffer",
+            ][..],
+            "one opaque image",
+        ),
+        (&["--section", "0,1,0,1000"][..], "no faces"),
+    ] {
+        let mut all = vec![
+            "render",
+            "cornell_box",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        all.extend_from_slice(args);
+        let o = xtask(&all);
+        assert!(!o.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(why), "{args:?}: {err}");
+        assert!(!out.exists());
+    }
+}
