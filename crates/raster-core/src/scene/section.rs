@@ -721,6 +721,18 @@ mod tests {
         check(plane([1.0, 0.0, -1.0], 0.0), &[4.0 * 2f64.sqrt()]);
         // Scaled normal and offset: the same plane.
         check(plane([-3.0, 0.0, 0.0], 3.0), &[4.0]);
+        // Crossings that are not representable: the two faces at each cut edge still share
+        // one rounded point, so the kept cube and its cap close (no crack); the cap's area is
+        // its shadow on z = 0 over the cosine of the plane's tilt.
+        let p = plane([0.3, 0.7, 1.1], -1.9);
+        let s = cubes(&[Vec3::ZERO])
+            .sectioned(&p, &default_cap_material())
+            .unwrap();
+        assert!(s.scene.traits().closed_objects[0] && s.report.max_rounding > 0.0);
+        assert_eq!((s.caps.len(), s.report.open_chains), (1, 0));
+        let n = newell_normal(&s.caps[0].points);
+        let cos = p.normal().normalize().z;
+        assert!((n.length() / 2.0 - n.z / 2.0 / cos).abs() < 1e-6);
     }
 
     #[test]
