@@ -211,6 +211,9 @@ mod tests {
         let Ok(sec) = shot.scene.sectioned(plane, &default_cap_material()) else {
             return (0, 0);
         };
+        // Faces that share an edge share its crossing point: every cut of a closed object
+        // closes (a crack would leave a chain open).
+        assert_eq!(sec.report.open_chains, 0, "{plane:?}");
         let view = shot.view().unwrap();
         let cut = Shot {
             scene: sec.scene.clone(),
