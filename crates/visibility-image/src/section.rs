@@ -11,8 +11,9 @@
 //! the plane is one the ray leaves it by: the in/out rule of the boolean operations,
 //! [`crate::obuffer::csg_first`]; for one shell, the first surface's facing decides; for
 //! overlapping shells, their union); inside an open object that the geometric construction
-//! capped, when the winding of all its surfaces between the eye and the plane (the removed
-//! ones included, which only the O-buffer still holds) is positive. The cap is then a
+//! capped (its own boundary wholly on one side of the plane), the same count over its
+//! surfaces on the other side, the piece that closes with the cap: the removed side where the
+//! holes are kept (those surfaces only the O-buffer still holds). The cap is then a
 //! candidate at `t_p`. The nearest of the
 //! kept surfaces and the caps is visible; equal depths go to the smaller face id. Face ids
 //! are those of the geometric construction ([`raster_core::Scene::sectioned`]): its
@@ -51,7 +52,11 @@ impl OBufferSection<'_> {
         let scene = view.scene();
         let cam = view.camera();
         let objects: Vec<u32> = scene.faces().iter().map(|f| f.object).collect();
-        let outward = &scene.traits().outward_objects;
+        // Per object: which piece its caps close (None: no cap).
+        let mut closes: Vec<Option<bool>> = vec![None; scene.objects().len()];
+        for c in &sec.caps {
+            closes[c.object as usize] = Some(c.closes_removed);
+        }
         // The plane in view space: n_v . q + d_v, for q = R (p - eye).
         let n_v = cam.dir_to_view(sec.plane.normal());
         let d_v = sec.plane.value(cam.eye());
@@ -109,12 +114,15 @@ impl OBufferSection<'_> {
                                 continue;
                             }
                             seen.push(obj);
-                            let inside = if outward[obj as usize] {
-                                inside_at_plane(list, &sides, &objects, obj, kept_beyond)
-                            } else {
-                                inside_from_eye(list, &sides, &objects, obj, tp)
+                            // The piece of the object that its caps close: its surfaces on
+                            // that side are counted from the plane outwards.
+                            let Some(removed) = closes[obj as usize] else {
+                                continue;
                             };
-                            if inside && let Some(cap) = sec.cap_at(obj, world) {
+                            let beyond = kept_beyond != removed;
+                            if inside_at_plane(list, &sides, &objects, (obj, removed), beyond)
+                                && let Some(cap) = sec.cap_at(obj, world)
+                            {
                                 c.caps += 1;
                                 if best.is_none_or(|(t, id)| tp < t || (tp == t && cap < id)) {
                                     best = Some((tp, cap));
@@ -140,45 +148,25 @@ impl OBufferSection<'_> {
     }
 }
 
-/// Whether the ray is inside object `obj` where it meets the plane: the winding number of
-/// the object's surfaces on the kept side of the plane along the ray (entries on the plane
-/// included), counted from the plane outwards, is positive. Beyond the plane a back face is
-/// one the ray leaves the object by (+1) and a front face one it enters by (-1); before the
-/// plane, counted from the eye, the reverse. For one closed shell this is the first surface's
-/// facing; for shells that overlap it is their union.
+/// Whether the ray is inside object `obj.0` where it meets the plane: the winding number of
+/// the object's surfaces on one side of the plane (the removed side where `obj.1`, else the
+/// kept side, entries on the plane included), counted from the plane outwards along the ray,
+/// is positive. On a side beyond the plane (`beyond`) a back face is one the ray leaves the
+/// object by (+1) and a front face one it enters by (-1); on a side before it, counted from
+/// the eye, the reverse. For one closed shell this is the first surface's facing; for shells
+/// that overlap it is their union.
 fn inside_at_plane(
     list: &[crate::obuffer::Entry],
     sides: &[(f64, f64, f64)],
     objects: &[u32],
-    obj: u32,
-    kept_beyond: bool,
+    (obj, removed): (u32, bool),
+    beyond: bool,
 ) -> bool {
     let winding: i64 = list
         .iter()
         .zip(sides)
-        .filter(|(e, (_, s, tol))| objects[e.face as usize] == obj && s <= tol)
-        .map(|(e, _)| if e.front != kept_beyond { 1 } else { -1 })
-        .sum();
-    winding > 0
-}
-
-/// Whether the ray is inside open object `obj` where it meets the plane at depth `tp`: the
-/// winding number of all the object's surfaces between the eye and the plane (removed ones
-/// included: the O-buffer holds them), a front face entered by (+1), a back face left by
-/// (-1), is positive. Right where the eye is outside the object and the ray meets none of
-/// its holes before the plane.
-fn inside_from_eye(
-    list: &[crate::obuffer::Entry],
-    sides: &[(f64, f64, f64)],
-    objects: &[u32],
-    obj: u32,
-    tp: f64,
-) -> bool {
-    let winding: i64 = list
-        .iter()
-        .zip(sides)
-        .filter(|(e, (t, _, _))| objects[e.face as usize] == obj && *t < tp)
-        .map(|(e, _)| if e.front { 1 } else { -1 })
+        .filter(|(e, (_, s, tol))| objects[e.face as usize] == obj && (s > tol) == removed)
+        .map(|(e, _)| if e.front != beyond { 1 } else { -1 })
         .sum();
     winding > 0
 }

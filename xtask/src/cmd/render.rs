@@ -999,8 +999,8 @@ fn run_section(a: &RenderArgs, plane: &raster_core::SectionPlane) -> Result<Exit
         r.caps,
         r.open_capped,
         r.uncapped_objects,
-        r.max_rounding,
-        r.open_chains
+        r.open_chains,
+        r.max_rounding
     );
     out!(
         "rendered {} with {name} at {}x{} in {ms:.1} ms: {}",

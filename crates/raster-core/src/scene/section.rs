@@ -157,6 +157,11 @@ pub struct Cap {
     pub face: u32,
     /// Its vertices (world space), counter-clockwise about the plane's normal.
     pub points: Vec<DVec3>,
+    /// Which piece of its object the cap closes: false for the kept piece (a closed object,
+    /// or an open one whose own boundary lies wholly in front of the plane), true for the
+    /// removed piece (an open object whose boundary lies wholly behind it: the holes are
+    /// kept, and the part cut away with the cap is closed).
+    pub closes_removed: bool,
 }
 
 /// Counters of a section.
@@ -172,8 +177,8 @@ pub struct SectionReport {
     pub removed_faces: u64,
     /// Cap polygons made.
     pub caps: u64,
-    /// Objects the plane cuts that get no cap: open ones whose cut does not close into loops
-    /// (it runs into the object's own boundary), and inward ones.
+    /// Objects the plane cuts that get no cap: open ones whose boundary is on both sides of
+    /// the plane or on it, or whose cut does not close into loops, and inward ones.
     pub uncapped_objects: u64,
     /// Open objects capped: their cut on the plane closes into loops.
     pub open_capped: u64,
@@ -454,6 +459,18 @@ impl Scene {
                     unmatched_edges(faces.iter().map(Vec::as_slice), false, |_, _| true);
                 edges.iter().map(|&(p, q)| undirected(p, q).0).collect()
             };
+            // Where an open object's own boundary lies: wholly behind the plane (Some(true):
+            // the removed piece and the cap close), wholly in front (Some(false): the kept
+            // piece and the cap close), or across or on it (None: nothing closes).
+            let boundary_side =
+                |k: [u32; 3]| plane.value(Vec3::from_array(k.map(f32::from_bits)).as_dvec3());
+            let behind = boundary
+                .iter()
+                .all(|e| boundary_side(e.0) < 0.0 && boundary_side(e.1) < 0.0);
+            let ahead = boundary
+                .iter()
+                .all(|e| boundary_side(e.0) > 0.0 && boundary_side(e.1) > 0.0);
+            let closes_removed = !closed && behind;
             let (loops, open) =
                 unmatched_loops(kept.iter().map(|k| k.1.as_slice()), true, |p, q| {
                     closed
@@ -465,7 +482,11 @@ impl Scene {
                 .collect();
             let area = |points: &[DVec3]| newell_normal(points).dot(plane.normal);
             if !closed {
-                if open > 0 || loops.is_empty() || loops.iter().any(|l| area(l) <= 0.0) {
+                if !(behind || ahead)
+                    || open > 0
+                    || loops.is_empty()
+                    || loops.iter().any(|l| area(l) <= 0.0)
+                {
                     report.uncapped_objects += 1;
                     continue;
                 }
@@ -490,6 +511,7 @@ impl Scene {
                     object: o as u32,
                     face: next_face,
                     points,
+                    closes_removed,
                 });
                 next_face += 1;
                 report.caps += 1;
