@@ -816,9 +816,9 @@ mod tests {
         assert_eq!(s.scene.given_triangles(0).map(<[_]>::len), Some(3));
     }
 
-    /// A box without a bottom (the Cornell box's blocks): a cut that misses the open bottom
-    /// closes into a loop and is capped; one through the bottom is cut, not capped; a plane
-    /// through the bottom's own edges leaves it open.
+    /// A box without a bottom (the Cornell box's blocks): a cut with the open bottom wholly on
+    /// one side closes into a loop and is capped; one through the bottom is cut, not capped; a
+    /// plane through the bottom's own edges cuts nothing.
     #[test]
     fn an_open_box_is_capped_where_its_cut_closes() {
         let open = cubes_without(&[Vec3::ZERO], Some(2));
@@ -830,11 +830,26 @@ mod tests {
                 .iter()
                 .map(|c| newell_normal(&c.points).length() / 2.0)
                 .collect();
-            (areas, s.report.uncapped_objects, s.report.open_capped)
+            let removed: Vec<bool> = s.caps.iter().map(|c| c.closes_removed).collect();
+            (
+                areas,
+                s.report.uncapped_objects,
+                s.report.open_capped,
+                removed,
+            )
         };
-        assert_eq!(cap(plane([0.0, 1.0, 0.0], -1.0)), (vec![4.0], 0, 1));
-        assert_eq!(cap(plane([1.0, 0.0, 0.0], -1.0)), (vec![], 1, 0));
-        assert_eq!(cap(plane([0.0, -1.0, 0.0], 0.0)), (vec![], 0, 0));
+        // The open bottom kept: the removed top closes with the cap.
+        assert_eq!(
+            cap(plane([0.0, 1.0, 0.0], -1.0)),
+            (vec![4.0], 0, 1, vec![true])
+        );
+        // The open bottom removed: the kept top closes with the cap.
+        assert_eq!(
+            cap(plane([0.0, -1.0, 0.0], 1.0)),
+            (vec![4.0], 0, 1, vec![false])
+        );
+        assert_eq!(cap(plane([1.0, 0.0, 0.0], -1.0)), (vec![], 1, 0, vec![]));
+        assert_eq!(cap(plane([0.0, -1.0, 0.0], 0.0)), (vec![], 0, 0, vec![]));
     }
 
     #[test]
