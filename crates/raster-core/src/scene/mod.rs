@@ -1,5 +1,6 @@
 //! The scene: the plain mesh (positions, faces, materials, objects, the shared triangulation,
 //! corner normals), the scene around it (lights, ambient, CSG, cached analyses), its builder,
+//! section views (`section`: the scene cut by a plane, capped),
 //! and the analyses of a mesh: topology (the edge list), properties (closed, oriented,
 //! degenerate, non-planar, concave, material classes), intersections, convex objects and
 //! normals.
