@@ -8,8 +8,8 @@
 /// Former path of the band driver: now [`crate::method`].
 pub mod bands {
     pub use crate::method::bands::{
-        BAND, BandOut, Bins, clamp_depth, render_bands, render_bands_of, render_face_bands,
-        render_face_bands_of,
+        BAND, BandOut, Bins, Streamed, clamp_depth, render_bands, render_bands_of,
+        render_face_bands, render_face_bands_of, stream_bands,
     };
 }
 

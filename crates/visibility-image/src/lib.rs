@@ -1,5 +1,5 @@
-//! Image-space hidden-surface methods: the z-buffer, the scanline algorithm and
-//! visible-surface ray casting.
+//! Image-space hidden-surface methods: the z-buffer (and its scanline form, one band of
+//! rows at a time), the scanline algorithm and visible-surface ray casting.
 //!
 //! Each method is a plain struct implementing [`raster_core::HiddenSurface`]; all compute
 //! the visible set of CONVENTIONS.md, in parallel with rayon and bitwise identical for any
@@ -22,6 +22,7 @@ pub mod obuffer;
 pub mod raycast;
 pub mod saved_background;
 pub mod scanline;
+pub mod scanline_zbuffer;
 pub mod warnock;
 pub mod weiler_atherton;
 pub mod zbuffer;
@@ -30,6 +31,7 @@ pub use obuffer::{OBuffer, OBufferCsg, OBufferLists, RayCastCsg};
 pub use raycast::{RayCast, RayCastBrute};
 pub use saved_background::SavedBackground;
 pub use scanline::Scanline;
+pub use scanline_zbuffer::ScanlineZBuffer;
 pub use warnock::Warnock;
 pub use weiler_atherton::WeilerAtherton;
 pub use zbuffer::{DepthStorage, ZBuffer};

@@ -18,7 +18,9 @@
 //! view from the scene's traits and counted (`backfaces_culled`).
 
 use raster_core::visible::NO_TRIANGLE;
-use raster_core::{Domain, HiddenSurface, Rendered, Report, Requirement, ScreenPlane, View};
+use raster_core::{
+    BinnedTriangles, Domain, HiddenSurface, Rendered, Report, Requirement, ScreenPlane, View,
+};
 
 use raster_core::bands::{BandOut, clamp_depth, render_bands_of};
 
@@ -144,7 +146,7 @@ impl HiddenSurface for ZBuffer {
 
 /// Rows per stripe of the binned triangle stage and of the parallel raster pass: 32 rows of
 /// a 1920-pixel image keep the stripe's nearness and triangle buffers (740 KB) in L2.
-const STRIPE: u32 = 32;
+pub(crate) const STRIPE: u32 = 32;
 
 /// One stripe's depth test: the stored (quantized) nearness per pixel beside the band's
 /// output; with f64 storage (`near` empty) the band's own exact nearness is the stored value.
@@ -217,6 +219,45 @@ impl<Q: Fn(f64) -> f64> StripeDepth<'_, '_, Q> {
     }
 }
 
+/// Rasterizes rows `y_lo..y_hi` of stripe `s` of `binned` into `out` (whose first row is
+/// `y_lo`): the stripe's pixel fragments in those rows, then its triangles' spans there,
+/// each kept where it is nearer within `[kmin, kmax]` (`near` empty: exact f64 nearness;
+/// otherwise one quantized value per pixel of `out`). Returns the fragments tested. The
+/// z-buffer runs it once per stripe, the scanline z-buffer once per band of a stripe.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fill_rows(
+    binned: &BinnedTriangles,
+    s: usize,
+    y_lo: u32,
+    y_hi: u32,
+    out: &mut BandOut<'_>,
+    (kmin, kmax): (f64, f64),
+    near: Vec<f64>,
+    quantize: impl Fn(f64) -> f64,
+) -> u64 {
+    debug_assert_eq!(out.y0, y_lo);
+    let mut depth = StripeDepth {
+        near,
+        out,
+        kmin,
+        kmax,
+        quantize,
+        fragments: 0,
+    };
+    for f in binned.fragments(s) {
+        if (y_lo..y_hi).contains(&f.y) {
+            depth.test(f.x, f.y, f.triangle, f.nearness);
+        }
+    }
+    for t in binned.triangles(s) {
+        let plane = t.nearness;
+        t.for_each_span(y_lo, y_hi, |y, x0, x1| {
+            depth.span(y, x0, x1, t.triangle, &plane)
+        });
+    }
+    depth.fragments
+}
+
 fn render_with(
     view: &View<'_>,
     exact: bool,
@@ -227,30 +268,13 @@ fn render_with(
     let (binned, prep) = view.binned_triangles(cull, STRIPE);
     let (kmin, kmax) = view.nearness_range();
     let (visible, fragments) = render_bands_of(view, STRIPE, |b, out| {
-        let y_lo = out.y0;
-        let y_hi = (y_lo + STRIPE).min(h);
-        let mut depth = StripeDepth {
-            near: if exact {
-                Vec::new()
-            } else {
-                vec![f64::NEG_INFINITY; out.triangle.len()]
-            },
-            out,
-            kmin,
-            kmax,
-            quantize,
-            fragments: 0,
+        let y_hi = (out.y0 + STRIPE).min(h);
+        let near = if exact {
+            Vec::new()
+        } else {
+            vec![f64::NEG_INFINITY; out.triangle.len()]
         };
-        for f in binned.fragments(b) {
-            depth.test(f.x, f.y, f.triangle, f.nearness);
-        }
-        for t in binned.triangles(b) {
-            let plane = t.nearness;
-            t.for_each_span(y_lo, y_hi, |y, x0, x1| {
-                depth.span(y, x0, x1, t.triangle, &plane)
-            });
-        }
-        depth.fragments
+        fill_rows(&binned, b, out.y0, y_hi, out, (kmin, kmax), near, quantize)
     });
     let mut report = Report::default();
     report.add("triangles", prep.triangles);

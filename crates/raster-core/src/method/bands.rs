@@ -141,7 +141,6 @@ fn assemble<C: Send + Default + std::ops::AddAssign>(
     fill: impl Fn(usize, &mut BandOut<'_>) -> C + Sync,
 ) -> (VisibleSet, C) {
     let (w, h) = (view.width(), view.height());
-    let tri_faces = view.scene().triangle_faces();
     // Zeroed (lazily mapped) buffers, every pixel then written by its band in parallel: a
     // serial fill of three full-size buffers cost more than a band's whole raster on large
     // images.
@@ -171,21 +170,7 @@ fn assemble<C: Send + Default + std::ops::AddAssign>(
                     nearness: &mut scratch[..n],
                 };
                 let c = fill(b, &mut out);
-                for p in 0..n {
-                    let t = out.triangle[p];
-                    if t != NO_TRIANGLE {
-                        id_band[p] = if triangles_put {
-                            tri_faces[t as usize]
-                        } else {
-                            out.triangle[p] = NO_TRIANGLE;
-                            t
-                        };
-                        depth_band[p] = clamp_depth(view.nearness_to_depth(out.nearness[p]));
-                    } else {
-                        id_band[p] = BACKGROUND;
-                        depth_band[p] = f32::INFINITY;
-                    }
-                }
+                finish_band(view, triangles_put, &mut out, id_band, depth_band);
                 c
             },
         )
@@ -200,4 +185,121 @@ fn assemble<C: Send + Default + std::ops::AddAssign>(
         visible
     };
     (visible.expect("same size"), total)
+}
+
+/// Turns a band's output into its ids and depths: the face of each triangle put (or the
+/// face id put, with `triangle` then cleared when `triangles_put` is false) and the view
+/// depth of its nearness; BACKGROUND and +inf elsewhere.
+fn finish_band(
+    view: &View<'_>,
+    triangles_put: bool,
+    out: &mut BandOut<'_>,
+    id_band: &mut [u32],
+    depth_band: &mut [f32],
+) {
+    let tri_faces = view.scene().triangle_faces();
+    for p in 0..out.triangle.len() {
+        let t = out.triangle[p];
+        if t != NO_TRIANGLE {
+            id_band[p] = if triangles_put {
+                tri_faces[t as usize]
+            } else {
+                out.triangle[p] = NO_TRIANGLE;
+                t
+            };
+            depth_band[p] = clamp_depth(view.nearness_to_depth(out.nearness[p]));
+        } else {
+            id_band[p] = BACKGROUND;
+            depth_band[p] = f32::INFINITY;
+        }
+    }
+}
+
+/// What [`stream_bands`] did besides handing out the bands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Streamed<C> {
+    /// The sum of what `fill` returned.
+    pub total: C,
+    /// Bands handed out.
+    pub bands: u64,
+    /// The most bytes of nearness (depth) buffer held at once: the capacities of the
+    /// per-band buffers, `in_flight` of them at most, each `width * rows` f64 values.
+    pub depth_buffer_bytes: u64,
+}
+
+/// The streaming form of [`render_bands_of`] (the scanline z-buffer's, memory O(width x
+/// rows x in_flight) instead of O(width x height)): runs `fill(band index, output)` on the
+/// bands of `rows` rows, `in_flight` bands at a time in parallel (each with its own
+/// nearness buffer of one band, reused for the next group), and hands each band's visible
+/// set (`width x rows` pixels, the last band shorter; its row 0 is image row `y0`; with
+/// the triangles `fill` put) to `each(y0, band)`, in order from the top. The bands are the
+/// same whatever `in_flight` and the thread count. Stops at the first error of `each`.
+///
+/// # Errors
+/// The first error `each` returns.
+///
+/// # Panics
+/// Never: every band's buffers are made `width x` its rows.
+pub fn stream_bands<C: Send + Default + std::ops::AddAssign, E>(
+    view: &View<'_>,
+    rows: std::num::NonZeroU32,
+    in_flight: std::num::NonZeroUsize,
+    fill: impl Fn(usize, &mut BandOut<'_>) -> C + Sync,
+    mut each: impl FnMut(u32, VisibleSet) -> Result<(), E>,
+) -> Result<Streamed<C>, E> {
+    let (w, h) = (view.width(), view.height());
+    let rows = rows.get();
+    let bands = h.div_ceil(rows) as usize;
+    let mut scratch: Vec<Vec<f64>> = (0..in_flight.get().min(bands))
+        .map(|_| Vec::new())
+        .collect();
+    let mut total = C::default();
+    let mut depth_buffer_bytes = 0u64;
+    for group in (0..bands).step_by(scratch.len().max(1)) {
+        let done: Vec<(u32, VisibleSet, C)> = scratch
+            .par_iter_mut()
+            .enumerate()
+            .filter(|(i, _)| group + i < bands)
+            .map(|(i, near)| {
+                let b = group + i;
+                let y0 = b as u32 * rows;
+                let n = ((rows.min(h - y0)) * w) as usize;
+                near.resize(n, 0.0);
+                let mut tri = vec![NO_TRIANGLE; n];
+                let mut ids = vec![0u32; n];
+                let mut depth = vec![0f32; n];
+                let mut out = BandOut {
+                    y0,
+                    width: w,
+                    triangle: &mut tri,
+                    nearness: &mut near[..n],
+                };
+                let c = fill(b, &mut out);
+                finish_band(view, true, &mut out, &mut ids, &mut depth);
+                let bh = (n / w as usize) as u32;
+                let set = VisibleSet::from_parts(
+                    Buffer::from_vec(w, bh, ids).expect("size"),
+                    Buffer::from_vec(w, bh, depth).expect("size"),
+                )
+                .and_then(|v| v.with_triangles(Buffer::from_vec(w, bh, tri).expect("size")))
+                .expect("same size");
+                (y0, set, c)
+            })
+            .collect();
+        depth_buffer_bytes = depth_buffer_bytes.max(
+            scratch
+                .iter()
+                .map(|v| (v.capacity() * std::mem::size_of::<f64>()) as u64)
+                .sum(),
+        );
+        for (y0, set, c) in done {
+            total += c;
+            each(y0, set)?;
+        }
+    }
+    Ok(Streamed {
+        total,
+        bands: bands as u64,
+        depth_buffer_bytes,
+    })
 }

@@ -13,8 +13,8 @@ pub(crate) mod lines;
 pub(crate) mod visible;
 
 pub use bands::{
-    BAND, BandOut, Bins, clamp_depth, render_bands, render_bands_of, render_face_bands,
-    render_face_bands_of,
+    BAND, BandOut, Bins, Streamed, clamp_depth, render_bands, render_bands_of, render_face_bands,
+    render_face_bands_of, stream_bands,
 };
 pub use contract::{Domain, DomainError, HiddenSurface, Rendered, Report, Requirement};
 pub use lines::{
