@@ -199,12 +199,36 @@ impl Shader {
     /// When `visible` is not the size of `view`.
     #[must_use]
     pub fn shade(&self, view: &View<'_>, visible: &VisibleSet) -> Shaded {
+        assert_eq!(
+            (visible.width(), visible.height()),
+            (view.width(), view.height()),
+            "visible set and view of different sizes"
+        );
+        self.shade_rows(view, 0, visible)
+    }
+
+    /// Shades a band of `view`: `visible` is rows `y0..y0 + visible.height()` of the view's
+    /// visible set (row 0 of it is image row `y0`), as the scanline z-buffer hands its bands
+    /// out. Each pixel gets exactly the value [`Shader::shade`] gives it in the whole frame
+    /// (shading never looks past a pixel's own row), so an image shaded band by band equals
+    /// the whole-frame image bit for bit; the counters are the band's (a flat face seen in
+    /// several bands is evaluated in each).
+    ///
+    /// # Panics
+    /// When the band does not lie in `view` (another width, or rows below its last).
+    #[must_use]
+    pub fn shade_rows(&self, view: &View<'_>, y0: u32, visible: &VisibleSet) -> Shaded {
+        assert!(
+            visible.width() == view.width()
+                && u64::from(y0) + u64::from(visible.height()) <= u64::from(view.height()),
+            "band outside the view"
+        );
         let owned;
         let vis = if self.options.shading == Shading::Flat || visible.triangles().is_some() {
             visible
         } else {
             let mut v = visible.clone();
-            v.attach_surface(view);
+            v.attach_surface_rows(view, y0);
             owned = v;
             &owned
         };
@@ -271,8 +295,10 @@ impl Shader {
                 let tri_ids = tris_buf.as_slice();
                 // Pixel rays without divisions: the view-space direction (or origin, for
                 // an orthographic view) is affine in the pixel position.
-                let (hx, hy) = view.camera().half_extent(f64::from(w) / f64::from(h));
-                let (ax, ay) = (2.0 * hx / f64::from(w), -2.0 * hy / f64::from(h));
+                // (Of the whole view: a band is only some of its rows.)
+                let (vw, vh) = (f64::from(view.width()), f64::from(view.height()));
+                let (hx, hy) = view.camera().half_extent(vw / vh);
+                let (ax, ay) = (2.0 * hx / vw, -2.0 * hy / vh);
                 let persp = view.camera().is_perspective();
                 let incremental = self.options.interpolation == Interpolation::Screen;
                 let (pixels, pc, pc_steps) = image
@@ -293,7 +319,7 @@ impl Shader {
                             n += 1;
                             let (x, y) = (
                                 (i % w as usize) as u32,
-                                b as u32 * BAND + (i / w as usize) as u32,
+                                y0 + b as u32 * BAND + (i / w as usize) as u32,
                             );
                             let td = &tris[slot[t as usize] as usize];
                             // The exact point under the centre, in view space (Phong, and

@@ -873,3 +873,61 @@ fn incremental_spans_are_the_closed_form_within_rounding() {
         }
     }
 }
+
+/// Band-wise shading ([`Shader::shade_rows`], over the scanline z-buffer's bands) equals
+/// whole-frame shading bit for bit, for every shading and interpolation, with the bands'
+/// triangles and without them (found per band), at band heights that do not divide the
+/// image's.
+#[test]
+fn band_wise_shading_equals_whole_frame_shading_bit_for_bit() {
+    use std::num::NonZeroU32;
+    use visibility_image::ScanlineZBuffer;
+    let bits = |img: &raster_core::Buffer<[f32; 3]>| -> Vec<[u32; 3]> {
+        img.as_slice().iter().map(|p| p.map(f32::to_bits)).collect()
+    };
+    for (name, shot) in scenes() {
+        let view = shot.view().unwrap();
+        let whole = ZBuffer::default().render(&view).visible;
+        for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+            for interpolation in [
+                Interpolation::Screen,
+                Interpolation::ScreenClosed,
+                Interpolation::Perspective,
+            ] {
+                let shader = Shader::new(
+                    &shot.scene,
+                    ShadeOptions {
+                        shading,
+                        interpolation,
+                        ..ShadeOptions::default()
+                    },
+                )
+                .unwrap();
+                let expected = bits(&shader.shade(&view, &whole).image);
+                for (rows, strip) in [(1, false), (5, true), (16, false), (13, true)] {
+                    let m = ScanlineZBuffer::with_band(NonZeroU32::new(rows).unwrap());
+                    let mut got = Vec::new();
+                    m.render_bands(&view, |y0, band| {
+                        let band = if strip {
+                            raster_core::VisibleSet::from_parts(
+                                band.ids().clone(),
+                                band.depth().clone(),
+                            )
+                            .unwrap()
+                        } else {
+                            band
+                        };
+                        got.extend(bits(&shader.shade_rows(&view, y0, &band).image));
+                        Ok::<(), ()>(())
+                    })
+                    .unwrap();
+                    assert!(
+                        got == expected,
+                        "{name} {shading:?} {interpolation:?}: bands of {rows} rows \
+                         (triangles stripped: {strip}) differ from the whole frame"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -186,7 +186,25 @@ impl VisibleSet {
     /// # Panics
     /// When `view` is not a view of the same size as this visible set.
     pub fn attach_surface(&mut self, view: &View<'_>) {
+        assert_eq!(
+            (self.width(), self.height()),
+            (view.width(), view.height()),
+            "view size mismatch"
+        );
+        self.attach_surface_rows(view, 0);
+    }
+
+    /// [`VisibleSet::attach_surface`] for a band of `view`: this set's row 0 is the view's
+    /// row `y0` (the bands of a streaming method such as the scanline z-buffer).
+    ///
+    /// # Panics
+    /// When the band does not lie in `view` (another width, or rows below its last).
+    pub fn attach_surface_rows(&mut self, view: &View<'_>, y0: u32) {
         let (w, h) = (self.width(), self.height());
+        assert!(
+            w == view.width() && u64::from(y0) + u64::from(h) <= u64::from(view.height()),
+            "band outside the view"
+        );
         if self.triangles.is_none() {
             let ids = &self.ids;
             self.triangles = Some(Buffer::par_from_fn(w, h, |x, y| {
@@ -194,7 +212,7 @@ impl VisibleSet {
                 if f == BACKGROUND {
                     NO_TRIANGLE
                 } else {
-                    triangle_under(view, f, x, y)
+                    triangle_under(view, f, x, y0 + y)
                 }
             }));
         }
@@ -204,7 +222,7 @@ impl VisibleSet {
             if t == NO_TRIANGLE {
                 return [0.0; 2];
             }
-            let p = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+            let p = (f64::from(x) + 0.5, f64::from(y0 + y) + 0.5);
             view.fragment(t, p.0, p.1)
                 .map_or([0.0; 2], |f| [f.bary[1] as f32, f.bary[2] as f32])
         }));
