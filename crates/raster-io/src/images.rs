@@ -18,16 +18,7 @@ use crate::error::{IoError, IoErrorKind};
 /// (not found for a missing folder, permission denied, ...) when the file cannot be written;
 /// the temporary file is removed and an existing file at `path` is left untouched.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| IoError::file(path, "not a file path"))?
-        .to_string_lossy()
-        .into_owned();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let tmp = temp_beside(path)?;
     let result = (|| -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -38,6 +29,145 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
         let _ = std::fs::remove_file(&tmp);
         IoError::os(path, "cannot write", &e)
     })
+}
+
+/// The temporary file beside `path` that an atomic write goes to first.
+fn temp_beside(path: &Path) -> Result<PathBuf, IoError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| IoError::file(path, "not a file path"))?
+        .to_string_lossy()
+        .into_owned();
+    Ok(dir.join(format!(".{name}.{}.tmp", std::process::id())))
+}
+
+/// The rows of a PNG being written by [`write_png_streamed`]: linear RGB rows in, 8-bit
+/// sRGB out (as [`write_png_linear`] encodes them), straight into the compressor, so only
+/// the rows handed over at a time are ever held.
+pub struct PngRows<'a> {
+    path: &'a Path,
+    stream: &'a mut dyn Write,
+    width: u32,
+    rows_left: u32,
+    bytes: Vec<u8>,
+}
+
+impl std::fmt::Debug for PngRows<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PngRows")
+            .field("path", &self.path)
+            .field("width", &self.width)
+            .field("rows_left", &self.rows_left)
+            .finish_non_exhaustive()
+    }
+}
+
+impl PngRows<'_> {
+    /// Appends whole rows of linear RGB (`pixels.len()` a multiple of the width), each
+    /// channel clamped and sRGB-encoded by [`linear_to_srgb8`].
+    ///
+    /// # Errors
+    /// [`IoErrorKind::Invalid`] when `pixels` is not whole rows or goes past the image's
+    /// last row; the operating system's kind when the file cannot be written.
+    pub fn push_linear(&mut self, pixels: &[[f32; 3]]) -> Result<(), IoError> {
+        let w = self.width as usize;
+        let rows = pixels.len() / w;
+        if !pixels.len().is_multiple_of(w) || rows > self.rows_left as usize {
+            return Err(IoError::file(
+                self.path,
+                format!(
+                    "{} pixels are not whole rows of {w} within the {} rows left",
+                    pixels.len(),
+                    self.rows_left
+                ),
+            )
+            .with_kind(IoErrorKind::Invalid));
+        }
+        self.bytes.clear();
+        self.bytes
+            .extend(pixels.iter().flat_map(|p| p.map(linear_to_srgb8)));
+        self.stream
+            .write_all(&self.bytes)
+            .map_err(|e| IoError::os(self.path, "cannot write", &e))?;
+        self.rows_left -= rows as u32;
+        Ok(())
+    }
+
+    /// Rows still to come.
+    #[must_use]
+    pub fn rows_left(&self) -> u32 {
+        self.rows_left
+    }
+}
+
+fn png_error(path: &Path, e: &png::EncodingError) -> IoError {
+    match e {
+        png::EncodingError::IoError(io) => IoError::os(path, "cannot write", io),
+        other => IoError::file(path, format!("cannot encode PNG: {other}")),
+    }
+}
+
+/// Writes an 8-bit sRGB PNG of `width x height` row by row: `produce` hands linear RGB
+/// rows, top first, to [`PngRows::push_linear`] and the encoder compresses them as they
+/// come, so a caller that makes its image a band at a time never holds the whole image
+/// (the scanline z-buffer's render). The file has the pixels [`write_png_linear`] writes for
+/// the same image. Atomic as [`write_atomic`]: the rows go to a temporary file beside
+/// `path`, renamed over it only when every row came and the file is complete.
+///
+/// # Errors
+/// What `produce` returns (the temporary file removed, `path` untouched);
+/// [`IoErrorKind::Invalid`] (as `E`) when `produce` gave fewer rows than `height`; the
+/// operating system's kind when the file cannot be written.
+pub fn write_png_streamed<E: From<IoError>>(
+    path: &Path,
+    width: u32,
+    height: u32,
+    produce: impl FnOnce(&mut PngRows<'_>) -> Result<(), E>,
+) -> Result<(), E> {
+    let tmp = temp_beside(path)?;
+    let result = (|| -> Result<(), E> {
+        let file =
+            std::fs::File::create(&tmp).map_err(|e| IoError::os(path, "cannot write", &e))?;
+        let mut out = std::io::BufWriter::with_capacity(1 << 16, file);
+        {
+            let mut enc = png::Encoder::new(&mut out, width, height);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut writer = enc.write_header().map_err(|e| png_error(path, &e))?;
+            let mut stream = writer.stream_writer().map_err(|e| png_error(path, &e))?;
+            let mut rows = PngRows {
+                path,
+                stream: &mut stream,
+                width,
+                rows_left: height,
+                bytes: Vec::new(),
+            };
+            produce(&mut rows)?;
+            let rows_left = rows.rows_left;
+            if rows_left > 0 {
+                return Err(IoError::file(
+                    path,
+                    format!("{rows_left} of {height} rows never came"),
+                )
+                .with_kind(IoErrorKind::Invalid)
+                .into());
+            }
+            stream.finish().map_err(|e| png_error(path, &e))?;
+            writer.finish().map_err(|e| png_error(path, &e))?;
+        }
+        out.flush()
+            .and_then(|()| out.get_ref().sync_all())
+            .and_then(|()| std::fs::rename(&tmp, path))
+            .map_err(|e| IoError::os(path, "cannot write", &e).into())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 fn encode(path: &Path, img: DynamicImage, format: ImageFormat) -> Result<Vec<u8>, IoError> {
@@ -341,6 +471,87 @@ mod tests {
         assert!(write_png_rgb8(&d, &img).is_err());
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    }
+
+    /// A linear image with values below 0, above 1 and NaN, different in every pixel.
+    fn linear_image(w: u32, h: u32) -> Buffer<[f32; 3]> {
+        Buffer::par_from_fn(w, h, |x, y| {
+            let v = (x * 7 + y * 13) as f32 / 97.0;
+            [
+                v - 0.1,
+                (v * 3.1).fract(),
+                if (x + y) % 11 == 0 { f32::NAN } else { 1.2 - v },
+            ]
+        })
+    }
+
+    #[test]
+    fn a_streamed_png_has_the_pixels_of_write_image() {
+        let dir = tempfile::tempdir().unwrap();
+        let (w, h) = (37, 29);
+        let img = linear_image(w, h);
+        let whole = dir.path().join("whole.png");
+        write_image(&whole, &img).unwrap();
+        // Rows handed over in uneven groups: 1, then 5, then 4 at a time.
+        for group in [1usize, 5, 4] {
+            let p = dir.path().join(format!("streamed{group}.png"));
+            write_png_streamed::<IoError>(&p, w, h, |rows| {
+                for chunk in img.as_slice().chunks(group * w as usize) {
+                    rows.push_linear(chunk)?;
+                }
+                assert_eq!(rows.rows_left(), 0);
+                Ok(())
+            })
+            .unwrap();
+            assert_eq!(
+                read_png_rgb8(&p).unwrap(),
+                read_png_rgb8(&whole).unwrap(),
+                "{group}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_streamed_png_that_fails_leaves_no_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let (w, h) = (8, 6);
+        let img = linear_image(w, h);
+        let p = dir.path().join("out.png");
+        std::fs::write(&p, b"old").unwrap();
+        // Too few rows.
+        let e =
+            write_png_streamed::<IoError>(&p, w, h, |rows| rows.push_linear(&img.as_slice()[..16]))
+                .unwrap_err();
+        assert_eq!(e.kind, IoErrorKind::Invalid, "{e}");
+        assert!(e.to_string().contains("4 of 6 rows never came"), "{e}");
+        // Not whole rows, and rows past the last.
+        let e =
+            write_png_streamed::<IoError>(&p, w, h, |rows| rows.push_linear(&img.as_slice()[..5]))
+                .unwrap_err();
+        assert_eq!(e.kind, IoErrorKind::Invalid, "{e}");
+        let e = write_png_streamed::<IoError>(&p, w, h, |rows| {
+            rows.push_linear(img.as_slice())?;
+            rows.push_linear(&img.as_slice()[..8])
+        })
+        .unwrap_err();
+        assert_eq!(e.kind, IoErrorKind::Invalid, "{e}");
+        // The producer's own error.
+        let e = write_png_streamed::<IoError>(&p, w, h, |_| Err(IoError::file(&p, "no rows")))
+            .unwrap_err();
+        assert!(e.to_string().contains("no rows"), "{e}");
+        // A missing folder.
+        assert!(
+            write_png_streamed::<IoError>(&dir.path().join("no/such.png"), w, h, |rows| {
+                rows.push_linear(img.as_slice())
+            })
+            .is_err()
+        );
+        assert_eq!(std::fs::read(&p).unwrap(), b"old");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "no temporary file left"
+        );
     }
 
     #[test]

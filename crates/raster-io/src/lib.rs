@@ -46,8 +46,8 @@ pub mod svg;
 
 pub use error::{IoError, IoErrorKind};
 pub use images::{
-    read_depth, read_exr, read_ids_png, read_png_rgb8, write_atomic, write_depth, write_exr,
-    write_ids_png, write_image, write_png_linear, write_png_rgb8,
+    PngRows, read_depth, read_exr, read_ids_png, read_png_rgb8, write_atomic, write_depth,
+    write_exr, write_ids_png, write_image, write_png_linear, write_png_rgb8, write_png_streamed,
 };
 pub use obj::{load_obj, obj_text, write_obj};
 pub use scene_toml::{LoadedScene, load_scene, load_scene_from};
