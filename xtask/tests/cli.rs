@@ -599,3 +599,84 @@ fn render_antialiases_by_warnock_below_the_pixel() {
         assert!(err.contains(why), "{err}");
     }
 }
+
+/// `--method scanline-zbuffer` streams a PNG band by band: the image is the z-buffer's
+/// whole-frame image shaded by the library (every pixel), for flat and Phong shading and at
+/// bands of 1 and of 7 rows (not dividing the height); `--band` is refused for other methods
+/// and 0; a missing output folder is made, as for every render.
+#[test]
+fn render_streams_the_scanline_zbuffer_band_by_band() {
+    let dir = tempfile::tempdir().unwrap();
+    let shot = testkit::scenes::embedded("spot", 64, 45).unwrap();
+    let view = shot.view().unwrap();
+    let z = raster_core::HiddenSurface::render(&visibility_image::ZBuffer::default(), &view);
+    for (shading, opts) in [
+        ("flat", shading_local::ShadeOptions::default()),
+        (
+            "phong",
+            shading_local::ShadeOptions {
+                shading: shading_local::Shading::Phong,
+                ..shading_local::ShadeOptions::default()
+            },
+        ),
+    ] {
+        let want = shading_local::Shader::new(&shot.scene, opts)
+            .unwrap()
+            .shade(&view, &z.visible)
+            .image;
+        for band in ["1", "7"] {
+            let p = dir.path().join(format!("s-{shading}-{band}.png"));
+            let o = xtask(&[
+                "render",
+                "spot",
+                "--width",
+                "64",
+                "--height",
+                "45",
+                "--method",
+                "scanline-zbuffer",
+                "--band",
+                band,
+                "--shading",
+                shading,
+                "-o",
+                p.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let stdout = String::from_utf8_lossy(&o.stdout);
+            assert!(stdout.contains("band by band"), "{stdout}");
+            assert!(stdout.contains(&format!("band_rows {band},")), "{stdout}");
+            assert_png_is(&p, &want);
+        }
+    }
+    for (args, why) in [
+        (&["--band", "4"][..], "use --method scanline-zbuffer"),
+        (
+            &["--method", "scanline-zbuffer", "--band", "0"][..],
+            "--band takes 1 to",
+        ),
+    ] {
+        let mut all = vec!["render", "cornell_box", "--width", "16", "--height", "16"];
+        all.extend_from_slice(args);
+        let o = xtask(&all);
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(why), "{err}");
+    }
+    let missing = dir.path().join("no").join("such.png");
+    let o = xtask(&[
+        "render",
+        "cornell_box",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--method",
+        "scanline-zbuffer",
+        "-o",
+        missing.to_str().unwrap(),
+    ]);
+    // The folder is made (as for every render); the file is complete.
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(image_size(&missing), (16, 16));
+}

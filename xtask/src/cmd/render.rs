@@ -65,6 +65,10 @@ pub struct RenderArgs {
     /// of the pixel it covers. PNG or linear EXR.
     #[arg(long, value_name = "LEVEL")]
     antialias: Option<u32>,
+    /// Rows per band of the scanline z-buffer (`--method scanline-zbuffer` only): its depth
+    /// buffer holds width x ROWS values per band in flight (1: the one-scanline buffer).
+    #[arg(long, value_name = "ROWS")]
+    band: Option<u32>,
     /// Back-face removal's test (`--method convex-backface` only): the plane test at the eye
     /// (exact), or the lecture's angle test with the camera's one view direction (wrong for
     /// slanted faces near the edges of a wide perspective view; the report counts the faces
@@ -772,10 +776,19 @@ fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
     let shader = shading_local::Shader::new(&s.shot.scene, a.shade_options())
         .map_err(|e| anyhow::anyhow!("--spectral: {e}"))?;
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
+    let szb = visibility_image::ScanlineZBuffer::with_band(
+        a.band
+            .and_then(std::num::NonZeroU32::new)
+            .unwrap_or(visibility_image::scanline_zbuffer::DEFAULT_BAND),
+    );
+    if a.method == Method::ScanlineZBuffer && streams(a) {
+        return run_streamed(a, &s, &view, &shader, &szb);
+    }
     let method: Box<dyn raster_core::HiddenSurface> = match (a.method, a.facing) {
         (Method::ConvexBackface, FacingArg::Angle) => Box::new(visibility_object::ConvexBackface {
             facing: visibility_object::Facing::Angle,
         }),
+        (Method::ScanlineZBuffer, _) => Box::new(szb),
         _ => a.method.instance(),
     };
     if let Some(why) = a.method.too_costly(&s.shot) {
@@ -846,6 +859,76 @@ fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Whether a scanline z-buffer render streams (bands rasterized, shaded and written as PNG
+/// rows one after another, the whole frame never held): a PNG output without `--time`,
+/// `--ids` or `--depth`, which need the whole visible set (as EXR output does; those take
+/// the whole-frame path).
+fn streams(a: &RenderArgs) -> bool {
+    let png = a.output.as_ref().is_none_or(|o| {
+        o.extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    });
+    png && a.time.is_none() && a.ids.is_none() && a.depth.is_none()
+}
+
+/// Adds `r`'s counters to `total`'s by name (appended where new), but for those that are
+/// settings of the shading rather than counts (`lights`, `samples`, `specular_evaluated`):
+/// those keep their value.
+fn add_counters(total: &mut raster_core::Report, r: &raster_core::Report) {
+    for &(k, v) in &r.counters {
+        match total.counters.iter_mut().find(|c| c.0 == k) {
+            Some(c) if matches!(k, "lights" | "samples" | "specular_evaluated") => c.1 = v,
+            Some(c) => c.1 += v,
+            None => total.add(k, v),
+        }
+    }
+}
+
+/// `render --method scanline-zbuffer` to a PNG: each band's visible set is shaded
+/// ([`shading_local::Shader::shade_rows`], the same pixels as the whole frame's) and its
+/// rows handed to the PNG encoder ([`raster_io::write_png_streamed`], atomic), so the
+/// command holds one band at a time per band in flight, never the frame.
+fn run_streamed(
+    a: &RenderArgs,
+    s: &crate::scenes::NamedShot,
+    view: &raster_core::View<'_>,
+    shader: &shading_local::Shader,
+    szb: &visibility_image::ScanlineZBuffer,
+) -> Result<ExitCode> {
+    let out = output_path(a, &s.name, "png")?;
+    let start = Instant::now();
+    let mut shade_ms = 0.0;
+    let mut shaded = raster_core::Report::default();
+    let mut report = None;
+    raster_io::write_png_streamed::<anyhow::Error>(&out, view.width(), view.height(), |rows| {
+        report = Some(szb.render_bands(view, |y0, band| {
+            let t = Instant::now();
+            let sh = shader.shade_rows(view, y0, &band);
+            shade_ms += t.elapsed().as_secs_f64() * 1e3;
+            add_counters(&mut shaded, &sh.report);
+            rows.push_linear(sh.image.as_slice())
+        })?);
+        Ok(())
+    })?;
+    let report = report.context("the bands ran")?;
+    out!(
+        "rendered {} with {} at {}x{} band by band, shaded and written as they came, in {:.1} ms: {}",
+        s.name,
+        raster_core::HiddenSurface::name(szb),
+        view.width(),
+        view.height(),
+        start.elapsed().as_secs_f64() * 1e3,
+        report
+    );
+    out!(
+        "shaded {:?} in {shade_ms:.1} ms (bands summed): {shaded}",
+        a.shading
+    );
+    out!("wrote {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
 /// The arguments of a surface render that need one method: `-o` an image, `--transparency`
 /// the O-buffer, `--svg` Weiler-Atherton.
 fn check_surface_args(a: &RenderArgs) -> Result<()> {
@@ -869,6 +952,17 @@ fn check_surface_args(a: &RenderArgs) -> Result<()> {
         anyhow::ensure!(
             !a.transparency,
             "--antialias and --transparency: one image at a time"
+        );
+    }
+    if let Some(b) = a.band {
+        anyhow::ensure!(
+            a.method == Method::ScanlineZBuffer,
+            "--band sets the scanline z-buffer's rows per band: use --method scanline-zbuffer"
+        );
+        anyhow::ensure!(
+            (1..=raster_core::MAX_DIMENSION).contains(&b),
+            "--band takes 1 to {} rows, not {b}",
+            raster_core::MAX_DIMENSION
         );
     }
     if a.facing == FacingArg::Angle {

@@ -6,8 +6,8 @@
 
 use raster_core::{HiddenSurface, Scene, Shot};
 use visibility_image::{
-    DepthStorage, OBuffer, OBufferCsg, RayCast, RayCastBrute, RayCastCsg, Scanline, Warnock,
-    WeilerAtherton, ZBuffer,
+    DepthStorage, OBuffer, OBufferCsg, RayCast, RayCastBrute, RayCastCsg, Scanline,
+    ScanlineZBuffer, Warnock, WeilerAtherton, ZBuffer,
 };
 
 use crate::curves::vocab::{Ctx, Curve};
@@ -17,6 +17,8 @@ use crate::curves::vocab::{Ctx, Curve};
 pub enum Method {
     /// The z-buffer (visibility-image).
     ZBuffer,
+    /// The scanline z-buffer: the z-buffer one band of rows at a time (visibility-image).
+    ScanlineZBuffer,
     /// Visible-surface ray casting through the BVH (visibility-image).
     RayCast,
     /// Ray casting against every triangle (visibility-image), the reference loop.
@@ -60,8 +62,9 @@ impl clap::ValueEnum for Method {
 
 impl Method {
     /// All methods, in table order.
-    pub const ALL: [Method; 16] = [
+    pub const ALL: [Method; 17] = [
         Method::ZBuffer,
+        Method::ScanlineZBuffer,
         Method::RayCast,
         Method::RayCastBrute,
         Method::Scanline,
@@ -97,6 +100,7 @@ impl Method {
     pub fn instance(self) -> Box<dyn HiddenSurface> {
         match self {
             Method::ZBuffer => Box::new(ZBuffer::default()),
+            Method::ScanlineZBuffer => Box::new(ScanlineZBuffer::default()),
             Method::RayCast => Box::new(RayCast),
             Method::RayCastBrute => Box::new(RayCastBrute),
             Method::Scanline => Box::new(Scanline),
@@ -135,7 +139,8 @@ impl Method {
                     (format!("{} ({})", self.name(), s.name()), m)
                 })
                 .collect(),
-            Method::RayCast
+            Method::ScanlineZBuffer
+            | Method::RayCast
             | Method::RayCastBrute
             | Method::Scanline
             | Method::Warnock
@@ -164,7 +169,9 @@ impl Method {
             ],
             Method::RayCast => vec![image_space::bvh_preset_curve(ctx)?],
             Method::RayCastBrute => vec![image_space::brute_curve(ctx)?],
-            Method::Scanline => image_space::growth_curves(ctx, self.instance().as_ref())?,
+            Method::Scanline | Method::ScanlineZBuffer => {
+                image_space::growth_curves(ctx, self.instance().as_ref())?
+            }
             Method::Warnock => {
                 let mut v = image_space::growth_curves(ctx, self.instance().as_ref())?;
                 v.push(image_space::warnock_coverage_curve(ctx)?);
@@ -223,6 +230,7 @@ impl Method {
     pub fn min_core_runs(self) -> usize {
         match self {
             Method::ZBuffer
+            | Method::ScanlineZBuffer
             | Method::RayCast
             | Method::Scanline
             | Method::Warnock
@@ -253,6 +261,7 @@ impl Method {
             Method::RayCast | Method::RayCastCsg | Method::Raytrace => Engine::Bvh,
             Method::RayCastBrute => Engine::Brute,
             Method::ZBuffer
+            | Method::ScanlineZBuffer
             | Method::Scanline
             | Method::Warnock
             | Method::WeilerAtherton
