@@ -32,7 +32,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::cmd::{bench, methods, render, stress, verify};
+use crate::cmd::{bench, methods, peak_rss, render, stress, verify};
 
 /// The realism runner.
 #[derive(Debug, Parser)]
@@ -57,6 +57,9 @@ enum Command {
     Stress(stress::StressArgs),
     /// The registered hidden-surface methods, one name per line.
     Methods,
+    /// Runs this runner's ARGS as a child and prints its peak memory (for `bench memory`).
+    #[command(hide = true)]
+    PeakRss(peak_rss::PeakRssArgs),
 }
 
 fn main() -> ExitCode {
@@ -75,6 +78,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => bench::run(&a),
         Command::Stress(a) => stress::run(&a),
         Command::Methods => methods::run(),
+        Command::PeakRss(a) => peak_rss::run(&a),
     };
     match result {
         Ok(code) => code,

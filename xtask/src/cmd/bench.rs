@@ -30,6 +30,9 @@ pub enum Target {
     Radiosity,
     /// The z-buffer and ray casting beside llvmpipe and Embree ([`crate::curves::speed`]).
     Speed,
+    /// Peak memory of the whole render command, z-buffer against scanline z-buffer
+    /// ([`crate::curves::memory`]).
+    Memory,
 }
 
 /// Every target: the registry's methods, then the shading curves.
@@ -42,6 +45,7 @@ static ALL: std::sync::LazyLock<Vec<Target>> = std::sync::LazyLock::new(|| {
             Target::Radiosity,
             Target::Shading,
             Target::Speed,
+            Target::Memory,
         ])
         .collect()
 });
@@ -54,6 +58,7 @@ impl Target {
             Target::Lines => "lines",
             Target::Radiosity => "radiosity",
             Target::Speed => "speed",
+            Target::Memory => "memory",
         }
     }
     fn curves(self, ctx: &Ctx) -> Result<Vec<Curve>> {
@@ -66,6 +71,7 @@ impl Target {
                 crate::curves::radiosity::hierarchical_curve(ctx)?,
             ]),
             Target::Speed => Ok(crate::curves::speed::measure(ctx)?.1),
+            Target::Memory => Ok(crate::curves::memory::measure(ctx)?.1),
         }
     }
 }
@@ -86,8 +92,9 @@ pub struct BenchArgs {
     #[arg(long)]
     quick: bool,
     /// Only these curves: method names (their quality knobs), `lines` (the hidden-line
-    /// methods), `radiosity`, `shading` (the shading curves of shading-local) or `speed`
-    /// (the z-buffer and ray casting beside llvmpipe and Embree, same run). Default: all.
+    /// methods), `radiosity`, `shading` (the shading curves of shading-local), `speed`
+    /// (the z-buffer and ray casting beside llvmpipe and Embree, same run) or `memory` (the
+    /// peak memory of the render command, z-buffer against scanline z-buffer). Default: all.
     targets: Vec<Target>,
     /// Also run every crate's criterion benches (`cargo bench --workspace --bench '*'`).
     #[arg(long)]
@@ -140,8 +147,12 @@ pub fn run(a: &BenchArgs) -> Result<ExitCode> {
         a.targets.clone()
     };
     for m in targets {
-        let curves = if m == Target::Speed {
-            let (table, curves) = crate::curves::speed::measure(&ctx)?;
+        let curves = if m == Target::Speed || m == Target::Memory {
+            let (table, curves) = if m == Target::Speed {
+                crate::curves::speed::measure(&ctx)?
+            } else {
+                crate::curves::memory::measure(&ctx)?
+            };
             md.push_str(&table);
             curves
         } else {

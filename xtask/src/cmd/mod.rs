@@ -1,5 +1,5 @@
 //! The commands of `cargo xtask`, one file each (`render`, `verify`, `bench`, `stress`,
-//! `methods`): their arguments, their steps and what they print and write; and what only
+//! `methods`, the hidden `peak-rss`): their arguments, their steps and what they print and write; and what only
 //! the commands share (the line check of `verify` and `stress`, the chart of `bench`).
 //!
 //! What these files may import: the method registry (`crate::registry`), the benchmark
@@ -11,6 +11,7 @@ pub mod bench;
 pub mod chart;
 pub mod lines;
 pub mod methods;
+pub mod peak_rss;
 pub mod render;
 pub mod stress;
 pub mod verify;

@@ -11,6 +11,7 @@
 
 pub mod image_space;
 pub mod list;
+pub mod memory;
 pub mod object;
 pub mod radiosity;
 pub mod raytrace;
