@@ -9,7 +9,7 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use raster_core::{HiddenSurface, Shot};
 use visibility_image::{
-    OBuffer, RayCast, SavedBackground, Scanline, Warnock, WeilerAtherton, ZBuffer,
+    OBuffer, RayCast, SavedBackground, Scanline, ScanlineZBuffer, Warnock, WeilerAtherton, ZBuffer,
 };
 
 fn scenes() -> Vec<(String, Shot)> {
@@ -49,6 +49,19 @@ fn bench(c: &mut Criterion) {
             let _ = view.bvh(); // built once per view, outside the timed pass
             g.bench_function(format!("zbuffer/{name}/{w}x{h}"), |b| {
                 b.iter(|| black_box(ZBuffer::default().render(&view)))
+            });
+            g.bench_function(format!("scanline-zbuffer/{name}/{w}x{h}"), |b| {
+                b.iter(|| {
+                    // The streaming use: each band handed out and dropped, never assembled.
+                    black_box(
+                        ScanlineZBuffer::default()
+                            .render_bands(&view, |_, band| {
+                                black_box(band);
+                                Ok::<(), ()>(())
+                            })
+                            .ok(),
+                    )
+                })
             });
             g.bench_function(format!("raycast/{name}/{w}x{h}"), |b| {
                 b.iter(|| black_box(RayCast.render(&view)))

@@ -1,4 +1,5 @@
-//! The scanline z-buffer (Myers 1975, "an area-efficient z-buffer"; the lecture's
+//! The scanline z-buffer (Myers 1975, as Foley, van Dam, Feiner and Hughes 1990 describe the
+//! scan-line z-buffer; the lecture's
 //! "possibilitat de restringir els càlculs per línia d'escombrat minimitzant memòria"): the
 //! z-buffer restricted to one band of `B` rows at a time, so its depth buffer holds
 //! `width x B` values instead of `width x height`; `B = 1` is the one-scanline buffer.
@@ -17,7 +18,7 @@
 //! pass over a stripe's triangle list per band (`S / B` passes per stripe); memory
 //! O(width x B x in_flight) for the depth buffer and the band's visible set, plus the binned
 //! triangles (O(n x stripes touched)). Depth is kept only as exact f64 nearness (the
-//! z-buffer's [`crate::DepthStorage::F64`]); the storage knob stays the z-buffer's.
+//! z-buffer's [`crate::zbuffer::DepthStorage::F64`]); the storage knob stays the z-buffer's.
 
 use std::num::{NonZeroU32, NonZeroUsize};
 
@@ -164,7 +165,7 @@ impl HiddenSurface for ScanlineZBuffer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ZBuffer;
+    use crate::zbuffer::ZBuffer;
 
     fn nz(b: u32) -> NonZeroU32 {
         NonZeroU32::new(b).expect("non-zero")
