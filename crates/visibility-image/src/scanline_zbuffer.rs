@@ -243,6 +243,31 @@ mod tests {
     }
 
     #[test]
+    fn results_do_not_depend_on_the_thread_count() {
+        // The default keeps one band in flight per thread: 1, 2 and 8 bands at a time.
+        let shot = testkit::scenes::embedded("spot", 70, 83).expect("embedded");
+        let view = shot.view().expect("view");
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("pool")
+                .install(|| ScanlineZBuffer::with_band(nz(4)).render(&view))
+        };
+        let one = run(1);
+        assert_eq!(one.report.get("depth_buffer_bytes"), Some(70 * 4 * 8));
+        for t in [2, 8] {
+            let r = run(t);
+            assert!(r.visible == one.visible, "{t} threads");
+            assert_eq!(r.report.get("fragments"), one.report.get("fragments"));
+            assert_eq!(
+                r.report.get("depth_buffer_bytes"),
+                Some(70 * 4 * 8 * t as u64)
+            );
+        }
+    }
+
+    #[test]
     fn an_error_of_the_consumer_stops_the_bands() {
         let shot = testkit::scenes::cornell_box(32, 64);
         let view = shot.view().expect("view");
