@@ -680,3 +680,44 @@ fn render_streams_the_scanline_zbuffer_band_by_band() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(image_size(&missing), (16, 16));
 }
+
+/// The peak memory of the whole render command (`peak-rss`, as `bench memory` reads it):
+/// the scanline z-buffer's streamed render of spot at 2048x2048 peaks at under 0.6x the
+/// z-buffer's (the target at 4096x4096, where the gap is wider); a failing child
+/// fails `peak-rss`.
+#[cfg(target_os = "linux")]
+#[test]
+fn the_scanline_zbuffer_render_peaks_under_six_tenths_of_the_zbuffer_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("m.png");
+    let peak = |method: &str| -> u64 {
+        let o = xtask(&[
+            "peak-rss",
+            "--",
+            "render",
+            "spot",
+            "--width",
+            "2048",
+            "--height",
+            "2048",
+            "--method",
+            method,
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = String::from_utf8_lossy(&o.stdout);
+        out.split_whitespace()
+            .nth(1)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no peak in {out:?}"))
+    };
+    let (z, s) = (peak("zbuffer"), peak("scanline-zbuffer"));
+    assert!(
+        z > 0 && (s as f64) < 0.6 * z as f64,
+        "scanline-zbuffer {s} KB, zbuffer {z} KB"
+    );
+    let o = xtask(&["peak-rss", "--", "render", "no-such-scene"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("failed"));
+}
