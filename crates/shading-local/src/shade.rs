@@ -697,9 +697,16 @@ fn to_eye(view: &View<'_>, p: DVec3) -> DVec3 {
 }
 
 /// The distinct values below `n` of `ids` (others, such as BACKGROUND, ignored), in
-/// increasing order: marked in parallel, then collected.
+/// increasing order: marked in parallel, then collected; sorted instead where `ids` is much
+/// shorter than `n` (a band of a large scene), so a band costs its own pixels, not the scene.
 fn marked(n: usize, ids: &[u32]) -> Vec<u32> {
     use std::sync::atomic::{AtomicBool, Ordering};
+    if ids.len().saturating_mul(8) < n {
+        let mut v: Vec<u32> = ids.iter().copied().filter(|&i| (i as usize) < n).collect();
+        v.par_sort_unstable();
+        v.dedup();
+        return v;
+    }
     let seen: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
     ids.par_chunks(4096).for_each(|c| {
         for &i in c {
