@@ -902,12 +902,34 @@ fn run_streamed(
     let mut shaded = raster_core::Report::default();
     let mut report = None;
     raster_io::write_png_streamed::<anyhow::Error>(&out, view.width(), view.height(), |rows| {
-        report = Some(szb.render_bands(view, |y0, band| {
+        // Bands are gathered into groups of whole STEP_BAND rows (where shading's walks start
+        // afresh, so band-wise shading is the whole frame's), shaded and written as each
+        // group completes: at most STEP_BAND + band rows wait.
+        let (w, h) = (view.width(), view.height());
+        let step = shading_local::STEP_BAND;
+        let mut pending = Pending::default();
+        let mut shade = |y0: u32, p: &mut Pending, n_rows: u32| -> Result<()> {
+            let vis = p.take_rows(w, n_rows)?;
             let t = Instant::now();
-            let sh = shader.shade_rows(view, y0, &band);
+            let sh = shader.shade_rows(view, y0, &vis);
             shade_ms += t.elapsed().as_secs_f64() * 1e3;
             add_counters(&mut shaded, &sh.report);
-            rows.push_linear(sh.image.as_slice())
+            Ok(rows.push_linear(sh.image.as_slice())?)
+        };
+        let mut next = 0u32;
+        report = Some(szb.render_bands(view, |y0, band| -> Result<()> {
+            pending.push(&band);
+            let have = y0 + band.height() - next;
+            let ready = if y0 + band.height() == h {
+                have
+            } else {
+                have / step * step
+            };
+            if ready > 0 {
+                shade(next, &mut pending, ready)?;
+                next += ready;
+            }
+            Ok(())
         })?);
         Ok(())
     })?;
@@ -927,6 +949,51 @@ fn run_streamed(
     );
     out!("wrote {}", out.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// Rows of band visible sets waiting to be shaded (ids, depths, triangles), top first.
+#[derive(Default)]
+struct Pending {
+    ids: Vec<u32>,
+    depth: Vec<f32>,
+    triangles: Vec<u32>,
+}
+
+impl Pending {
+    /// Appends `band`'s rows (with its triangles, which the scanline z-buffer always gives).
+    fn push(&mut self, band: &raster_core::VisibleSet) {
+        self.ids.extend_from_slice(band.ids().as_slice());
+        self.depth.extend_from_slice(band.depth().as_slice());
+        if let Some(t) = band.triangles() {
+            self.triangles.extend_from_slice(t.as_slice());
+        }
+    }
+
+    /// The first `rows` rows as a visible set (with triangles where every band had them),
+    /// the rest kept.
+    fn take_rows(&mut self, w: u32, rows: u32) -> Result<raster_core::VisibleSet> {
+        let n = (w * rows) as usize;
+        let cut = |v: &mut Vec<u32>| -> Vec<u32> {
+            let rest = v.split_off(n.min(v.len()));
+            std::mem::replace(v, rest)
+        };
+        let ids = cut(&mut self.ids);
+        let rest = self.depth.split_off(n.min(self.depth.len()));
+        let depth = std::mem::replace(&mut self.depth, rest);
+        let has_triangles = self.triangles.len() >= n;
+        let tris = cut(&mut self.triangles);
+        let buf = |v| raster_core::Buffer::from_vec(w, rows, v).context("a band's rows");
+        let vis = raster_core::VisibleSet::from_parts(
+            buf(ids)?,
+            raster_core::Buffer::from_vec(w, rows, depth).context("a band's rows")?,
+        )
+        .context("a band's rows")?;
+        Ok(if has_triangles {
+            vis.with_triangles(buf(tris)?).context("a band's rows")?
+        } else {
+            vis
+        })
+    }
 }
 
 /// The arguments of a surface render that need one method: `-o` an image, `--transparency`

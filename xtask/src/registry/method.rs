@@ -175,6 +175,7 @@ impl Method {
             Method::Warnock => {
                 let mut v = image_space::growth_curves(ctx, self.instance().as_ref())?;
                 v.push(image_space::warnock_coverage_curve(ctx)?);
+                v.push(image_space::warnock_antialias_curve(ctx)?);
                 v
             }
             Method::WeilerAtherton | Method::OBuffer => {
@@ -297,8 +298,8 @@ impl Method {
     }
 }
 
-/// Every scene of the core suite (4 embedded models, 10 generated cases).
-const CORE_ALL: usize = 14;
+/// Every scene of the core suite (4 embedded models, 11 generated cases).
+const CORE_ALL: usize = 15;
 
 /// The visibility code a method runs ([`Method::engine`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
