@@ -813,3 +813,125 @@ fn render_sections_by_the_obuffer_and_by_the_sectioned_scene() {
         assert!(!out.exists());
     }
 }
+
+/// `--method scanline-zbuffer` streams a PNG band by band: the image is the z-buffer's
+/// whole-frame image shaded by the library (every pixel), for flat and Phong shading and at
+/// bands of 1 and of 7 rows (not dividing the height); `--band` is refused for other methods
+/// and 0; a missing output folder is made, as for every render.
+#[test]
+fn render_streams_the_scanline_zbuffer_band_by_band() {
+    let dir = tempfile::tempdir().unwrap();
+    let shot = testkit::scenes::embedded("spot", 64, 45).unwrap();
+    let view = shot.view().unwrap();
+    let z = raster_core::HiddenSurface::render(&visibility_image::ZBuffer::default(), &view);
+    for (shading, opts) in [
+        ("flat", shading_local::ShadeOptions::default()),
+        (
+            "phong",
+            shading_local::ShadeOptions {
+                shading: shading_local::Shading::Phong,
+                ..shading_local::ShadeOptions::default()
+            },
+        ),
+    ] {
+        let want = shading_local::Shader::new(&shot.scene, opts)
+            .unwrap()
+            .shade(&view, &z.visible)
+            .image;
+        for band in ["1", "7"] {
+            let p = dir.path().join(format!("s-{shading}-{band}.png"));
+            let o = xtask(&[
+                "render",
+                "spot",
+                "--width",
+                "64",
+                "--height",
+                "45",
+                "--method",
+                "scanline-zbuffer",
+                "--band",
+                band,
+                "--shading",
+                shading,
+                "-o",
+                p.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            let stdout = String::from_utf8_lossy(&o.stdout);
+            assert!(stdout.contains("band by band"), "{stdout}");
+            assert!(stdout.contains(&format!("band_rows {band},")), "{stdout}");
+            assert_png_is(&p, &want);
+        }
+    }
+    for (args, why) in [
+        (&["--band", "4"][..], "use --method scanline-zbuffer"),
+        (
+            &["--method", "scanline-zbuffer", "--band", "0"][..],
+            "--band takes 1 to",
+        ),
+    ] {
+        let mut all = vec!["render", "cornell_box", "--width", "16", "--height", "16"];
+        all.extend_from_slice(args);
+        let o = xtask(&all);
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(why), "{err}");
+    }
+    let missing = dir.path().join("no").join("such.png");
+    let o = xtask(&[
+        "render",
+        "cornell_box",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--method",
+        "scanline-zbuffer",
+        "-o",
+        missing.to_str().unwrap(),
+    ]);
+    // The folder is made (as for every render); the file is complete.
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(image_size(&missing), (16, 16));
+}
+
+/// The peak memory of the whole render command (`peak-rss`, as `bench memory` reads it):
+/// the scanline z-buffer's streamed render of spot at 2048x2048 peaks at under 0.6x the
+/// z-buffer's (the target at 4096x4096, where the gap is wider); a failing child
+/// fails `peak-rss`.
+#[cfg(target_os = "linux")]
+#[test]
+fn the_scanline_zbuffer_render_peaks_under_six_tenths_of_the_zbuffer_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("m.png");
+    let peak = |method: &str| -> u64 {
+        let o = xtask(&[
+            "peak-rss",
+            "--",
+            "render",
+            "spot",
+            "--width",
+            "2048",
+            "--height",
+            "2048",
+            "--method",
+            method,
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let out = String::from_utf8_lossy(&o.stdout);
+        out.split_whitespace()
+            .nth(1)
+            .and_then(|v| v.parse().ok())
+            .unwrap_or_else(|| panic!("no peak in {out:?}"))
+    };
+    let (z, s) = (peak("zbuffer"), peak("scanline-zbuffer"));
+    assert!(
+        z > 0 && (s as f64) < 0.6 * z as f64,
+        "scanline-zbuffer {s} KB, zbuffer {z} KB"
+    );
+    let o = xtask(&["peak-rss", "--", "render", "no-such-scene"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("failed"));
+}

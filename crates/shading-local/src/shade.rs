@@ -214,12 +214,42 @@ impl Shader {
     /// When `visible` is not the size of `view`.
     #[must_use]
     pub fn shade(&self, view: &View<'_>, visible: &VisibleSet) -> Shaded {
+        assert_eq!(
+            (visible.width(), visible.height()),
+            (view.width(), view.height()),
+            "visible set and view of different sizes"
+        );
+        self.shade_rows(view, 0, visible)
+    }
+
+    /// Shades a band of `view`: `visible` is rows `y0..y0 + visible.height()` of the view's
+    /// visible set (row 0 of it is image row `y0`), as the scanline z-buffer hands its bands
+    /// out, with `y0` a multiple of [`STEP_BAND`] (where the whole frame's incremental walks
+    /// start afresh). Each pixel gets exactly the value [`Shader::shade`] gives it in the
+    /// whole frame (a walk steps only down from its band's first row), so an image shaded
+    /// band by band equals the whole-frame image bit for bit; the counters are the band's (a
+    /// flat face seen in several bands is evaluated in each).
+    ///
+    /// # Panics
+    /// When the band does not lie in `view` (another width, or rows below its last), or
+    /// `y0` is not a multiple of [`STEP_BAND`].
+    #[must_use]
+    pub fn shade_rows(&self, view: &View<'_>, y0: u32, visible: &VisibleSet) -> Shaded {
+        assert!(
+            visible.width() == view.width()
+                && u64::from(y0) + u64::from(visible.height()) <= u64::from(view.height()),
+            "band outside the view"
+        );
+        assert!(
+            y0.is_multiple_of(STEP_BAND),
+            "a band starts at a multiple of STEP_BAND rows, not at row {y0}"
+        );
         let owned;
         let vis = if self.options.shading == Shading::Flat || visible.triangles().is_some() {
             visible
         } else {
             let mut v = visible.clone();
-            v.attach_surface(view);
+            v.attach_surface_rows(view, y0);
             owned = v;
             &owned
         };
@@ -285,7 +315,9 @@ impl Shader {
                 let (slot, tris, outlines, mut counts) = self.prepare(view, &model, tris_buf);
                 // Pixel rays without divisions: the view-space direction (or origin, for
                 // an orthographic view) is affine in the pixel position.
-                let (hx, hy) = view.camera().half_extent(f64::from(w) / f64::from(h));
+                // (Of the whole view: a band is only some of its rows.)
+                let (vw, vh) = (f64::from(view.width()), f64::from(view.height()));
+                let (hx, hy) = view.camera().half_extent(vw / vh);
                 let pass = Pass {
                     view,
                     model: &model,
@@ -296,8 +328,9 @@ impl Shader {
                     width: w,
                     hx,
                     hy,
-                    ax: 2.0 * hx / f64::from(w),
-                    ay: -2.0 * hy / f64::from(h),
+                    ax: 2.0 * hx / vw,
+                    ay: -2.0 * hy / vh,
+                    row0: y0,
                     persp: view.camera().is_perspective(),
                     phong: self.options.shading == Shading::Phong,
                     incremental: self.options.interpolation == Interpolation::Screen,
@@ -309,7 +342,7 @@ impl Shader {
                     .enumerate()
                     .map_init(
                         || BandScratch::new(outlines.count()),
-                        |scratch, (b, out)| pass.band(b as u32 * STEP_BAND, out, scratch),
+                        |scratch, (b, out)| pass.band(y0 + b as u32 * STEP_BAND, out, scratch),
                     )
                     .reduce(PassCounts::default, PassCounts::sum);
                 counts.add(&sum.terms);
@@ -902,6 +935,8 @@ struct Pass<'a> {
     persp: bool,
     phong: bool,
     incremental: bool,
+    // The image row of `tri_ids`' first row (a band's, under [`Shader::shade_rows`]).
+    row0: u32,
 }
 
 impl Pass<'_> {
@@ -912,7 +947,7 @@ impl Pass<'_> {
     /// model at every pixel with the interpolated normal there.
     fn band(&self, y0: u32, out: &mut [[f32; 3]], s: &mut BandScratch) -> PassCounts {
         let w = self.width as usize;
-        let ids = &self.tri_ids[y0 as usize * w..][..out.len()];
+        let ids = &self.tri_ids[(y0 - self.row0) as usize * w..][..out.len()];
         let mut c = PassCounts::default();
         s.done.clear();
         s.done.resize(out.len(), false);
@@ -1265,9 +1300,16 @@ fn to_eye(view: &View<'_>, p: DVec3) -> DVec3 {
 }
 
 /// The distinct values below `n` of `ids` (others, such as BACKGROUND, ignored), in
-/// increasing order: marked in parallel, then collected.
+/// increasing order: marked in parallel, then collected; sorted instead where `ids` is much
+/// shorter than `n` (a band of a large scene), so a band costs its own pixels, not the scene.
 fn marked(n: usize, ids: &[u32]) -> Vec<u32> {
     use std::sync::atomic::{AtomicBool, Ordering};
+    if ids.len().saturating_mul(8) < n {
+        let mut v: Vec<u32> = ids.iter().copied().filter(|&i| (i as usize) < n).collect();
+        v.par_sort_unstable();
+        v.dedup();
+        return v;
+    }
     let seen: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
     ids.par_chunks(4096).for_each(|c| {
         for &i in c {

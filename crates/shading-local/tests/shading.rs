@@ -1035,3 +1035,79 @@ fn images_do_not_depend_on_the_thread_count() {
         }
     }
 }
+
+/// Band-wise shading ([`Shader::shade_rows`], over the scanline z-buffer's bands of whole
+/// `STEP_BAND` row groups) equals whole-frame shading bit for bit, for every shading and
+/// interpolation, with the bands' triangles and without them (found per band), the last
+/// band shorter (heights 64 and 48 against bands of 32, 64 and 96 rows); a band that
+/// starts elsewhere is refused.
+#[test]
+fn band_wise_shading_equals_whole_frame_shading_bit_for_bit() {
+    use std::num::NonZeroU32;
+    use visibility_image::ScanlineZBuffer;
+    let bits = |img: &raster_core::Buffer<[f32; 3]>| -> Vec<[u32; 3]> {
+        img.as_slice().iter().map(|p| p.map(f32::to_bits)).collect()
+    };
+    for (name, shot) in scenes() {
+        let view = shot.view().unwrap();
+        let whole = ZBuffer::default().render(&view).visible;
+        for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+            for interpolation in [
+                Interpolation::Screen,
+                Interpolation::ScreenClosed,
+                Interpolation::Perspective,
+            ] {
+                let shader = Shader::new(
+                    &shot.scene,
+                    ShadeOptions {
+                        shading,
+                        interpolation,
+                        ..ShadeOptions::default()
+                    },
+                )
+                .unwrap();
+                let expected = bits(&shader.shade(&view, &whole).image);
+                for (rows, strip) in [(32, false), (32, true), (64, false), (96, true)] {
+                    let m = ScanlineZBuffer::with_band(NonZeroU32::new(rows).unwrap());
+                    let mut got = Vec::new();
+                    m.render_bands(&view, |y0, band| {
+                        let band = if strip {
+                            raster_core::VisibleSet::from_parts(
+                                band.ids().clone(),
+                                band.depth().clone(),
+                            )
+                            .unwrap()
+                        } else {
+                            band
+                        };
+                        got.extend(bits(&shader.shade_rows(&view, y0, &band).image));
+                        Ok::<(), ()>(())
+                    })
+                    .unwrap();
+                    assert!(
+                        got == expected,
+                        "{name} {shading:?} {interpolation:?}: bands of {rows} rows \
+                         (triangles stripped: {strip}) differ from the whole frame"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+#[should_panic(expected = "multiple of STEP_BAND")]
+fn a_band_off_the_step_band_grid_is_refused() {
+    let shot = testkit::scenes::cornell_box(16, 64);
+    let view = shot.view().unwrap();
+    let vis = ZBuffer::default().render(&view).visible;
+    let band = raster_core::VisibleSet::from_parts(
+        raster_core::Buffer::from_vec(16, 8, vis.ids().as_slice()[16 * 8..16 * 16].to_vec())
+            .unwrap(),
+        raster_core::Buffer::from_vec(16, 8, vis.depth().as_slice()[16 * 8..16 * 16].to_vec())
+            .unwrap(),
+    )
+    .unwrap();
+    let shader = Shader::new(&shot.scene, ShadeOptions::default()).unwrap();
+    let _ = shader.shade_rows(&view, 8, &band);
+}
