@@ -124,9 +124,13 @@ impl Ctx<'_> {
             })
     }
 
+    /// Subdivides `area`, whose parent's list is `arena[parent.0..parent.1]`: the lists of
+    /// the areas being divided are stacked in `arena` (one allocation per band, none per
+    /// area), each child's list pushed above its parent's and dropped when it is done.
+    #[allow(clippy::too_many_arguments)]
     fn subdivide(
         &self,
-        parent: &[u32],
+        parent: (usize, usize),
         area: [u32; 4],
         level: usize,
         arena: &mut Vec<u32>,
@@ -139,7 +143,8 @@ impl Ctx<'_> {
         let base = arena.len();
         let mut surrounding: Option<u32> = None;
         let mut n_surround = 0;
-        for &i in parent {
+        for j in parent.0..parent.1 {
+            let i = arena[j];
             match self.tris[i as usize].cover_rect(x0, y0, x1, y1) {
                 RectCover::None => {}
                 cover => {
@@ -199,7 +204,7 @@ impl Ctx<'_> {
             return;
         }
         let (mx, my) = ((x0 + x1) / 2, (y0 + y1) / 2);
-        let mut children = Vec::with_capacity(4);
+        let list = (base, arena.len());
         for (a, b) in [(y0, my), (my + 1, y1)] {
             if a > b {
                 continue;
@@ -208,14 +213,10 @@ impl Ctx<'_> {
                 if l > r {
                     continue;
                 }
-                children.push([l, a, r, b]);
+                self.subdivide(list, [l, a, r, b], level + 1, arena, out, c);
             }
         }
-        let list: Vec<u32> = arena[base..].to_vec();
         arena.truncate(base);
-        for child in children {
-            self.subdivide(&list, child, level + 1, arena, out, c);
-        }
     }
 }
 
@@ -242,15 +243,13 @@ impl Warnock {
             let y1 = (y0 + TILE).min(h) - 1;
             for x0 in (0..w).step_by(TILE as usize) {
                 let x1 = (x0 + TILE).min(w) - 1;
-                let list: Vec<u32> = by_row[b]
-                    .iter()
-                    .copied()
-                    .filter(|&i| {
-                        let bb = tris[i as usize].bbox;
-                        bb[0] <= x1 && bb[2] >= x0
-                    })
-                    .collect();
-                ctx.subdivide(&list, [x0, y0, x1, y1], 0, &mut arena, out, &mut c);
+                arena.clear();
+                arena.extend(by_row[b].iter().copied().filter(|&i| {
+                    let bb = tris[i as usize].bbox;
+                    bb[0] <= x1 && bb[2] >= x0
+                }));
+                let list = (0, arena.len());
+                ctx.subdivide(list, [x0, y0, x1, y1], 0, &mut arena, out, &mut c);
             }
             c
         });

@@ -233,26 +233,24 @@ impl RasterTriangle {
     }
 
     /// How the triangle covers the centres of pixels `x0..=x1` x `y0..=y1`: decided exactly
-    /// from the edge functions at the four corner centres (each is affine, so its extremes
-    /// over the rectangle are at corners).
+    /// from the edge functions at the corner centres (each is affine, so its extremes over
+    /// the rectangle are at the corners its steps point to and away from).
     #[must_use]
     pub fn cover_rect(&self, x0: u32, y0: u32, x1: u32, y1: u32) -> RectCover {
         let [bx0, by0, bx1, by1] = self.bbox;
         if x1 < bx0 || x0 > bx1 || y1 < by0 || y0 > by1 {
             return RectCover::None;
         }
+        // Each edge function is affine, so over the rectangle it is largest at the corner its
+        // steps point to and smallest at the opposite one: two evaluations an edge, not four.
         let mut all = true;
         for i in 0..3 {
-            let c = [
-                self.edge_at(i, x0, y0),
-                self.edge_at(i, x1, y0),
-                self.edge_at(i, x0, y1),
-                self.edge_at(i, x1, y1),
-            ];
-            if c.iter().all(|&v| v < 0) {
+            let (xa, xb) = if self.dx[i] >= 0 { (x1, x0) } else { (x0, x1) };
+            let (ya, yb) = if self.dy[i] >= 0 { (y1, y0) } else { (y0, y1) };
+            if self.edge_at(i, xa, ya) < 0 {
                 return RectCover::None;
             }
-            all &= c.iter().all(|&v| v >= 0);
+            all &= self.edge_at(i, xb, yb) >= 0;
         }
         if all { RectCover::All } else { RectCover::Some }
     }
