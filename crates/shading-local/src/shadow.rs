@@ -85,15 +85,8 @@ pub fn light_factors(
             report,
         };
     }
-    let owned;
-    let vis = if visible.triangles().is_some() {
-        visible
-    } else {
-        let mut v = visible.clone();
-        v.attach_surface(view);
-        owned = v;
-        &owned
-    };
+    let vis = visible.with_surface(view);
+    let vis = vis.as_ref();
     let tris = vis.triangles().expect("attached above").as_slice();
     // The shading points: pixel index and surface point.
     let points: Vec<(u32, raster_core::SurfacePoint)> = (0..w * h)
@@ -196,15 +189,8 @@ impl Shader {
         if shadows == Shadows::None || n_lights == 0 {
             return self.shade(view, visible);
         }
-        let owned;
-        let vis = if visible.triangles().is_some() {
-            visible
-        } else {
-            let mut v = visible.clone();
-            v.attach_surface(view);
-            owned = v;
-            &owned
-        };
+        let vis = visible.with_surface(view);
+        let vis = vis.as_ref();
         let lf = light_factors(view, vis, self.model(), shadows);
         let ambient = self
             .with_model(self.model().only_light(None))

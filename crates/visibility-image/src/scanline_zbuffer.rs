@@ -108,14 +108,9 @@ impl ScanlineZBuffer {
             each,
         )?;
         let mut report = Report::default();
-        report.add("triangles", prep.triangles);
-        report.add("culled", prep.culled);
-        report.add("backfaces_culled", prep.backfaces_culled);
-        report.add("clipped", prep.clipped);
-        report.add("degenerate", prep.degenerate);
-        report.add("empty", prep.empty);
-        report.add("raster_triangles", prep.raster_triangles);
-        report.add("small", prep.small);
+        for (name, n) in prep.named() {
+            report.add(name, n);
+        }
         report.add("fragments", fragments);
         report.add("bands", bands);
         report.add("band_rows", u64::from(b));

@@ -277,14 +277,9 @@ fn render_with(
         fill_rows(&binned, b, out.y0, y_hi, out, (kmin, kmax), near, quantize)
     });
     let mut report = Report::default();
-    report.add("triangles", prep.triangles);
-    report.add("culled", prep.culled);
-    report.add("backfaces_culled", prep.backfaces_culled);
-    report.add("clipped", prep.clipped);
-    report.add("degenerate", prep.degenerate);
-    report.add("empty", prep.empty);
-    report.add("raster_triangles", prep.raster_triangles);
-    report.add("small", prep.small);
+    for (name, n) in prep.named() {
+        report.add(name, n);
+    }
     report.add("fragments", fragments);
     Rendered { visible, report }
 }

@@ -194,6 +194,23 @@ impl VisibleSet {
         self.attach_surface_rows(view, 0);
     }
 
+    /// This set where it has its triangles, else a copy with them attached
+    /// ([`VisibleSet::attach_surface`]): what a pass that reads triangles and barycentrics
+    /// takes.
+    ///
+    /// # Panics
+    /// When `view` is not a view of the same size as this visible set.
+    #[must_use]
+    pub fn with_surface(&self, view: &View<'_>) -> std::borrow::Cow<'_, VisibleSet> {
+        if self.triangles().is_some() {
+            std::borrow::Cow::Borrowed(self)
+        } else {
+            let mut v = self.clone();
+            v.attach_surface(view);
+            std::borrow::Cow::Owned(v)
+        }
+    }
+
     /// [`VisibleSet::attach_surface`] for a band of `view`: this set's row 0 is the view's
     /// row `y0` (the bands of a streaming method such as the scanline z-buffer).
     ///

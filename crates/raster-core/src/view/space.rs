@@ -73,6 +73,23 @@ counters! {
     }
 }
 
+impl PrepareReport {
+    /// The counters by their report names, in the order the rasterizers list them.
+    #[must_use]
+    pub fn named(&self) -> [(&'static str, u64); 8] {
+        [
+            ("triangles", self.triangles),
+            ("culled", self.culled),
+            ("backfaces_culled", self.backfaces_culled),
+            ("clipped", self.clipped),
+            ("degenerate", self.degenerate),
+            ("empty", self.empty),
+            ("raster_triangles", self.raster_triangles),
+            ("small", self.small),
+        ]
+    }
+}
+
 /// A point of a triangle seen through a pixel: its view depth and barycentrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TriangleSample {
