@@ -16,7 +16,9 @@
 //! split. Otherwise the area is split down to one pixel, where the pixel centre decides: the
 //! nearest triangle there, ties to the smaller triangle index, nearness outside `[near,
 //! far]` rejected, exactly as the z-buffer decides, so the two give the same visible set bit
-//! for bit. The image is cut into 64 x 64 tiles done in parallel. Cost O(p log A) expected
+//! for bit. A one-pixel area is decided so at once from its parent's list, without
+//! classifying it first (every case above would give the same winner there; `pixel_leaves`
+//! counts them). The image is cut into 64 x 64 tiles done in parallel. Cost O(p log A) expected
 //! for p polygons over an area A of pixels (each polygon is examined in the areas it
 //! reaches, a few per level), O(p A) worst case; the counters give the areas visited at each
 //! level. Degenerate input: triangles with no centre inside are disjoint from every area.
@@ -139,6 +141,17 @@ impl Ctx<'_> {
     ) {
         c.areas[level.min(LEVELS - 1)] += 1;
         let [x0, y0, x1, y1] = area;
+        if x0 == x1 && y0 == y1 {
+            // One pixel: its centre decides, among the parent's list (what covers the
+            // centre, nearest in range; the same winner as classifying the pixel first,
+            // since a surrounder drawn whole is the nearest there and one polygon is drawn
+            // only where in range).
+            if let Some((i, k)) = self.nearest_at(&arena[parent.0..parent.1], x0, y0) {
+                c.pixel_leaves += 1;
+                out.put(x0, y0, self.tris[i as usize].triangle, k);
+            }
+            return;
+        }
         // Classify: keep what reaches the area, note what surrounds it.
         let base = arena.len();
         let mut surrounding: Option<u32> = None;
@@ -190,15 +203,6 @@ impl Ctx<'_> {
         if done {
             if list_len > 0 {
                 c.filled += 1;
-            }
-            arena.truncate(base);
-            return;
-        }
-        if x0 == x1 && y0 == y1 {
-            // One pixel: its centre decides.
-            c.pixel_leaves += 1;
-            if let Some((i, k)) = self.nearest_at(&arena[base..], x0, y0) {
-                out.put(x0, y0, self.tris[i as usize].triangle, k);
             }
             arena.truncate(base);
             return;

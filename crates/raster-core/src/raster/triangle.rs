@@ -243,6 +243,14 @@ impl RasterTriangle {
         }
         // Each edge function is affine, so over the rectangle it is largest at the corner its
         // steps point to and smallest at the opposite one: two evaluations an edge, not four.
+        // One centre (most areas of a fine subdivision): one evaluation an edge.
+        if x0 == x1 && y0 == y1 {
+            return if (0..3).all(|i| self.edge_at(i, x0, y0) >= 0) {
+                RectCover::All
+            } else {
+                RectCover::None
+            };
+        }
         let mut all = true;
         for i in 0..3 {
             let (xa, xb) = if self.dx[i] >= 0 { (x1, x0) } else { (x0, x1) };
