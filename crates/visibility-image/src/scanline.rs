@@ -46,7 +46,9 @@
 //! difference of two planes is affine, so that margin at both ends holds at every centre
 //! between); where the proof fails, near a crossing or between planes within rounding of
 //! each other, the run is halved, down to single pixels settled by evaluation (a
-//! penetration split where the winner changes). Scanline coherence: when the previous
+//! penetration split where the winner changes). Spans of fewer than `SHORT_SPAN` (3)
+//! pixels, most spans of a dense mesh, skip the search: each centre is settled by
+//! evaluation at once (the search's last step), so they leave no run for coherence. Scanline coherence: when the previous
 //! scanline had a span with the same polygon set over an overlapping x range, its winner is
 //! tried first and, when the proof holds over the whole span, reused without the search (a
 //! coherent reuse). Ties: equal nearness keeps the polygon of the smaller scene triangle
@@ -70,6 +72,11 @@ use raster_core::{ClipScratch, HiddenSurface, Rendered, Report, ScreenPlane, Vie
 use rayon::prelude::*;
 
 use raster_core::bands::{BandOut, render_face_bands_of};
+
+/// Spans of fewer pixels than this are settled centre by centre (each pixel's nearest
+/// polygon by evaluation), without the search for crossings and its proofs, which cost more
+/// than they save over so few pixels (the spans of a dense mesh's small triangles).
+const SHORT_SPAN: u32 = 3;
 
 /// The scanline method.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -641,6 +648,17 @@ impl HiddenSurface for Scanline {
                         fill_one(&band[set[0] as usize], sx0, sx1, y, range, out);
                         continue;
                     }
+                    if sx1 - sx0 < SHORT_SPAN {
+                        // A short span: each centre decides (what the search below ends in,
+                        // with no proof to build), leaving no run for the next row's
+                        // coherence.
+                        for x in sx0..=sx1 {
+                            if let Some((b, k)) = nearest_at(band, &set, x, y, range, &mut c) {
+                                out.put(x, y, band[b as usize].face, k);
+                            }
+                        }
+                        continue;
+                    }
                     // Scanline coherence: the previous row's winner over the same set.
                     sorted.clear();
                     for &q in &set {
@@ -929,6 +947,10 @@ mod tests {
                     "{}",
                     s.report
                 );
+            }
+            // Spans long enough for the search reuse the row above's winner.
+            if case.name == "cornell-box" {
+                assert!(s.report.get("coherent_reuses").unwrap() > 0, "{}", s.report);
             }
         }
     }
