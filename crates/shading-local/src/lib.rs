@@ -34,7 +34,6 @@ pub mod spectrum;
 pub use model::{LocalModel, ModelOptions, Needs, SpecularModel, TermCounts, specular_power};
 pub use shade::{
     Interpolation, STEP_BAND, ShadeOptions, Shaded, Shader, Shading, scanline_interpolate,
-    scanline_span,
 };
 pub use shadow::{LightFactors, Shadows, light_factors};
 pub use spectrum::{SampleCountError, SpectralBasis, Spectrum};

@@ -1323,26 +1323,6 @@ fn marked(n: usize, ids: &[u32]) -> Vec<u32> {
         .collect()
 }
 
-/// [`scanline_interpolate`] at `p` with what incremental interpolation along the span needs:
-/// the value, its increment per pixel along the span (0 where `p` is on no span: outside the
-/// polygon, or a span of zero length), and the x of the span's right end (`p.x` where there
-/// is no span).
-#[must_use]
-pub fn scanline_span(points: &[DVec2], values: &[[f32; 3]], p: DVec2) -> ([f32; 3], [f32; 3], f64) {
-    match span_ends(points, values, p) {
-        (Some((xl, vl)), Some((xr, vr))) if xr > xl => {
-            let t = ((p.x - xl) / (xr - xl)) as f32;
-            let per = (1.0 / (xr - xl)) as f32;
-            (
-                [0, 1, 2].map(|k| vl[k] + (vr[k] - vl[k]) * t),
-                [0, 1, 2].map(|k| (vr[k] - vl[k]) * per),
-                xr,
-            )
-        }
-        _ => (scanline_interpolate(points, values, p), [0.0; 3], p.x),
-    }
-}
-
 /// The crossings of the scanline through `p` with `points`' edges nearest left and right of
 /// `p` (inclusive), with the values interpolated along those edges.
 #[allow(clippy::type_complexity)]
