@@ -75,6 +75,8 @@ impl OBufferSection<'_> {
             let mut c = Counts::default();
             // Per entry of one list: (depth, side value, tolerance).
             let mut sides: Vec<(f64, f64, f64)> = Vec::new();
+            // The objects already tried at one pixel's crossing of the plane.
+            let mut seen: Vec<u32> = Vec::new();
             for p in 0..start.len() - 1 {
                 let list = &entries[start[p] as usize..start[p + 1] as usize];
                 let (x, y) = (p as u32 % out.width, out.y0 + p as u32 / out.width);
@@ -107,7 +109,7 @@ impl OBufferSection<'_> {
                     if tp >= near && tp <= far && best.is_none_or(|(t, _)| tp <= t) {
                         let at = o + d * tp;
                         let world = cam.eye() + cam.dir_to_world(at);
-                        let mut seen: Vec<u32> = Vec::new();
+                        seen.clear();
                         for e in list {
                             let obj = objects[e.face as usize];
                             if seen.contains(&obj) {
@@ -121,9 +123,10 @@ impl OBufferSection<'_> {
                             };
                             let beyond = kept_beyond != removed;
                             if inside_at_plane(list, &sides, &objects, (obj, removed), beyond)
-                                && let Some(cap) = sec.cap_at(obj, world)
+                                && let Some((cap, inside)) = sec.cap_at(obj, world)
                             {
                                 c.caps += 1;
+                                c.cap_edge_fallbacks += u64::from(!inside);
                                 if best.is_none_or(|(t, id)| tp < t || (tp == t && cap < id)) {
                                     best = Some((tp, cap));
                                 }
@@ -144,6 +147,7 @@ impl OBufferSection<'_> {
         report.add("entries", c.entries);
         report.add("dropped_in_front", c.dropped);
         report.add("cap_candidates", c.caps);
+        report.add("cap_edge_fallbacks", c.cap_edge_fallbacks);
         Rendered { visible, report }
     }
 }
@@ -171,18 +175,16 @@ fn inside_at_plane(
     winding > 0
 }
 
-#[derive(Debug, Clone, Copy, Default)]
-struct Counts {
-    entries: u64,
-    dropped: u64,
-    caps: u64,
-}
-
-impl std::ops::AddAssign for Counts {
-    fn add_assign(&mut self, o: Counts) {
-        self.entries += o.entries;
-        self.dropped += o.dropped;
-        self.caps += o.caps;
+raster_core::counters! {
+    /// Counters of one band, summed.
+    #[derive(Debug, Clone, Copy, Default)]
+    struct Counts {
+        entries: u64,
+        dropped: u64,
+        caps: u64,
+        /// Cap pixels whose plane point no cap polygon holds (at a cap's edge, within
+        /// rounding), given the object's first cap.
+        cap_edge_fallbacks: u64,
     }
 }
 
@@ -195,9 +197,14 @@ mod tests {
 
     /// The O-buffer's per-pixel section of the original scene and the z-buffer (and ray
     /// casting) on the geometrically sectioned scene: `(mismatches, cap pixels)`.
-    fn agreement(shot: &Shot, plane: &SectionPlane) -> (u64, u64) {
-        let Ok(sec) = shot.scene.sectioned(plane, &default_cap_material()) else {
-            return (0, 0);
+    fn agreement(shot: &Shot, plane: &SectionPlane) -> Option<(u64, u64)> {
+        // Only a plane that leaves nothing, or a refused cap with a hole (listed by the
+        // caller), goes untested.
+        let sec = match shot.scene.sectioned(plane, &default_cap_material()) {
+            Ok(sec) => sec,
+            Err(raster_core::SectionError::Scene(_)) => return Some((0, 0)),
+            Err(raster_core::SectionError::CapWithHole { .. }) => return None,
+            Err(e) => panic!("{plane:?}: {e}"),
         };
         // Faces that share an edge share its crossing point: every cut of a closed object
         // closes (a crack would leave a chain open).
@@ -223,23 +230,35 @@ mod tests {
             .iter()
             .filter(|f| caps.contains(f))
             .count() as u64;
-        (cmp.mismatches, cap_px)
+        Some((cmp.mismatches, cap_px))
     }
 
     #[test]
     fn the_obuffer_section_is_the_zbuffer_of_the_sectioned_scene() {
         let mut any_caps = 0;
+        let mut refused: Vec<String> = Vec::new();
         for case in testkit::scenes::suite(64, 48) {
             if case.shot.scene.csg().is_some() {
                 continue;
             }
-            for (_, plane) in testkit::scenes::section_planes(&case.shot) {
-                let (m, caps) = agreement(&case.shot, &plane);
+            for (name, plane) in testkit::scenes::section_planes(&case.shot) {
+                let Some((m, caps)) = agreement(&case.shot, &plane) else {
+                    refused.push(format!("{} {name}", case.name));
+                    continue;
+                };
                 assert_eq!(m, 0, "{} {plane:?}", case.name);
                 any_caps += caps;
             }
         }
         assert!(any_caps > 0);
+        // Refused as caps with holes: the concave prisms cut through the middle normal to z
+        // and obliquely, where the U prism's cut crosses both its arms and has no hole (a
+        // defect of the hole test, found here and not yet mended); nothing else.
+        assert_eq!(
+            refused,
+            ["concave-prisms z", "concave-prisms oblique"],
+            "refused sections"
+        );
     }
 
     /// A cube `[0, 2]^3` seen along -x in an orthographic view 4 units high on 64 rows (16

@@ -1,7 +1,8 @@
-//! `cargo xtask peak-rss -- ARGS` (hidden; `bench memory` runs it): runs this runner with
-//! ARGS as a child process, its standard output discarded, waits for it, and prints the
-//! child's peak resident set size (`getrusage(RUSAGE_CHILDREN)`'s `ru_maxrss`, which covers
-//! the one child this process waited for) and its wall time, as `peak_rss_kb N wall_ms T`.
+//! `cargo xtask peak-rss -- ARGS` (hidden; `bench memory` runs it): runs this runner (on its
+//! own `--threads` count) with ARGS as a child process, its standard output discarded, waits
+//! for it, and prints the child's peak resident set size (`getrusage(RUSAGE_CHILDREN)`'s
+//! `ru_maxrss`, which covers the one child this process waited for) and its wall time, as
+//! `peak_rss_kb N wall_ms T`.
 //! Linux only (the unit of `ru_maxrss` is the kilobyte there); elsewhere a clear error.
 
 use std::process::ExitCode;
@@ -20,7 +21,10 @@ pub struct PeakRssArgs {
 pub fn run(a: &PeakRssArgs) -> Result<ExitCode> {
     let exe = std::env::current_exe().context("finding this runner")?;
     let start = std::time::Instant::now();
+    // The child runs on this runner's thread count (`--threads`), as the figures say.
     let status = std::process::Command::new(exe)
+        .arg("--threads")
+        .arg(rayon::current_num_threads().to_string())
         .args(&a.args)
         .stdout(std::process::Stdio::null())
         .status()

@@ -833,21 +833,10 @@ fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
     let shader = shading_local::Shader::new(&s.shot.scene, a.shade_options())
         .map_err(|e| anyhow::anyhow!("--spectral: {e}"))?;
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
-    let szb = visibility_image::ScanlineZBuffer::with_band(
-        a.band
-            .and_then(std::num::NonZeroU32::new)
-            .unwrap_or(visibility_image::scanline_zbuffer::DEFAULT_BAND),
-    );
     if a.method == Method::ScanlineZBuffer && streams(a) {
-        return run_streamed(a, &s, &view, &shader, &szb);
+        return run_streamed(a, &s, &view, &shader, &scanline_zbuffer(a));
     }
-    let method: Box<dyn raster_core::HiddenSurface> = match (a.method, a.facing) {
-        (Method::ConvexBackface, FacingArg::Angle) => Box::new(visibility_object::ConvexBackface {
-            facing: visibility_object::Facing::Angle,
-        }),
-        (Method::ScanlineZBuffer, _) => Box::new(szb),
-        _ => a.method.instance(),
-    };
+    let method = configured(a);
     if let Some(why) = a.method.too_costly(&s.shot) {
         eprintln!(
             "warning: {} on {} means {why}; this will take a while",
@@ -916,6 +905,26 @@ fn run_surfaces(a: &RenderArgs) -> Result<ExitCode> {
     }
     write_maps(a, &view, &rendered.visible)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The scanline z-buffer with `--band`.
+fn scanline_zbuffer(a: &RenderArgs) -> visibility_image::ScanlineZBuffer {
+    visibility_image::ScanlineZBuffer::with_band(
+        a.band
+            .and_then(std::num::NonZeroU32::new)
+            .unwrap_or(visibility_image::scanline_zbuffer::DEFAULT_BAND),
+    )
+}
+
+/// The method `--method` names, with its flags (`--band`, `--facing`).
+fn configured(a: &RenderArgs) -> Box<dyn raster_core::HiddenSurface> {
+    match (a.method, a.facing) {
+        (Method::ConvexBackface, FacingArg::Angle) => Box::new(visibility_object::ConvexBackface {
+            facing: visibility_object::Facing::Angle,
+        }),
+        (Method::ScanlineZBuffer, _) => Box::new(scanline_zbuffer(a)),
+        _ => a.method.instance(),
+    }
 }
 
 /// Whether a scanline z-buffer render streams (bands rasterized, shaded and written as PNG
@@ -1175,7 +1184,9 @@ fn run_section(a: &RenderArgs, plane: &raster_core::SectionPlane) -> Result<Exit
         .with_context(|| format!("--section on {}", s.name))?;
     let cut = raster_core::Shot {
         scene: sec.scene.clone(),
-        ..s.shot.clone()
+        camera: s.shot.camera,
+        width: s.shot.width,
+        height: s.shot.height,
     };
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
     let cut_view = cut.view().with_context(|| format!("scene {}", s.name))?;
@@ -1186,7 +1197,7 @@ fn run_section(a: &RenderArgs, plane: &raster_core::SectionPlane) -> Result<Exit
         let r = visibility_image::OBufferSection { sectioned: &sec }.render(&view);
         ("obuffer-section", r)
     } else {
-        let m = a.method.instance();
+        let m = configured(a);
         (m.name(), m.render_checked(&cut_view)?)
     };
     let ms = start.elapsed().as_secs_f64() * 1e3;

@@ -515,7 +515,9 @@ fn sectioned_eye(s: &NamedShot) -> Option<NamedShot> {
         name: format!("{}-section-eye", s.name),
         shot: raster_core::Shot {
             scene: sec.scene,
-            ..s.shot.clone()
+            camera: s.shot.camera,
+            width: s.shot.width,
+            height: s.shot.height,
         },
     })
 }
@@ -535,18 +537,36 @@ fn section_rows(
     out: &Path,
     written: &mut Vec<PathBuf>,
 ) -> Result<Vec<Row>> {
-    let Ok(sec) = s
+    let name = format!("{}-section-{plane_name}", s.name);
+    let sec = match s
         .shot
         .scene
         .sectioned(plane, &raster_core::default_cap_material())
-    else {
-        return Ok(Vec::new());
+    {
+        Ok(sec) => sec,
+        // The plane leaves nothing: no row.
+        Err(raster_core::SectionError::Scene(_)) => return Ok(Vec::new()),
+        // What the construction refuses (a cap with a hole) is a skipped row, said.
+        Err(e) => {
+            return Ok(vec![Row {
+                scene: name,
+                method: SECTION,
+                reference: Method::ZBuffer.name(),
+                status: format!("skipped: {e}"),
+                equal: 0,
+                ties: 0,
+                mismatches: 0,
+                ms: 0.0,
+                core: false,
+            }]);
+        }
     };
-    let name = format!("{}-section-{plane_name}", s.name);
     let view = s.shot.view().with_context(|| format!("scene {}", s.name))?;
     let cut = raster_core::Shot {
         scene: sec.scene.clone(),
-        ..s.shot.clone()
+        camera: s.shot.camera,
+        width: s.shot.width,
+        height: s.shot.height,
     };
     let cut_view = cut.view().with_context(|| format!("scene {name}"))?;
     let t = Instant::now();

@@ -221,10 +221,11 @@ fn drop_axis(n: DVec3) -> impl Fn(DVec3) -> (f64, f64) {
 
 impl Sectioned {
     /// The cap of `object` whose polygon contains the point `p` of the plane (even-odd, in
-    /// the plane's projection), or the object's first cap when none does (a point at a cap's
-    /// edge), or None when the object has no cap.
+    /// the plane's projection), with `true`; or the object's first cap with `false` when
+    /// none does (a point at a cap's edge, within rounding: the caller counts these); or
+    /// None when the object has no cap.
     #[must_use]
-    pub fn cap_at(&self, object: u32, p: DVec3) -> Option<u32> {
+    pub fn cap_at(&self, object: u32, p: DVec3) -> Option<(u32, bool)> {
         let proj = drop_axis(self.plane.normal);
         let (px, py) = proj(p);
         let mut first = None;
@@ -240,10 +241,10 @@ impl Sectioned {
                 }
             }
             if inside {
-                return Some(c.face);
+                return Some((c.face, true));
             }
         }
-        first
+        first.map(|f| (f, false))
     }
 }
 
@@ -580,14 +581,6 @@ fn unmatched_edges<'p>(
                 .map(move |k| (pts[k], pts[(k + 1) % pts.len()]))
                 .filter(|&(p, q)| key(p) != key(q))
         })
-    };
-    let undirected = |p: Vec3, q: Vec3| {
-        let (kp, kq) = (key(p), key(q));
-        if kp < kq {
-            ((kp, kq), 1)
-        } else {
-            ((kq, kp), -1)
-        }
     };
     for (p, q) in walks() {
         let (e, d) = undirected(p, q);
