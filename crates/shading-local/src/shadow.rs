@@ -140,8 +140,12 @@ pub fn light_factors(
                 tests += s.tests;
                 skipped += s.skipped;
                 pairs += s.pairs;
-                for (k, &p) in kept.iter().enumerate() {
-                    out[p as usize] = ob.transmittance(k, |face| transmit[face as usize]);
+                let light: Vec<f32> = (0..kept.len())
+                    .into_par_iter()
+                    .map(|k| ob.transmittance(k, |face| transmit[face as usize]))
+                    .collect();
+                for (&p, l) in kept.iter().zip(light) {
+                    out[p as usize] = l;
                 }
             }
             _ => {

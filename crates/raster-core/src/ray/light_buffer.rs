@@ -351,9 +351,16 @@ impl LightOBuffer {
     /// bit for bit); 1 for an empty list.
     #[must_use]
     pub fn transmittance(&self, i: usize, transmit: impl Fn(u32) -> f32) -> f32 {
-        let mut f: Vec<u32> = self.list(i).iter().map(|e| e.face).collect();
-        f.sort_unstable();
-        f.iter().map(|&x| transmit(x)).product()
+        match self.list(i) {
+            // Most lists (lit points, points behind one blocker) need no sorting.
+            [] => 1.0,
+            [e] => transmit(e.face),
+            list => {
+                let mut f: Vec<u32> = list.iter().map(|e| e.face).collect();
+                f.sort_unstable();
+                f.iter().map(|&x| transmit(x)).product()
+            }
+        }
     }
 
     /// The counters.
