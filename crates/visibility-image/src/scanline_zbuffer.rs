@@ -98,12 +98,10 @@ impl ScanlineZBuffer {
             view,
             self.band,
             in_flight,
-            |band, out| {
-                let y_lo = out.y0;
-                let y_hi = (y_lo + b).min(h);
-                let s = (y_lo / stripe) as usize;
-                debug_assert_eq!(band as u32 * b, y_lo);
-                fill_rows(&binned, s, y_lo, y_hi, out, range, Vec::new(), |k| k)
+            |_, out| {
+                let y_hi = (out.y0 + b).min(h);
+                let s = (out.y0 / stripe) as usize;
+                fill_rows(&binned, s, y_hi, out, range, Vec::new(), |k| k)
             },
             each,
         )?;

@@ -219,8 +219,7 @@ impl<Q: Fn(f64) -> f64> StripeDepth<'_, '_, Q> {
     }
 }
 
-/// Rasterizes rows `y_lo..y_hi` of stripe `s` of `binned` into `out` (whose first row is
-/// `y_lo`): the stripe's pixel fragments in those rows, then its triangles' spans there,
+/// Rasterizes rows `out.y0..y_hi` of stripe `s` of `binned` into `out`: the stripe's pixel fragments in those rows, then its triangles' spans there,
 /// each kept where it is nearer within `[kmin, kmax]` (`near` empty: exact f64 nearness;
 /// otherwise one quantized value per pixel of `out`). Returns the fragments tested. The
 /// z-buffer runs it once per stripe, the scanline z-buffer once per band of a stripe.
@@ -228,14 +227,13 @@ impl<Q: Fn(f64) -> f64> StripeDepth<'_, '_, Q> {
 pub(crate) fn fill_rows(
     binned: &BinnedTriangles,
     s: usize,
-    y_lo: u32,
     y_hi: u32,
     out: &mut BandOut<'_>,
     (kmin, kmax): (f64, f64),
     near: Vec<f64>,
     quantize: impl Fn(f64) -> f64,
 ) -> u64 {
-    debug_assert_eq!(out.y0, y_lo);
+    let y_lo = out.y0;
     let mut depth = StripeDepth {
         near,
         out,
@@ -274,7 +272,7 @@ fn render_with(
         } else {
             vec![f64::NEG_INFINITY; out.triangle.len()]
         };
-        fill_rows(&binned, b, out.y0, y_hi, out, (kmin, kmax), near, quantize)
+        fill_rows(&binned, b, y_hi, out, (kmin, kmax), near, quantize)
     });
     let mut report = Report::default();
     for (name, n) in prep.named() {
